@@ -1,0 +1,7 @@
+"""``python -m recurrence``: the command-line interface."""
+
+import sys
+
+from recurrence.cli import main
+
+sys.exit(main())

@@ -1,0 +1,397 @@
+"""The tollbooth ring: parameters, states, text notation and the reference step ``T``.
+
+This module is the definition of the model (``shared/MODEL.md``).  Every faster
+path in the package (the batched numpy step, the state-space engine, the large
+ring engine) is tested for equality against :func:`step`, so :func:`step` is
+kept plain and obviously right rather than fast.
+
+A state is stored site by site: ``cells[x]`` is :data:`EMPTY` (``-1``) for an
+empty site and otherwise the car's wait ``c`` (``0`` for a car off a booth and
+for a ready booth car).
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from fractions import Fraction
+
+__all__ = [
+    "EMPTY",
+    "ModelError",
+    "Ring",
+    "State",
+    "StepResult",
+    "format_state",
+    "parse_state",
+    "step",
+]
+
+EMPTY = -1
+"""Cell value of an empty site."""
+
+
+class ModelError(ValueError):
+    """A ring or a state that the model does not allow; the message names the problem."""
+
+
+@dataclass(frozen=True)
+class Ring:
+    """A single-lane ring with tollbooth sites.
+
+    Parameters
+    ----------
+    sites : int
+        Number of sites ``N >= 1``; cars move toward increasing index modulo ``N``.
+    booths : tuple of int
+        The booth sites, distinct, each in ``0 … N-1`` (stored sorted).
+    vmax : int
+        ``V_max >= 1``, the largest number of sites a car moves in one timestep.
+    t_wait : int
+        ``t_wait >= 0``, the timesteps a car that arrived on a booth must stay.
+
+    Raises
+    ------
+    ModelError
+        If any parameter is out of range.
+
+    Examples
+    --------
+    >>> ring = Ring(10, (7,), vmax=2, t_wait=0)
+    >>> ring.booths, ring.is_uniform
+    ((7,), False)
+    >>> Ring.uniform(12, 2, vmax=3, t_wait=2).booths
+    (0, 6)
+    """
+
+    sites: int
+    booths: tuple[int, ...]
+    vmax: int
+    t_wait: int
+
+    def __post_init__(self) -> None:
+        _check_int("sites", self.sites, minimum=1)
+        _check_int("vmax", self.vmax, minimum=1)
+        _check_int("t_wait", self.t_wait, minimum=0)
+        booths = tuple(self.booths)
+        for b in booths:
+            if isinstance(b, bool) or not isinstance(b, int):
+                raise ModelError(f"booth site {b!r} is not an integer")
+            if not 0 <= b < self.sites:
+                raise ModelError(f"booth site {b} is out of range 0..{self.sites - 1}")
+        if len(set(booths)) != len(booths):
+            repeated = sorted({b for b in booths if booths.count(b) > 1})
+            raise ModelError(f"booth site {repeated[0]} is given more than once")
+        object.__setattr__(self, "booths", tuple(sorted(booths)))
+
+    @classmethod
+    def uniform(cls, sites: int, booth_count: int, vmax: int, t_wait: int) -> Ring:
+        """The paper's placement: ``K`` booths at sites ``k·L``, ``L = N/K``.
+
+        Raises
+        ------
+        ModelError
+            If ``K < 1`` or ``K`` does not divide ``N``.
+
+        Examples
+        --------
+        >>> Ring.uniform(10, 5, vmax=1, t_wait=0).booths
+        (0, 2, 4, 6, 8)
+        >>> Ring.uniform(10, 3, vmax=1, t_wait=0)
+        Traceback (most recent call last):
+        ...
+        recurrence.model.ModelError: booth count 3 does not divide the 10 sites
+        """
+        _check_int("sites", sites, minimum=1)
+        _check_int("booth count", booth_count, minimum=1)
+        if sites % booth_count:
+            raise ModelError(f"booth count {booth_count} does not divide the {sites} sites")
+        spacing = sites // booth_count
+        return cls(sites, tuple(range(0, sites, spacing)), vmax, t_wait)
+
+    @property
+    def booth_set(self) -> frozenset[int]:
+        """The booth sites as a set."""
+        return frozenset(self.booths)
+
+    @property
+    def is_uniform(self) -> bool:
+        """Whether the booths are evenly spaced: the paper's placement ``k·N/K`` up to a rotation.
+
+        A rotation changes nothing physical, so Theorem 1 applies to every
+        evenly spaced ring (the paper's one-booth example has its booth at 7).
+
+        >>> Ring(12, (0, 6), 3, 2).is_uniform, Ring(12, (1, 7), 3, 2).is_uniform
+        (True, True)
+        >>> Ring(12, (0, 5), 3, 2).is_uniform
+        False
+        """
+        k = len(self.booths)
+        if k == 0 or self.sites % k:
+            return False
+        first, spacing = self.booths[0], self.sites // k
+        return self.booths == tuple(range(first, self.sites, spacing))
+
+    @property
+    def spacing(self) -> int | None:
+        """``L = N/K`` for a uniform ring, else ``None``."""
+        return self.sites // len(self.booths) if self.is_uniform else None
+
+    @property
+    def booth_density(self) -> Fraction:
+        """``d_booth = K/N`` as a ``Fraction``.
+
+        >>> Ring.uniform(12, 2, 3, 2).booth_density
+        Fraction(1, 6)
+        """
+        return Fraction(len(self.booths), self.sites)
+
+    def booth_distance(self, x: int) -> int | None:
+        """Distance ``b`` to the nearest booth strictly ahead of site ``x`` (``None``: no booth).
+
+        >>> Ring(10, (7,), 2, 0).booth_distance(7)
+        10
+        """
+        for k in range(1, self.sites + 1):
+            if (x + k) % self.sites in self.booth_set:
+                return k
+        return None
+
+
+def _check_int(name: str, value: object, minimum: int) -> None:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ModelError(f"{name} must be an integer, got {value!r}")
+    if value < minimum:
+        raise ModelError(f"{name} must be at least {minimum}, got {value}")
+
+
+@dataclass(frozen=True)
+class State:
+    """An immutable, hashable ring state.
+
+    ``cells[x]`` is :data:`EMPTY` for an empty site, else the wait of the car
+    there (``0`` off booths).  A state does not know its ring; use
+    :func:`parse_state` to build a checked one from text.
+
+    Examples
+    --------
+    >>> s = State((1, -1, 0))
+    >>> s.cars, s.n_cars
+    ((0, 2), 2)
+    """
+
+    cells: tuple[int, ...]
+
+    @classmethod
+    def from_cars(cls, sites: int, cars: Iterable[int], waits: dict[int, int] | None = None) -> State:
+        """A state from car sites and the waits of booth cars.
+
+        >>> State.from_cars(4, [0, 2], {2: 1}).cells
+        (0, -1, 1, -1)
+        """
+        cells = [EMPTY] * sites
+        for x in cars:
+            cells[x] = 0
+        for x, c in (waits or {}).items():
+            cells[x] = c
+        return cls(tuple(cells))
+
+    @property
+    def cars(self) -> tuple[int, ...]:
+        """Sites holding a car, in increasing order."""
+        return tuple(x for x, c in enumerate(self.cells) if c != EMPTY)
+
+    @property
+    def n_cars(self) -> int:
+        """Number of cars."""
+        return sum(c != EMPTY for c in self.cells)
+
+    def occupied(self, x: int) -> bool:
+        """Whether site ``x`` (taken modulo ``N``) holds a car."""
+        return self.cells[x % len(self.cells)] != EMPTY
+
+
+_TOKEN = re.compile(r"\s*(?:(0|1)|\[(0|1)(?::(\d+))?\])")
+
+
+def parse_state(ring: Ring, text: str) -> State:
+    """Parse the text notation of MODEL.md into a checked :class:`State`.
+
+    One token per site: ``0`` empty, ``1`` car; on booth sites ``[0]``,
+    ``[1]`` (ready car) or ``[1:c]`` (wait ``0 < c <= t_wait``).  Whitespace
+    between tokens is ignored, so aligned diagrams parse back.
+
+    Raises
+    ------
+    ModelError
+        For an unknown token, a wrong number of sites, brackets off the booth
+        sites (or a booth site without brackets), a wait larger than
+        ``t_wait`` or a wait on an empty site.
+
+    Examples
+    --------
+    >>> ring = Ring(10, (7,), vmax=2, t_wait=0)
+    >>> parse_state(ring, "1100101[1]00").cars
+    (0, 1, 4, 6, 7)
+    >>> parse_state(ring, "1100101100")
+    Traceback (most recent call last):
+    ...
+    recurrence.model.ModelError: site 7 is a booth and must be written in brackets ([0], [1] or [1:c])
+    """
+    cells: list[int] = []
+    pos, text = 0, text.strip()
+    while pos < len(text):
+        m = _TOKEN.match(text, pos)
+        if m is None:
+            raise ModelError(f"cannot read the state at character {pos + 1}: {text[pos:pos + 8]!r}")
+        cells.append(_token_cell(ring, len(cells), m))
+        pos = m.end()
+    if len(cells) != ring.sites:
+        raise ModelError(f"the state has {len(cells)} sites but the ring has {ring.sites}")
+    return State(tuple(cells))
+
+
+def _token_cell(ring: Ring, x: int, m: re.Match[str]) -> int:
+    plain, bracket, wait = m.group(1), m.group(2), m.group(3)
+    on_booth = x in ring.booth_set
+    if plain is not None:
+        if on_booth:
+            raise ModelError(
+                f"site {x} is a booth and must be written in brackets ([0], [1] or [1:c])"
+            )
+        return EMPTY if plain == "0" else 0
+    if not on_booth:
+        raise ModelError(f"site {x} is not a booth but is written in brackets")
+    if wait is None:
+        return EMPTY if bracket == "0" else 0
+    c = int(wait)
+    if bracket == "0":
+        raise ModelError(f"site {x} is empty but carries a wait ({m.group(0).strip()})")
+    if c == 0:
+        raise ModelError(f"site {x}: a ready car is written [1], not [1:0]")
+    if c > ring.t_wait:
+        raise ModelError(f"site {x}: wait {c} is larger than t_wait = {ring.t_wait}")
+    return c
+
+
+def format_state(ring: Ring, state: State, *, align: bool = False) -> str:
+    """The text notation of a state (inverse of :func:`parse_state`).
+
+    Parameters
+    ----------
+    align : bool
+        Pad every booth token to the same width so that the lines of a
+        space-time diagram line up (the padding is whitespace, which
+        :func:`parse_state` ignores).
+
+    Examples
+    --------
+    >>> ring = Ring.uniform(12, 2, vmax=3, t_wait=2)
+    >>> s = parse_state(ring, "[0]01110[1:1]00101")
+    >>> format_state(ring, s)
+    '[0]01110[1:1]00101'
+    >>> format_state(ring, s, align=True)
+    '[0]  01110[1:1]00101'
+    """
+    _check_state(ring, state)
+    width = len(f"[1:{ring.t_wait}]") if ring.t_wait > 0 else 3
+    out = []
+    for x, c in enumerate(state.cells):
+        if x in ring.booth_set:
+            token = "[0]" if c == EMPTY else ("[1]" if c == 0 else f"[1:{c}]")
+            out.append(token.ljust(width) if align else token)
+        else:
+            out.append("0" if c == EMPTY else "1")
+    return "".join(out)
+
+
+def _check_state(ring: Ring, state: State) -> None:
+    if len(state.cells) != ring.sites:
+        raise ModelError(f"the state has {len(state.cells)} sites but the ring has {ring.sites}")
+    for x, c in enumerate(state.cells):
+        limit = ring.t_wait if x in ring.booth_set else 0
+        if c != EMPTY and not 0 <= c <= limit:
+            raise ModelError(f"site {x}: wait {c} is not allowed (at most {limit} there)")
+
+
+@dataclass(frozen=True)
+class StepResult:
+    """One application of ``T``.
+
+    Attributes
+    ----------
+    state : State
+        The state at time ``t + 1``.
+    speeds : tuple of int
+        ``speeds[i]`` is the speed of the car at site ``before.cars[i]``
+        during the step (cars in increasing site order at time ``t``).
+    """
+
+    state: State
+    speeds: tuple[int, ...]
+
+    @property
+    def moves(self) -> int:
+        """Total car movement ``Σ_i v_i`` of the step."""
+        return sum(self.speeds)
+
+
+def step(ring: Ring, state: State) -> StepResult:
+    """The reference implementation of one timestep ``T`` (MODEL.md, "One timestep").
+
+    Every speed is computed from the state at time ``t`` (parallel update):
+
+    1. a car on a booth with wait ``c > 0`` does not move;
+    2. otherwise a cluster leader (gap ``g >= 1``) moves ``min(V_max, g, b)``;
+    3. otherwise a car moves ``min(v_j, b)``, ``v_j`` the speed of the car ahead
+       (green wave), where ``b`` is the distance to the nearest booth ahead;
+    4. a car that moved onto a booth gets wait ``t_wait``; a car that stayed on
+       a booth gets ``max(c - 1, 0)``.
+
+    Examples
+    --------
+    The paper's example (``N = 10``, booth at 7, ``V_max = 2``, ``t_wait = 0``):
+
+    >>> ring = Ring(10, (7,), vmax=2, t_wait=0)
+    >>> r = step(ring, parse_state(ring, "1100101[1]00"))
+    >>> format_state(ring, r.state), r.speeds
+    ('0011010[1]01', (2, 2, 1, 1, 2))
+    """
+    _check_state(ring, state)
+    cars = state.cars
+    speeds = _speeds(ring, state, cars)
+    cells = [EMPTY] * ring.sites
+    for x, v in zip(cars, speeds, strict=True):
+        y = (x + v) % ring.sites
+        if y not in ring.booth_set:
+            cells[y] = 0
+        elif v > 0:
+            cells[y] = ring.t_wait
+        else:
+            cells[y] = max(state.cells[x] - 1, 0)
+    return StepResult(State(tuple(cells)), speeds)
+
+
+def _speeds(ring: Ring, state: State, cars: Sequence[int]) -> tuple[int, ...]:
+    """Speeds of ``cars`` (sorted sites), settled from each cluster leader backwards."""
+    n, sites = len(cars), ring.sites
+    if n == 0:
+        return ()
+    if n == sites:
+        return (0,) * n
+    gaps = [(cars[(i + 1) % n] - cars[i] - 1) % sites if n > 1 else sites - 1 for i in range(n)]
+    leader = next(i for i in range(n) if gaps[i] >= 1)
+    speed = [0] * n
+    for k in range(n):  # from a leader backwards around the ring
+        i = (leader - k) % n
+        x = cars[i]
+        b = ring.booth_distance(x)
+        limit = ring.vmax if b is None else min(ring.vmax, b)
+        if x in ring.booth_set and state.cells[x] > 0:
+            speed[i] = 0
+        elif gaps[i] >= 1:
+            speed[i] = min(limit, gaps[i])
+        else:
+            speed[i] = min(speed[(i + 1) % n], limit)
+    return tuple(speed)
