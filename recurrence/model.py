@@ -60,7 +60,7 @@ class Ring:
     --------
     >>> ring = Ring(10, (7,), vmax=2, t_wait=0)
     >>> ring.booths, ring.is_uniform
-    ((7,), False)
+    ((7,), True)
     >>> Ring.uniform(12, 2, vmax=3, t_wait=2).booths
     (0, 6)
     """
