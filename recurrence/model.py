@@ -184,7 +184,9 @@ class State:
     cells: tuple[int, ...]
 
     @classmethod
-    def from_cars(cls, sites: int, cars: Iterable[int], waits: dict[int, int] | None = None) -> State:
+    def from_cars(
+        cls, sites: int, cars: Iterable[int], waits: dict[int, int] | None = None
+    ) -> State:
         """A state from car sites and the waits of booth cars.
 
         >>> State.from_cars(4, [0, 2], {2: 1}).cells

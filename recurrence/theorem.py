@@ -167,7 +167,10 @@ def regime(density: Fraction, vmax: int, t_wait: int, booth_density: Fraction) -
     'b2'
     """
     rho = _density(density)
-    for r in regimes(vmax, t_wait, booth_density):
+    pieces = regimes(vmax, t_wait, booth_density)
+    if rho == 1:  # "0 at ρ = 1" in every case, even where a critical density is 1 (L = 1)
+        return pieces[-1]
+    for r in pieces:
         if r.contains(rho):
             return r
     raise AssertionError(f"no regime contains {rho}")  # pragma: no cover - pieces cover (0, 1]
@@ -254,7 +257,7 @@ def symbolic_mean_speed(case: Case) -> sympy.Piecewise:
     if case not in ("a", "b", "c"):
         raise ModelError(f"unknown case {case!r} (use a, b or c)")
     pieces = _symbolic_pieces(case)
-    args = [(e, RHO <= b) for e, b in pieces[:-1]]
+    args = [(e, RHO <= b) for e, b in pieces[:-1]]  # noqa: SIM300 - ρ first, as the paper writes
     return sympy.Piecewise(*args, (pieces[-1][0], RHO < 1), (0, True))
 
 
@@ -288,10 +291,11 @@ def check_continuity() -> tuple[ContinuityCheck, ...]:
     >>> all(c.continuous for c in check_continuity() if c.point != "1")
     True
     """
-    names = {"a": ["rho_a", "1/2", "1"], "b": ["rho_b", "1"], "c": ["rho_c1", "rho_c2", "rho_c3", "1"]}
+    names = {"a": ["rho_a", "1/2", "1"], "b": ["rho_b", "1"],
+             "c": ["rho_c1", "rho_c2", "rho_c3", "1"]}
     out: list[ContinuityCheck] = []
     for case in ("a", "b", "c"):
-        pieces = _symbolic_pieces(case) + [(sympy.Integer(0), sympy.Integer(1))]
+        pieces = [*_symbolic_pieces(case), (sympy.Integer(0), sympy.Integer(1))]
         for (left, at), (right, _), name in zip(pieces[:-1], pieces[1:], names[case], strict=True):
             jump = sympy.simplify(right.subs(RHO, at) - left.subs(RHO, at))
             kink = sympy.simplify((sympy.diff(right, RHO) - sympy.diff(left, RHO)).subs(RHO, at))

@@ -1,0 +1,111 @@
+"""Tests of recurrence.cli: the JSON contract, exit codes and one-line errors."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from recurrence.cli import main
+
+EXAMPLE = ["--sites", "12", "--booths", "2", "--vmax", "3", "--t-wait", "2"]
+
+
+def _json(capsys: pytest.CaptureFixture[str], argv: list[str]) -> dict[str, object]:
+    assert main(argv) == 0
+    return json.loads(capsys.readouterr().out)  # type: ignore[no-any-return]
+
+
+def test_orbit_json_contract(capsys: pytest.CaptureFixture[str]) -> None:
+    data = _json(capsys, ["orbit", *EXAMPLE, "--state", "[0]01110[1:1]00101", "--json"])
+    assert {k: data[k] for k in ("transient", "period", "cars")} == \
+        {"transient": 2, "period": 3, "cars": 6}
+    assert (data["density"], data["mean_speed"], data["flux"], data["theorem"]) == \
+        ("1/2", "2/3", "1/3", "2/3")
+    assert data["booth_throughput"] == {"0": "1/3", "6": "1/3"}
+
+
+def test_orbit_paper_example_text(capsys: pytest.CaptureFixture[str]) -> None:
+    argv = ["orbit", "--sites", "10", "--booth-sites", "7", "--vmax", "2", "--t-wait", "0",
+            "--state", "1100101[1]00", "--diagram"]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "<V> = 1, flux J = 1/2" in out
+    assert "cycle: 0101010[1]01 -> 1010101[0]10" in out
+    assert " 6  0101010[1]01      5 <- cycle" in out
+
+
+def test_orbit_floyd_equals_brent(capsys: pytest.CaptureFixture[str]) -> None:
+    base = ["orbit", *EXAMPLE, "--state", "[0]01110[1:1]00101", "--json"]
+    assert _json(capsys, base) == _json(capsys, [*base, "--method", "floyd"])
+
+
+def test_orbit_theorem_null_for_irregular_booths(capsys: pytest.CaptureFixture[str]) -> None:
+    argv = ["orbit", "--sites", "6", "--booth-sites", "0,1", "--vmax", "2", "--t-wait", "1",
+            "--state", "[1][0]1000", "--json"]
+    assert _json(capsys, argv)["theorem"] is None
+
+
+def test_theorem_json(capsys: pytest.CaptureFixture[str]) -> None:
+    data = _json(capsys, ["theorem", "--vmax", "4", "--t-wait", "2", "--booth-density", "1/10",
+                          "--density", "1/6", "--json"])
+    assert data == {"case": "c", "critical_densities": {"rho_c1": "1/8", "rho_c2": "3/20",
+                                                         "rho_c3": "1/5"},
+                    "density": "1/6", "regime": "c3", "mean_speed": "5/3"}
+    same = _json(capsys, ["theorem", "--vmax", "4", "--t-wait", "2", "--sites", "20",
+                          "--booths", "2", "--json"])
+    assert same["critical_densities"] == data["critical_densities"] and "mean_speed" not in same
+
+
+ORBIT = ["orbit", "--vmax", "3", "--t-wait", "2"]
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        ([*ORBIT, "--sites", "12", "--booths", "5", "--state", "0"], "booth count 5 does not divide"),
+        ([*ORBIT, "--sites", "4", "--booth-sites", "1,4", "--state", "0"],
+         "booth site 4 is out of range 0..3"),
+        ([*ORBIT, "--sites", "4", "--booth-sites", "1,1", "--state", "0"],
+         "booth site 1 is given more than once"),
+        (["orbit", "--vmax", "0", "--t-wait", "2", "--sites", "4", "--booths", "1", "--state", "0"],
+         "vmax must be at least 1"),
+        (["orbit", "--vmax", "1", "--t-wait", "-1", "--sites", "4", "--booths", "1", "--state", "0"],
+         "t_wait must be at least 0"),
+        ([*ORBIT, "--sites", "4", "--booths", "1", "--state", "[1]00"],
+         "the state has 3 sites but the ring has 4"),
+        ([*ORBIT, "--sites", "4", "--booths", "1", "--state", "1[1]00"],
+         "site 0 is a booth and must be written in brackets"),
+        ([*ORBIT, "--sites", "4", "--booths", "1", "--state", "[1:3]000"],
+         "wait 3 is larger than t_wait = 2"),
+        ([*ORBIT, "--sites", "4", "--booths", "1", "--state", "[0:1]000"],
+         "site 0 is empty but carries a wait"),
+        ([*ORBIT, "--sites", "4", "--state", "[1]000"], "one of the arguments --booths --booth-sites"),
+        ([*ORBIT, "--sites", "4", "--booth-sites", "x", "--state", "0"], "comma-separated integers"),
+        (["theorem", "--vmax", "3", "--t-wait", "1"], "give --booth-density P/Q"),
+        (["theorem", "--vmax", "3", "--t-wait", "1", "--booth-density", "3/10"],
+         "booth density must be 1/L"),
+        (["theorem", "--vmax", "3", "--t-wait", "1", "--booth-density", "1/10", "--density", "2"],
+         "density must be in (0, 1]"),
+        (["theorem", "--vmax", "3", "--t-wait", "1", "--booth-density", "a/b"],
+         "booth density must be a fraction"),
+        (["nonsense"], "invalid choice"),
+    ],
+)
+def test_bad_input_one_line_exit_2(
+    capsys: pytest.CaptureFixture[str], argv: list[str], message: str
+) -> None:
+    assert main(argv) == 2
+    captured = capsys.readouterr()
+    assert captured.out == ""
+    assert message in captured.err
+    assert len(captured.err.strip().splitlines()) == 1
+    assert "Traceback" not in captured.err
+
+
+def test_python_dash_m() -> None:
+    run = subprocess.run([sys.executable, "-m", "recurrence", "theorem", "--vmax", "2", "--t-wait",
+                          "0", "--booth-density", "1/2", "--json"], capture_output=True, text=True)
+    assert run.returncode == 0 and json.loads(run.stdout)["case"] == "a"

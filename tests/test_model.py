@@ -1,0 +1,151 @@
+"""Tests of recurrence.model: the ring, the text notation and the reference step T."""
+
+from __future__ import annotations
+
+import itertools
+import re
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from recurrence.model import EMPTY, ModelError, Ring, State, format_state, parse_state, step
+from tests.strategies import ring_states, rings
+
+PAPER = Ring(10, (7,), vmax=2, t_wait=0)
+TWO_BOOTHS = Ring.uniform(12, 2, vmax=3, t_wait=2)
+TWO_BOOTHS_ORBIT = [
+    "[0]01110[1:1]00101",
+    "[1:2]00111[1]00010",
+    "[1:1]00011[1:2]00101",
+    "[1]00011[1:1]00011",
+    "[1:2]00111[1]00001",
+    "[1:1]00011[1:2]00101",
+]
+
+
+def test_paper_example() -> None:
+    r = step(PAPER, parse_state(PAPER, "1100101[1]00"))
+    assert format_state(PAPER, r.state) == "0011010[1]01"
+
+
+def test_two_booth_example_step_by_step() -> None:
+    moves = []
+    for before, after in itertools.pairwise(TWO_BOOTHS_ORBIT):
+        r = step(TWO_BOOTHS, parse_state(TWO_BOOTHS, before))
+        assert format_state(TWO_BOOTHS, r.state) == after
+        moves.append(r.moves)
+    assert moves == [5, 7, 1, 5, 6]
+
+
+@pytest.mark.parametrize(
+    ("sites", "count", "booths"), [(10, 1, (0,)), (12, 3, (0, 4, 8)), (7, 7, tuple(range(7)))]
+)
+def test_uniform_placement(sites: int, count: int, booths: tuple[int, ...]) -> None:
+    ring = Ring.uniform(sites, count, 2, 1)
+    assert ring.booths == booths
+    assert ring.is_uniform and ring.spacing == sites // count
+
+
+@pytest.mark.parametrize(
+    ("make", "message"),
+    [
+        (lambda: Ring.uniform(10, 3, 2, 0), "booth count 3 does not divide the 10 sites"),
+        (lambda: Ring(10, (3, 10), 2, 0), "booth site 10 is out of range 0..9"),
+        (lambda: Ring(10, (-1,), 2, 0), "booth site -1 is out of range"),
+        (lambda: Ring(10, (3, 3), 2, 0), "booth site 3 is given more than once"),
+        (lambda: Ring(10, (3,), 0, 0), "vmax must be at least 1"),
+        (lambda: Ring(10, (3,), 1, -1), "t_wait must be at least 0"),
+        (lambda: Ring(0, (), 1, 0), "sites must be at least 1"),
+    ],
+)
+def test_bad_rings(make: object, message: str) -> None:
+    with pytest.raises(ModelError, match=re.escape(message)):
+        make()  # type: ignore[operator]
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("1100101[1]0", "the state has 9 sites but the ring has 10"),
+        ("1100101[1]001", "the state has 11 sites but the ring has 10"),
+        ("1100101100", "site 7 is a booth and must be written in brackets"),
+        ("[1]100101[1]00", "site 0 is not a booth but is written in brackets"),
+        ("1100101[1:1]00", "site 7: wait 1 is larger than t_wait = 0"),
+        ("1100101[0:1]00", "site 7 is empty but carries a wait"),
+        ("11001x1[1]00", "cannot read the state at character 6"),
+    ],
+)
+def test_bad_states(text: str, message: str) -> None:
+    with pytest.raises(ModelError, match=re.escape(message)):
+        parse_state(PAPER, text)
+
+
+@given(ring_states())
+def test_text_notation_round_trips(rs: tuple[Ring, State]) -> None:
+    ring, state = rs
+    assert parse_state(ring, format_state(ring, state)) == state
+    assert parse_state(ring, format_state(ring, state, align=True)) == state
+
+
+def _independent_speeds(ring: Ring, state: State) -> list[int]:
+    """Speeds by a second formulation: a car's speed is the minimum of the caps from it
+    forward to its cluster's leader (cap = 0 when waiting, else min(V_max, b), the
+    leader's cap also bounded by its gap)."""
+    n, occ = ring.sites, [c != EMPTY for c in state.cells]
+    if all(occ):
+        return [0] * state.n_cars
+
+    def cap(x: int) -> int:
+        if x in ring.booth_set and state.cells[x] > 0:
+            return 0
+        b = next((k for k in range(1, n + 1) if (x + k) % n in ring.booth_set), n + ring.vmax)
+        gap = next(k for k in range(n) if occ[(x + k + 1) % n]) if sum(occ) > 1 else n - 1
+        return min(ring.vmax, b) if gap == 0 else min(ring.vmax, b, gap)
+
+    speeds = []
+    for x in state.cars:
+        run = [x]
+        while occ[(run[-1] + 1) % n]:
+            run.append((run[-1] + 1) % n)
+        speeds.append(min(cap(y) for y in run))
+    return speeds
+
+
+@given(ring_states())
+def test_step_invariants(rs: tuple[Ring, State]) -> None:
+    ring, state = rs
+    r = step(ring, state)
+    cars, n, new = state.cars, ring.sites, r.state
+    assert list(r.speeds) == _independent_speeds(ring, state)
+    assert new.n_cars == state.n_cars  # conserved, hence no two cars on one site
+    landing = sorted((x + v) % n for x, v in zip(cars, r.speeds, strict=True))
+    assert tuple(landing) == new.cars  # no collision: every car lands on its own site
+    for i, (x, v) in enumerate(zip(cars, r.speeds, strict=True)):
+        assert 0 <= v <= ring.vmax
+        gap = (cars[(i + 1) % len(cars)] - x - 1) % n if len(cars) > 1 else n - 1
+        assert v <= gap + (r.speeds[(i + 1) % len(cars)] if len(cars) > 1 else 0)  # no overtaking
+        assert not any((x + k) % n in ring.booth_set for k in range(1, v))  # no booth passed
+        if x in ring.booth_set and state.cells[x] > 0:
+            assert v == 0 and new.cells[x] == state.cells[x] - 1  # a waiting car stays
+    for x, c in enumerate(new.cells):
+        assert c == EMPTY or 0 <= c <= (ring.t_wait if x in ring.booth_set else 0)
+
+
+@given(rings(), st.data())
+def test_arrival_gets_full_wait(ring: Ring, data: st.DataObject) -> None:
+    if not ring.booths:
+        return
+    b = data.draw(st.sampled_from(ring.booths))
+    behind = (b - 1) % ring.sites
+    if behind == b or behind in ring.booth_set:
+        return
+    r = step(ring, State.from_cars(ring.sites, [behind]))
+    assert r.state.cells[b] == ring.t_wait and r.speeds == (1,)
+
+
+def test_full_ring_does_not_move() -> None:
+    ring = Ring.uniform(4, 2, 2, 1)
+    r = step(ring, parse_state(ring, "[1:1]1[1]1"))
+    assert r.speeds == (0, 0, 0, 0)
+    assert format_state(ring, r.state) == "[1]1[1]1"

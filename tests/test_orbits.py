@@ -1,0 +1,102 @@
+"""Tests of recurrence.orbits: cycle detection and exact cycle averages."""
+
+from __future__ import annotations
+
+import random
+from collections.abc import Callable
+from fractions import Fraction
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from recurrence.model import ModelError, Ring, State, parse_state, step
+from recurrence.orbits import analyze_orbit, brent, floyd, spacetime_diagram
+from tests.strategies import ring_states
+
+
+def _walk(x0: object, f: Callable[[object], object]) -> tuple[int, int]:
+    """The plain method: remember when each state was first seen."""
+    seen: dict[object, int] = {}
+    x, t = x0, 0
+    while x not in seen:
+        seen[x] = t
+        x, t = f(x), t + 1
+    return seen[x], t - seen[x]
+
+
+@given(st.lists(st.integers(0, 39), min_size=1, max_size=40), st.data())
+def test_floyd_brent_walk_agree_on_random_maps(table: list[int], data: st.DataObject) -> None:
+    m = len(table)
+    f = lambda x: table[x] % m  # noqa: E731 - a tiny random function on 0..m-1
+    x0 = data.draw(st.integers(0, m - 1))
+    assert floyd(x0, f) == brent(x0, f) == _walk(x0, f)
+
+
+@given(ring_states(max_sites=12))
+def test_floyd_brent_walk_agree_on_ring_orbits(rs: tuple[Ring, State]) -> None:
+    ring, state = rs
+    f = lambda s: step(ring, s).state  # noqa: E731
+    mu, lam = brent(state, f)
+    assert floyd(state, f) == (mu, lam) == _walk(state, f)
+    orbit = analyze_orbit(ring, state, "floyd")
+    assert (orbit.transient, orbit.period) == (mu, lam)
+    first = orbit.cycle[0]
+    x = first
+    for k in range(lam):
+        assert x == orbit.cycle[k]
+        x = f(x)
+    assert x == first  # λ steps return to the cycle state
+
+
+def test_two_booth_example_cycle() -> None:
+    ring = Ring.uniform(12, 2, vmax=3, t_wait=2)
+    orbit = analyze_orbit(ring, parse_state(ring, "[0]01110[1:1]00101"))
+    assert (orbit.transient, orbit.period) == (2, 3)
+    assert orbit.cycle_moves == (1, 5, 6)
+    assert orbit.mean_speed == Fraction(2, 3)
+    assert orbit.flux == Fraction(1, 3)
+    assert orbit.booth_throughput == {0: Fraction(1, 3), 6: Fraction(1, 3)}
+
+
+def test_paper_example_cycle() -> None:
+    ring = Ring(10, (7,), vmax=2, t_wait=0)
+    orbit = analyze_orbit(ring, parse_state(ring, "1100101[1]00"))
+    assert (orbit.transient, orbit.period, orbit.mean_speed) == (6, 2, Fraction(1))
+    assert orbit.booth_throughput == {7: Fraction(1, 2)}
+
+
+@given(ring_states(max_sites=12))
+def test_cycle_averages_are_consistent(rs: tuple[Ring, State]) -> None:
+    ring, state = rs
+    orbit = analyze_orbit(ring, state)
+    assert orbit.flux == orbit.density * (orbit.mean_speed or 0)
+    if orbit.cars:
+        assert orbit.mean_speed is not None and 0 <= orbit.mean_speed <= ring.vmax
+    # a car leaving a booth needs t_wait + 1 steps there: at most one car per t_wait + 1 steps
+    assert all(v <= Fraction(1, ring.t_wait + 1) for v in orbit.booth_throughput.values())
+
+
+def test_diagram_lines_parse_back() -> None:
+    ring = Ring.uniform(12, 2, vmax=3, t_wait=2)
+    orbit = analyze_orbit(ring, parse_state(ring, "[0]01110[1:1]00101"))
+    lines = spacetime_diagram(orbit, extra_periods=1).splitlines()
+    assert len(lines) == 1 + orbit.transient + 2 * orbit.period
+    start, end = lines[0].index("state"), lines[0].index("moves") - 2
+    rows = [parse_state(ring, line[start:end]) for line in lines[1:]]
+    assert rows == orbit.states() + list(orbit.cycle)
+    assert lines[1 + orbit.transient].endswith("<- cycle")
+
+
+def test_unknown_method() -> None:
+    ring = Ring.uniform(4, 1, 1, 0)
+    with pytest.raises(ModelError, match="unknown cycle-detection method"):
+        analyze_orbit(ring, parse_state(ring, "[1]000"), "tortoise")  # type: ignore[arg-type]
+
+
+def test_random_orbits_are_reproducible() -> None:
+    rng = random.Random(7)
+    ring = Ring.uniform(15, 3, 2, 1)
+    cars = sorted(rng.sample(range(15), 6))
+    state = State.from_cars(15, cars)
+    assert analyze_orbit(ring, state) == analyze_orbit(ring, state)
