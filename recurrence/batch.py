@@ -1,0 +1,120 @@
+"""The batched step: ``T`` applied to a whole array of states at once with numpy.
+
+States are laid out site-major (shape ``(N, M)``: one contiguous row per site,
+``M`` states), so the Python loop runs over the ``N`` sites and every
+operation covers all ``M`` states (``shared/NOTES.md``, "Batched step
+layout").  The rule is the one of :func:`recurrence.model.step`, which this
+module is tested against on every state of every small ring.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from recurrence.indexing import SiteArrays
+from recurrence.model import Ring
+
+__all__ = ["batch_step", "booth_caps"]
+
+
+def booth_caps(ring: Ring) -> npt.NDArray[np.int64]:
+    """Per site, ``min(V_max, b)`` with ``b`` the distance to the nearest booth ahead.
+
+    >>> booth_caps(Ring(6, (3,), vmax=2, t_wait=0)).tolist()
+    [2, 2, 1, 2, 2, 2]
+    """
+    caps = np.full(ring.sites, ring.vmax, dtype=np.int64)
+    for x in range(ring.sites):
+        b = ring.booth_distance(x)
+        if b is not None:
+            caps[x] = min(ring.vmax, b)
+    return caps
+
+
+def batch_step(
+    ring: Ring, occupied: npt.NDArray[np.bool_], wait: npt.NDArray[np.int8]
+) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.int8], npt.NDArray[np.int64]]:
+    """Apply ``T`` to ``M`` states given site-major; return the new states and each one's moves.
+
+    Parameters
+    ----------
+    occupied, wait : ndarray, shape (N, M)
+        Site ``x`` of state ``j`` holds a car iff ``occupied[x, j]``, whose wait
+        is ``wait[x, j]`` (``0`` off booths).
+
+    Returns
+    -------
+    occupied, wait : ndarray, shape (N, M)
+        The successor states.
+    moves : ndarray of int64, shape (M,)
+        Total car movement ``Σ_i v_i`` of each state's step.
+
+    Examples
+    --------
+    The paper's example ``1100101[1]00 -> 0011010[1]01`` (booth at 7, ``V_max = 2``):
+
+    >>> ring = Ring(10, (7,), vmax=2, t_wait=0)
+    >>> occ = np.array([[c == "1"] for c in "1100101100"])
+    >>> new, _, moves = batch_step(ring, occ, np.zeros((10, 1), dtype=np.int8))
+    >>> "".join("1" if c else "0" for c in new[:, 0]), int(moves[0])
+    ('0011010101', 8)
+    """
+    speed = _speeds(ring, occupied, wait)
+    return (*_move(ring, occupied, wait, speed), speed.sum(axis=0, dtype=np.int64))
+
+
+def _speeds(
+    ring: Ring, occupied: npt.NDArray[np.bool_], wait: npt.NDArray[np.int8]
+) -> npt.NDArray[np.integer[Any]]:
+    """Every site's car speed (0 on empty sites), settled from cluster leaders backwards."""
+    n, vmax = ring.sites, min(ring.vmax, ring.sites)
+    dtype = _speed_dtype(ring)
+    caps = booth_caps(ring).astype(dtype)[:, None]
+    # room[x]: empty sites directly ahead of x, capped at V_max (0 when x+1 holds a car)
+    room = np.full(occupied.shape, vmax, dtype=dtype)
+    for k in range(min(vmax, n), 0, -1):
+        room[np.roll(occupied, -k, axis=0)] = k - 1
+    # own[x]: the speed x would have as a leader, or its cap as a follower (0 when waiting)
+    follower = np.roll(occupied, -1, axis=0)
+    own = np.where(follower, caps, np.minimum(room, caps))
+    own[(wait > 0) & occupied] = 0
+    own[~occupied] = 0
+    speed = own.copy()
+    for _ in range(2):  # two passes settle every cluster, including one across site N-1 -> 0
+        for x in range(n - 1, -1, -1):
+            ahead = (x + 1) % n
+            speed[x] = np.where(follower[x], np.minimum(own[x], speed[ahead]), own[x])
+    speed[~occupied] = 0
+    speed[:, occupied.all(axis=0)] = 0  # a full ring has no leader and does not move
+    return speed
+
+
+def _speed_dtype(ring: Ring) -> type[np.integer[Any]]:
+    return np.int8 if min(ring.vmax, ring.sites) < 127 else np.int32
+
+
+def _move(
+    ring: Ring,
+    occupied: npt.NDArray[np.bool_],
+    wait: npt.NDArray[np.int8],
+    speed: npt.NDArray[np.integer[Any]],
+) -> SiteArrays:
+    """Move every car by its speed; set or count down the waits on booths."""
+    new_occ = np.zeros_like(occupied)
+    arrived = np.zeros_like(occupied)
+    for v in range(0, min(ring.vmax, ring.sites) + 1):
+        moving = occupied & (speed == v)
+        landed = np.roll(moving, v, axis=0)
+        new_occ |= landed
+        if v > 0:
+            arrived |= landed
+    new_wait = np.zeros_like(wait)
+    for b in ring.booths:
+        stayed = occupied[b] & (speed[b] == 0)
+        new_wait[b] = np.where(
+            arrived[b], ring.t_wait, np.where(stayed, np.maximum(wait[b] - 1, 0), 0)
+        )
+    return new_occ, new_wait

@@ -1,0 +1,229 @@
+"""Functional-graph analysis of a successor table, in numpy, without per-state Python loops.
+
+A map ``T`` on ``0 … S-1`` given as ``successor[s] = T(s)`` is a functional
+graph: every state has one out-edge, every weakly connected component (a
+*basin*) holds exactly one cycle (an *attractor*) with trees hanging off it.
+
+The analysis peels the graph from its Garden-of-Eden states inwards (Kahn's
+algorithm on in-degrees, one vectorized round per layer).  The round in which a
+state is peeled is its *height* ``h(s)``: the length of the longest chain of
+preimages ending in it.  Hence ``s ∈ T^k(S)`` iff ``h(s) >= k``, which gives the
+image cascade; states never peeled are the recurrent ones.  Processing the
+rounds backwards gives every state's attractor and its transient length
+(distance to the cycle), since a state's successor is peeled later than it.
+Cycles are labelled by pointer doubling on the recurrent states.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from recurrence._progress import Progress
+
+__all__ = ["RECURRENT", "GraphAnalysis", "analyze_functional_graph"]
+
+RECURRENT = np.iinfo(np.uint16).max
+"""Height given to recurrent states (they have preimage chains of every length)."""
+
+IntArray = npt.NDArray[np.integer[Any]]
+
+
+@dataclass(frozen=True, eq=False)
+class GraphAnalysis:
+    """The functional graph of a successor table, analysed.
+
+    Attributes
+    ----------
+    image_sizes : tuple of int
+        ``|S|, |T(S)|, |T²(S)|, …`` until it stops shrinking (the last is the
+        number of recurrent states).
+    cycle_states, cycle_starts : ndarray of int64
+        The recurrent states, cycle after cycle, each cycle in orbit order from
+        its smallest state; ``cycle_starts[i]`` is where cycle ``i`` begins
+        (cycles are numbered by their smallest state).  See :meth:`cycle`.
+    basin_sizes : tuple of int
+        The number of states whose orbit ends on each cycle.
+    in_degree_histogram, transient_histogram : dict of int to int
+        How many states have each in-degree, and each transient length.
+    height : ndarray of uint16
+        ``h(s)`` per state, :data:`RECURRENT` on cycles.
+    attractor : ndarray of int32
+        Per state, the index into ``cycles`` of the cycle its orbit enters.
+    """
+
+    image_sizes: tuple[int, ...]
+    cycle_states: npt.NDArray[np.int64]
+    cycle_starts: npt.NDArray[np.int64]
+    basin_sizes: tuple[int, ...]
+    in_degree_histogram: dict[int, int]
+    transient_histogram: dict[int, int]
+    height: npt.NDArray[np.uint16]
+    attractor: npt.NDArray[np.int32]
+
+    @property
+    def cycle_count(self) -> int:
+        return int(self.cycle_starts.size)
+
+    def cycle(self, i: int) -> npt.NDArray[np.int64]:
+        """The states of cycle ``i`` in orbit order, from its smallest state."""
+        end = self.cycle_starts[i + 1] if i + 1 < self.cycle_count else self.cycle_states.size
+        return self.cycle_states[self.cycle_starts[i]:end]
+
+    @property
+    def periods(self) -> tuple[int, ...]:
+        ends = [*self.cycle_starts[1:].tolist(), int(self.cycle_states.size)]
+        return tuple(e - s for s, e in zip(self.cycle_starts.tolist(), ends, strict=True))
+
+    @property
+    def size(self) -> int:
+        return self.image_sizes[0]
+
+    @property
+    def garden_of_eden(self) -> int:
+        """``|S \\ T(S)|``."""
+        return self.image_sizes[0] - (self.image_sizes[1] if len(self.image_sizes) > 1 else self.size)
+
+    @property
+    def recurrent(self) -> int:
+        return self.image_sizes[-1]
+
+    @property
+    def max_transient(self) -> int:
+        return max(self.transient_histogram)
+
+
+def analyze_functional_graph(
+    successor: IntArray, progress: Progress | None = None
+) -> GraphAnalysis:
+    """Analyse the functional graph ``s -> successor[s]``.
+
+    Examples
+    --------
+    ``0 -> 1 -> 2 -> 3 -> 2`` and ``4 -> 5 -> 4``, ``6 -> 4``:
+
+    >>> g = analyze_functional_graph(np.array([1, 2, 3, 2, 5, 4, 4]))
+    >>> g.image_sizes, [g.cycle(i).tolist() for i in range(g.cycle_count)], g.basin_sizes
+    ((7, 5, 4), [[2, 3], [4, 5]], (4, 3))
+    >>> g.transient_histogram, g.in_degree_histogram
+    ({0: 4, 1: 2, 2: 1}, {0: 2, 1: 3, 2: 2})
+    """
+    size = int(successor.shape[0])
+    if size == 0:
+        raise ValueError("an empty successor table has no functional graph")
+    if int(successor.min()) < 0 or int(successor.max()) >= size:
+        raise ValueError("successor indices must lie in 0 … size-1")
+    succ = successor.astype(_index_dtype(size), copy=False)
+    degree = np.bincount(succ, minlength=size).astype(np.int32)
+    in_hist = _histogram(degree)
+    order, bounds = _peel(succ, degree, progress)
+    recurrent = np.flatnonzero(degree > 0)  # degree now counts only preimages on cycles
+    del degree
+    height = np.full(size, RECURRENT, dtype=np.uint16)
+    for r, (a, b) in enumerate(_rounds(bounds)):
+        height[order[a:b]] = r
+    cycle_states, cycle_starts, cycle_of = _label_cycles(succ, recurrent)
+    attractor = np.empty(size, dtype=np.int32)
+    attractor[recurrent] = cycle_of
+    depth = _settle_backwards(succ, order, bounds, attractor)
+    basin = np.bincount(attractor, minlength=cycle_starts.size)
+    return GraphAnalysis(
+        image_sizes=(size, *(size - b for b in bounds)),
+        cycle_states=cycle_states,
+        cycle_starts=cycle_starts,
+        basin_sizes=tuple(int(x) for x in basin),
+        in_degree_histogram=in_hist,
+        transient_histogram=_histogram(depth),
+        height=height,
+        attractor=attractor,
+    )
+
+
+def _index_dtype(size: int) -> type[np.integer[Any]]:
+    return np.int32 if size < 2**31 else np.int64
+
+
+def _histogram(values: IntArray) -> dict[int, int]:
+    counts = np.bincount(values)
+    return {int(v): int(c) for v, c in enumerate(counts) if c}
+
+
+def _peel(
+    succ: IntArray, degree: npt.NDArray[np.int32], progress: Progress | None
+) -> tuple[IntArray, list[int]]:
+    """Kahn's algorithm by rounds; returns the peeling order and the end offset of each round."""
+    size = succ.shape[0]
+    order = np.empty(size, dtype=succ.dtype)
+    frontier = np.flatnonzero(degree == 0).astype(succ.dtype)
+    bounds: list[int] = []
+    filled = 0
+    while frontier.size:
+        if len(bounds) >= RECURRENT:
+            raise ValueError(f"more than {RECURRENT} peeling rounds: transients too long to store")
+        order[filled:filled + frontier.size] = frontier
+        filled += frontier.size
+        bounds.append(filled)
+        if progress is not None:
+            progress.advance(frontier.size)
+        targets = succ[frontier]
+        if targets.size > size // 16:
+            hit = np.bincount(targets, minlength=size).astype(np.int32)
+            degree -= hit
+            frontier = np.flatnonzero((degree == 0) & (hit > 0)).astype(succ.dtype)
+        else:
+            uniq, counts = np.unique(targets, return_counts=True)
+            degree[uniq] -= counts.astype(np.int32)
+            frontier = uniq[degree[uniq] == 0]
+    return order[:filled], bounds
+
+
+def _rounds(bounds: list[int]) -> list[tuple[int, int]]:
+    return list(zip([0, *bounds], bounds, strict=False))
+
+
+def _label_cycles(
+    succ: IntArray, recurrent: IntArray
+) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], npt.NDArray[np.int32]]:
+    """Cycles of ``succ`` restricted to the recurrent states, where it is a permutation.
+
+    Each cycle is labelled by its smallest state (pointer doubling of the minimum);
+    a state's position on its cycle is the number of steps from that smallest state
+    (list ranking by pointer jumping).  Returns the recurrent states sorted by
+    (cycle, position), the start offset of each cycle in it, and every recurrent
+    state's cycle number.
+    """
+    count = recurrent.size
+    local = np.searchsorted(recurrent, succ[recurrent])
+    label, jump = np.arange(count), local
+    for _ in range(max(1, count.bit_length())):
+        label = np.minimum(label, label[jump])
+        jump = jump[jump]
+    leaders, cycle_of = np.unique(label, return_inverse=True)
+    is_leader = label == np.arange(count)
+    to_leader = np.where(is_leader, 0, 1)  # steps forward to the cycle's smallest state
+    jump = np.where(is_leader, np.arange(count), local)
+    for _ in range(max(1, count.bit_length())):
+        to_leader = to_leader + to_leader[jump]
+        jump = jump[jump]
+    period = np.bincount(cycle_of)
+    position = np.where(is_leader, 0, period[cycle_of] - to_leader)
+    ordered = recurrent[np.lexsort((position, cycle_of))].astype(np.int64)
+    starts = np.concatenate(([0], np.cumsum(period)[:-1])).astype(np.int64)
+    del leaders
+    return ordered, starts, cycle_of.astype(np.int32)
+
+
+def _settle_backwards(
+    succ: IntArray, order: IntArray, bounds: list[int], attractor: npt.NDArray[np.int32]
+) -> npt.NDArray[np.uint16]:
+    """Attractor and transient length of the peeled states, last round first."""
+    depth = np.zeros(succ.shape[0], dtype=np.uint16)
+    for a, b in reversed(_rounds(bounds)):
+        states = order[a:b]
+        nxt = succ[states]
+        attractor[states] = attractor[nxt]
+        depth[states] = depth[nxt] + 1
+    return depth

@@ -1,0 +1,312 @@
+"""The exhaustive state-space engine: ``T`` on all of ``S(N, n)`` and its attractors and basins.
+
+:func:`explore` enumerates ``S(N, n)`` through :class:`~recurrence.indexing.StateIndex`,
+applies the batched step chunk by chunk to build the successor table, and
+analyses it as a functional graph (:mod:`recurrence.graph`).
+:func:`analyze_state_space` returns the summary a user reads (image cascade,
+Garden-of-Eden and recurrent counts, the attractor table, the exact ensemble
+``⟨V⟩``); :func:`state_graph` exports the graph to networkx.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import Any
+
+import networkx as nx
+import numpy as np
+import numpy.typing as npt
+
+from recurrence._progress import Progress
+from recurrence.batch import batch_step
+from recurrence.graph import RECURRENT, GraphAnalysis, analyze_functional_graph
+from recurrence.indexing import StateIndex, state_space_size
+from recurrence.model import ModelError, Ring, State, format_state
+from recurrence.theorem import ring_theorem_speed
+
+__all__ = [
+    "Attractor",
+    "Exploration",
+    "MemoryLimitError",
+    "StateSpace",
+    "analyze_state_space",
+    "available_memory",
+    "estimate_memory",
+    "explore",
+    "state_graph",
+    "state_space_size",
+    "successor_table",
+]
+
+CHUNK = 1 << 17
+"""States per batched-step chunk."""
+
+GRAPH_LIMIT = 2_000_000
+"""Largest state space :func:`state_graph` builds (networkx needs about 500 bytes per edge)."""
+
+
+class MemoryLimitError(ModelError):
+    """A run whose memory estimate exceeds the limit; refused before allocating anything."""
+
+
+@dataclass(frozen=True)
+class Attractor:
+    """One cycle of ``T`` on ``S(N, n)``.
+
+    Attributes
+    ----------
+    period : int
+        ``λ``.
+    mean_speed, flux : Fraction
+        ``⟨V⟩`` and ``J = ρ⟨V⟩`` on the cycle (MODEL.md, "Speeds, orbits, averages").
+    basin_size : int
+        The number of states of ``S(N, n)`` whose orbit ends on this cycle.
+    state : State
+        A representative: the cycle's state of smallest index.
+    """
+
+    period: int
+    mean_speed: Fraction | None
+    flux: Fraction
+    basin_size: int
+    state: State
+
+
+@dataclass(frozen=True)
+class StateSpace:
+    """The summary of ``T`` on ``S(N, n)``, in the spirit of DDLab's basin-field table."""
+
+    ring: Ring
+    cars: int
+    size: int
+    image_sizes: tuple[int, ...]
+    garden_of_eden: int
+    recurrent: int
+    attractors: tuple[Attractor, ...]
+    max_transient: int
+    transient_histogram: dict[int, int]
+    in_degree_histogram: dict[int, int]
+    ensemble_mean_speed: Fraction | None
+    theorem: Fraction | None
+
+    @property
+    def density(self) -> Fraction:
+        return Fraction(self.cars, self.ring.sites)
+
+
+@dataclass(frozen=True, eq=False)
+class Exploration:
+    """``T`` on all of ``S(N, n)``: the index, the successor table, each state's moves, the graph."""
+
+    ring: Ring
+    cars: int
+    index: StateIndex
+    successor: npt.NDArray[np.integer[Any]]
+    moves: npt.NDArray[np.integer[Any]]
+    graph: GraphAnalysis
+
+    def state(self, i: int) -> State:
+        """The state with index ``i``."""
+        return self.index.unrank(int(i))
+
+    def recurrent_indices(self) -> npt.NDArray[np.int64]:
+        """Indices of the recurrent states, cycle by cycle."""
+        return self.graph.cycle_states
+
+    def in_image(self, k: int) -> npt.NDArray[np.bool_]:
+        """Mask of ``T^k(S)``: the states with a chain of ``k`` preimages."""
+        return self.graph.height >= min(k, RECURRENT)
+
+    def attractors(self) -> tuple[Attractor, ...]:
+        """The attractor table, cycles numbered by their smallest state."""
+        g = self.graph
+        sums = np.add.reduceat(self.moves[g.cycle_states].astype(np.int64), g.cycle_starts)
+        out = []
+        for i, (period, basin) in enumerate(zip(g.periods, g.basin_sizes, strict=True)):
+            total = int(sums[i])
+            speed = Fraction(total, self.cars * period) if self.cars else None
+            rep = self.state(int(g.cycle_states[g.cycle_starts[i]]))
+            out.append(Attractor(period, speed, Fraction(total, self.ring.sites * period), basin, rep))
+        return tuple(out)
+
+    def summary(self) -> StateSpace:
+        """The :class:`StateSpace` table."""
+        g, attractors = self.graph, self.attractors()
+        ensemble: Fraction | None = None
+        if self.cars:
+            total = Fraction(0)
+            for a in attractors:
+                total += a.basin_size * (a.mean_speed or Fraction(0))
+            ensemble = total / g.size
+        return StateSpace(self.ring, self.cars, g.size, g.image_sizes, g.garden_of_eden, g.recurrent,
+                          attractors, g.max_transient, g.transient_histogram, g.in_degree_histogram,
+                          ensemble, ring_theorem_speed(self.ring, self.cars))
+
+
+def estimate_memory(ring: Ring, cars: int) -> int:
+    """Peak bytes :func:`explore` needs for ``S(N, n)`` (an upper estimate).
+
+    Per state: the successor (4 or 8 bytes), the moves (1–4), and the graph
+    analysis (in-degrees 4, peeling order 4–8, a temporary count 8, heights 2,
+    attractor 4, depth 2); plus the chunk buffers of the batched step.
+
+    >>> estimate_memory(Ring.uniform(28, 2, vmax=3, t_wait=1), 14) // 2**20
+    2634
+    """
+    size = state_space_size(ring, cars)
+    index_bytes = 4 if size < 2**31 else 8
+    per_state = 2 * index_bytes + _moves_dtype(ring, cars)().itemsize + 4 + 8 + 2 + 4 + 2
+    chunk = min(size, CHUNK) * ring.sites * 24
+    return size * per_state + chunk + 64 * 2**20
+
+
+def available_memory() -> int:
+    """Bytes of memory available now (``MemAvailable``), or the physical memory if unknown."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+
+
+def _check_memory(ring: Ring, cars: int, max_memory: int | None) -> None:
+    need = estimate_memory(ring, cars)
+    limit = int(0.8 * available_memory()) if max_memory is None else max_memory
+    if need > limit:
+        raise MemoryLimitError(
+            f"S({ring.sites}, {cars}) has {state_space_size(ring, cars):,} states and needs about "
+            f"{_gib(need)} of memory; the limit is {_gib(limit)} (raise it with --max-memory)"
+        )
+
+
+def _gib(n: int) -> str:
+    return f"{n / 2**30:.2f} GiB"
+
+
+def _moves_dtype(ring: Ring, cars: int) -> type[np.unsignedinteger[Any]]:
+    most = cars * min(ring.vmax, max(ring.sites - 1, 0))
+    return np.uint8 if most < 2**8 else (np.uint16 if most < 2**16 else np.uint32)
+
+
+def successor_table(
+    ring: Ring, cars: int, *, progress: bool | None = False
+) -> tuple[npt.NDArray[np.integer[Any]], npt.NDArray[np.integer[Any]]]:
+    """``T`` on every state of ``S(N, n)``: successor indices and each state's total moves.
+
+    Examples
+    --------
+    >>> succ, moves = successor_table(Ring.uniform(4, 1, vmax=2, t_wait=0), 1)
+    >>> succ.tolist(), moves.tolist()  # index 3 is [1]000, index 0 is [0]001
+    ([3, 3, 0, 1], [1, 2, 2, 2])
+    """
+    index = StateIndex(ring, cars)
+    size = index.size
+    succ = np.empty(size, dtype=np.int32 if size < 2**31 else np.int64)
+    moves = np.empty(size, dtype=_moves_dtype(ring, cars))
+    with Progress(size, f"T on S({ring.sites},{cars})", progress) as bar:
+        for start in range(0, size, CHUNK):
+            ids = np.arange(start, min(size, start + CHUNK), dtype=np.int64)
+            occ, wait = index.unrank_batch(ids)
+            new_occ, new_wait, mv = batch_step(ring, occ, wait)
+            succ[start:start + ids.size] = index.rank_batch(new_occ, new_wait)
+            moves[start:start + ids.size] = mv
+            bar.advance(ids.size)
+    return succ, moves  # type: ignore[return-value]
+
+
+def explore(
+    ring: Ring, cars: int, *, max_memory: int | None = None, progress: bool | None = False
+) -> Exploration:
+    """Enumerate ``S(N, n)``, apply ``T`` to all of it and analyse the functional graph.
+
+    Parameters
+    ----------
+    max_memory : int, optional
+        Refuse (before allocating) when the estimate exceeds this many bytes;
+        default 80% of the memory available now.
+    progress : bool or None
+        Draw progress bars; ``None`` draws them only on a terminal.
+
+    Raises
+    ------
+    MemoryLimitError
+        If the run would not fit.
+
+    Examples
+    --------
+    >>> e = explore(Ring.uniform(12, 2, vmax=3, t_wait=2), 6)
+    >>> e.graph.size, e.graph.recurrent
+    (3612, 27)
+    """
+    _check_memory(ring, cars, max_memory)
+    succ, moves = successor_table(ring, cars, progress=progress)
+    with Progress(succ.size, "basins", progress) as bar:
+        graph = analyze_functional_graph(succ, bar)
+    return Exploration(ring, cars, StateIndex(ring, cars), succ, moves, graph)
+
+
+def analyze_state_space(
+    ring: Ring, cars: int, *, max_memory: int | None = None, progress: bool | None = False
+) -> StateSpace:
+    """The basin-field summary of ``T`` on ``S(N, n)``.
+
+    Examples
+    --------
+    The second worked example's ring with its six cars:
+
+    >>> ss = analyze_state_space(Ring.uniform(12, 2, vmax=3, t_wait=2), 6)
+    >>> ss.size, ss.recurrent, len(ss.attractors), ss.ensemble_mean_speed, ss.theorem
+    (3612, 27, 9, Fraction(2, 3), Fraction(2, 3))
+    """
+    return explore(ring, cars, max_memory=max_memory, progress=progress).summary()
+
+
+def state_graph(ring: Ring, cars: int, part: str | int = "all") -> Any:
+    """The state graph ``s -> T(s)`` as a ``networkx.DiGraph`` with text-notation labels.
+
+    Parameters
+    ----------
+    part : "all", "recurrent" or int
+        Every state, only the recurrent states, or the basin of attractor ``part``.
+
+    Node attributes: ``index``, ``recurrent``, ``garden_of_eden``, ``attractor``.
+
+    Examples
+    --------
+    >>> g = state_graph(Ring(3, (0,), vmax=1, t_wait=0), 1)
+    >>> sorted(g.edges)
+    [('[0]01', '[1]00'), ('[0]10', '[0]01'), ('[1]00', '[0]10')]
+    """
+    if state_space_size(ring, cars) > GRAPH_LIMIT:
+        raise MemoryLimitError(
+            f"S({ring.sites}, {cars}) has {state_space_size(ring, cars):,} states; networkx needs about "
+            f"500 bytes per edge, so state_graph stops at {GRAPH_LIMIT:,}"
+        )
+    e = explore(ring, cars)
+    keep = _part_mask(e, part)
+    labels = [format_state(ring, e.state(i)) for i in range(e.graph.size)]
+    g = nx.DiGraph()
+    height, attractor = e.graph.height, e.graph.attractor
+    for i in np.flatnonzero(keep).tolist():
+        g.add_node(labels[i], index=i, recurrent=bool(height[i] == RECURRENT),
+                   garden_of_eden=bool(height[i] == 0), attractor=int(attractor[i]))
+    for i in np.flatnonzero(keep).tolist():
+        j = int(e.successor[i])
+        if keep[j]:
+            g.add_edge(labels[i], labels[j])
+    return g
+
+
+def _part_mask(e: Exploration, part: str | int) -> npt.NDArray[np.bool_]:
+    if part == "all":
+        return np.ones(e.graph.size, dtype=np.bool_)
+    if part == "recurrent":
+        return np.asarray(e.graph.height == RECURRENT)
+    if isinstance(part, int) and not isinstance(part, bool) and 0 <= part < e.graph.cycle_count:
+        return np.asarray(e.graph.attractor == part)
+    raise ModelError(f"part must be 'all', 'recurrent' or an attractor index 0..{e.graph.cycle_count - 1}")

@@ -1,0 +1,114 @@
+"""Tests of recurrence.graph: the numpy analysis, a naive one and networkx must agree."""
+
+from __future__ import annotations
+
+import networkx as nx
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from recurrence.graph import RECURRENT, GraphAnalysis, analyze_functional_graph
+from recurrence.model import Ring
+from recurrence.statespace import successor_table
+from tests.small_rings import ring_id, small_rings
+
+
+def _naive(succ: list[int]) -> dict[str, object]:
+    """Everything the analysis reports, by the most direct method."""
+    size = len(succ)
+    images, current = [size], set(range(size))
+    while True:
+        nxt = {succ[s] for s in current}
+        if len(nxt) == len(current):
+            break
+        images.append(len(nxt))
+        current = nxt
+    recurrent = current
+    cycles = {}
+    for s in recurrent:
+        cyc, x = [s], succ[s]
+        while x != s:
+            cyc.append(x)
+            x = succ[x]
+        start = cyc.index(min(cyc))
+        cycles[min(cyc)] = cyc[start:] + cyc[:start]
+    order = sorted(cycles)
+    depth, attractor = [], []
+    for s in range(size):
+        d, x = 0, s
+        while x not in recurrent:
+            x, d = succ[x], d + 1
+        depth.append(d)
+        attractor.append(order.index(min(cycles[min(k for k, c in cycles.items() if x in c)])))
+    indeg = [0] * size
+    for s in succ:
+        indeg[s] += 1
+    return {"images": tuple(images), "cycles": [cycles[k] for k in order], "depth": depth,
+            "attractor": attractor, "indeg": indeg, "recurrent": recurrent}
+
+
+def _hist(values: list[int]) -> dict[int, int]:
+    out: dict[int, int] = {}
+    for v in values:
+        out[v] = out.get(v, 0) + 1
+    return dict(sorted(out.items()))
+
+
+def _check_against_naive(succ: list[int], g: GraphAnalysis) -> None:
+    n = _naive(succ)
+    assert g.image_sizes == n["images"]
+    assert [g.cycle(i).tolist() for i in range(g.cycle_count)] == n["cycles"]
+    assert g.attractor.tolist() == n["attractor"]
+    assert g.transient_histogram == _hist(n["depth"])  # type: ignore[arg-type]
+    assert g.in_degree_histogram == _hist(n["indeg"])  # type: ignore[arg-type]
+    assert set(np.flatnonzero(g.height == RECURRENT).tolist()) == n["recurrent"]
+    # h(s) >= k iff s in T^k(S): check the height against iterated images
+    current = set(range(len(succ)))
+    for k in range(len(n["images"]) + 1):  # type: ignore[arg-type]
+        assert set(np.flatnonzero(g.height >= k).tolist()) == current
+        current = {succ[s] for s in current}
+
+
+def _check_against_networkx(succ: list[int], g: GraphAnalysis) -> None:
+    dg = nx.DiGraph()
+    dg.add_nodes_from(range(len(succ)))
+    dg.add_edges_from(enumerate(succ))
+    cycles = {frozenset(c) for c in nx.attracting_components(dg)}
+    assert cycles == {frozenset(g.cycle(i).tolist()) for i in range(g.cycle_count)}
+    basins = sorted(len(c) for c in nx.weakly_connected_components(dg))
+    assert basins == sorted(g.basin_sizes)
+    for comp in nx.weakly_connected_components(dg):
+        assert len({int(g.attractor[s]) for s in comp}) == 1  # one attractor per basin
+    assert _hist([d for _, d in dg.in_degree()]) == g.in_degree_histogram
+
+
+@given(st.lists(st.integers(0, 10**6), min_size=1, max_size=80))
+def test_random_functional_graphs(raw: list[int]) -> None:
+    succ = [x % len(raw) for x in raw]
+    g = analyze_functional_graph(np.array(succ))
+    _check_against_naive(succ, g)
+    _check_against_networkx(succ, g)
+
+
+@pytest.mark.parametrize("ring", list(small_rings(6))[::3], ids=ring_id)
+def test_state_graphs_of_small_rings(ring: Ring) -> None:
+    for cars in range(ring.sites + 1):
+        succ, _ = successor_table(ring, cars)
+        g = analyze_functional_graph(succ)
+        _check_against_naive(succ.tolist(), g)
+        _check_against_networkx(succ.tolist(), g)
+
+
+def test_large_first_round_uses_the_same_peeling() -> None:
+    """A graph whose Garden-of-Eden layer is most of the states (the bincount branch)."""
+    rng = np.random.default_rng(3)
+    succ = rng.integers(0, 50, size=2000)
+    g = analyze_functional_graph(succ)
+    _check_against_naive(succ.tolist(), g)
+
+
+@pytest.mark.parametrize("bad", [[], [0, 2], [-1]])
+def test_bad_tables(bad: list[int]) -> None:
+    with pytest.raises(ValueError, match="successor"):
+        analyze_functional_graph(np.array(bad, dtype=np.int64))
