@@ -18,6 +18,7 @@ from recurrence import __version__
 from recurrence._exact import exact, parse_fraction
 from recurrence.model import ModelError, Ring, format_state, parse_state
 from recurrence.orbits import analyze_orbit, spacetime_diagram
+from recurrence.statespace import StateSpace, analyze_state_space
 from recurrence.theorem import (
     critical_densities,
     mean_speed,
@@ -27,7 +28,15 @@ from recurrence.theorem import (
     theorem_case,
 )
 
-__all__ = ["UsageError", "build_parser", "main"]
+__all__ = [
+    "UsageError",
+    "add_resource_arguments",
+    "add_ring_arguments",
+    "build_parser",
+    "main",
+    "print_json",
+    "ring_from_args",
+]
 
 
 class UsageError(Exception):
@@ -223,4 +232,80 @@ def _case_text(case: str) -> str:
             "c": "t_wait > 0 and 1/d != 1 mod V_max"}[case]
 
 
-_SUBCOMMANDS: list[Callable[[Any], None]] = [_add_orbit, _add_theorem]
+# --- states ------------------------------------------------------------------------------------
+
+
+def _memory(text: str) -> int:
+    """``"3G"``, ``"500M"``, ``"64K"`` or a byte count."""
+    units = {"K": 2**10, "M": 2**20, "G": 2**30, "T": 2**40}
+    t = text.strip().upper().removesuffix("IB").removesuffix("B")
+    try:
+        return int(float(t[:-1]) * units[t[-1]]) if t and t[-1] in units else int(t)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a size like 3G or 500M, got {text!r}") from None
+
+
+def add_resource_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add ``--max-memory`` and ``--quiet``."""
+    parser.add_argument("--max-memory", type=_memory, metavar="SIZE",
+                        help="refuse runs estimated above this (default: 80%% of available memory)")
+    parser.add_argument("--quiet", action="store_true", help="no progress bars")
+
+
+def _add_states(sub: Any) -> None:
+    p = sub.add_parser("states", help="the whole state space S(N, n): cascade, attractors, basins",
+                       description="Enumerate S(N, n), apply T to all of it and analyse the state graph.")
+    add_ring_arguments(p)
+    p.add_argument("--cars", type=int, required=True, metavar="n")
+    add_resource_arguments(p)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(handler=_run_states)
+
+
+def _run_states(args: argparse.Namespace) -> int:
+    ring = ring_from_args(args)
+    ss = analyze_state_space(ring, args.cars, max_memory=args.max_memory,
+                             progress=False if args.quiet else None)
+    if args.json:
+        print_json(_states_json(ss))
+        return 0
+    print(f"ring: N = {ring.sites}, booths at {list(ring.booths)}, V_max = {ring.vmax}, "
+          f"t_wait = {ring.t_wait}; n = {ss.cars} cars, rho = {ss.density}")
+    print(f"|S| = {ss.size:,}")
+    print("image cascade |T^k(S)|: " + ", ".join(f"{x:,}" for x in ss.image_sizes))
+    print(f"Garden-of-Eden states: {ss.garden_of_eden:,}; recurrent states: {ss.recurrent:,}; "
+          f"max transient: {ss.max_transient}")
+    print(f"attractors: {len(ss.attractors)}")
+    print(f"  {'#':>4}  {'period':>6}  {'<V>':>8}  {'basin':>12}  {'share':>8}  state")
+    for i, a in enumerate(ss.attractors[:40]):
+        share = Fraction(a.basin_size, ss.size)
+        print(f"  {i:>4}  {a.period:>6}  {exact(a.mean_speed) or '-':>8}  {a.basin_size:>12,}  "
+              f"{float(share):>8.2%}  {format_state(ring, a.state)}")
+    if len(ss.attractors) > 40:
+        print(f"  ... {len(ss.attractors) - 40} more (use --json for all)")
+    print("in-degree histogram: " + ", ".join(f"{k}: {v:,}" for k, v in ss.in_degree_histogram.items()))
+    print(f"ensemble <V> = {exact(ss.ensemble_mean_speed)}; "
+          f"Theorem 1: {exact(ss.theorem) if ss.theorem is not None else 'n/a'}")
+    return 0
+
+
+def _states_json(ss: StateSpace) -> dict[str, Any]:
+    return {
+        "states": ss.size,
+        "image_sizes": list(ss.image_sizes),
+        "garden_of_eden": ss.garden_of_eden,
+        "recurrent": ss.recurrent,
+        "attractors": [
+            {"period": a.period, "mean_speed": exact(a.mean_speed), "basin_size": a.basin_size,
+             "state": format_state(ss.ring, a.state)}
+            for a in ss.attractors
+        ],
+        "max_transient": ss.max_transient,
+        "in_degree_histogram": {str(k): v for k, v in ss.in_degree_histogram.items()},
+        "transient_histogram": {str(k): v for k, v in ss.transient_histogram.items()},
+        "ensemble_mean_speed": exact(ss.ensemble_mean_speed),
+        "theorem": exact(ss.theorem),
+    }
+
+
+_SUBCOMMANDS: list[Callable[[Any], None]] = [_add_orbit, _add_theorem, _add_states]
