@@ -1,0 +1,319 @@
+"""The batched car-major engine behind :mod:`recurrence.ensemble` (private).
+
+A batch is ``R`` states of one ring with the same number ``n`` of cars, stored
+car-major: ``pos[r, i]`` is the site of car ``i`` of row ``r`` and
+``wait[r, i]`` its wait (``0`` off booths).  Every row is kept *canonical*:
+positions strictly increasing, so two rows hold the same state exactly when
+their ``pos`` and ``wait`` rows are equal element by element.
+
+:func:`step` applies MODEL.md's ``T`` to every row at once; :func:`orbits` runs
+Brent's cycle detection on every row, retiring rows as they close.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from recurrence.model import EMPTY, ModelError, Ring, State
+
+__all__ = ["Batch", "Outcome", "Tables", "decode", "encode", "orbits", "step"]
+
+IntArray = npt.NDArray[np.int64]
+Pos = npt.NDArray[np.int32]
+
+
+@dataclass(frozen=True)
+class Tables:
+    """Per-site tables of one ring, precomputed once.
+
+    ``cap[x] = min(V_max, b(x))`` (``b`` the distance to the nearest booth
+    strictly ahead, ``V_max`` when there is none) and ``arrive[x]`` the wait a
+    car gets when it moves onto ``x`` (``t_wait`` on booths, ``0`` elsewhere).
+    """
+
+    sites: int
+    cap: Pos
+    arrive: Pos
+    vmax: int
+
+    @classmethod
+    def of(cls, ring: Ring) -> Tables:
+        sites = ring.sites
+        if sites >= 2**30:
+            raise ModelError(f"rings of {sites} sites are too large for the batched engine")
+        cap = np.full(sites, min(ring.vmax, sites), dtype=np.int32)
+        if ring.booths:
+            booths = np.asarray(ring.booths, dtype=np.int64)
+            x = np.arange(sites, dtype=np.int64)
+            # nearest booth strictly ahead: first booth > x, else the first booth + N
+            ahead = np.concatenate([booths, booths[:1] + sites])
+            k = np.searchsorted(booths, x, side="right")
+            cap = np.minimum(cap, (ahead[k] - x).astype(np.int32))
+        arrive = np.zeros(2 * sites, dtype=np.int32)  # also indexed by x + v < 2N
+        arrive[list(ring.booths)] = ring.t_wait
+        arrive[[b + sites for b in ring.booths]] = ring.t_wait
+        return cls(sites, cap, arrive, int(cap.max(initial=0)))
+
+
+@dataclass
+class Batch:
+    """``R`` canonical rows of car positions and waits (mutable working arrays)."""
+
+    pos: Pos
+    wait: Pos
+
+    @property
+    def rows(self) -> int:
+        return int(self.pos.shape[0])
+
+    def take(self, index: npt.NDArray[Any]) -> Batch:
+        return Batch(self.pos[index], self.wait[index])
+
+    def copy(self) -> Batch:
+        return Batch(self.pos.copy(), self.wait.copy())
+
+
+def encode(ring: Ring, states: list[State]) -> Batch:
+    """The canonical batch of ``states`` (all with the same number of cars)."""
+    counts = {s.n_cars for s in states}
+    if len(counts) > 1:
+        raise ModelError(f"all states of a batch must have the same number of cars, got {sorted(counts)}")
+    n = counts.pop() if counts else 0
+    pos = np.empty((len(states), n), dtype=np.int32)
+    wait = np.empty((len(states), n), dtype=np.int32)
+    for r, s in enumerate(states):
+        if len(s.cells) != ring.sites:
+            raise ModelError(f"state {r} has {len(s.cells)} sites but the ring has {ring.sites}")
+        cells = np.asarray(s.cells, dtype=np.int32)
+        cars = np.flatnonzero(cells != EMPTY)
+        pos[r], wait[r] = cars, cells[cars]
+    return Batch(pos, wait)
+
+
+def decode(ring: Ring, batch: Batch) -> list[State]:
+    """The states of a batch."""
+    out = []
+    for pos, wait in zip(batch.pos, batch.wait, strict=True):
+        cells = np.full(ring.sites, EMPTY, dtype=np.int64)
+        cells[pos] = wait
+        out.append(State(tuple(cells.tolist())))
+    return out
+
+
+def step(tab: Tables, batch: Batch) -> tuple[Batch, Pos, IntArray]:
+    """One timestep ``T`` of every row: ``(next batch, speeds, moves per row)``.
+
+    ``speeds[r, i]`` is the speed of car ``i`` of row ``r`` (cars in increasing
+    site order at time ``t``, as :class:`recurrence.model.StepResult` has them).
+    Masks enter as 0/1 factors rather than through ``np.where``: on random
+    masks the arithmetic is several times faster.
+    """
+    pos, wait = batch.pos, batch.wait
+    rows, n = pos.shape
+    stay = np.maximum(wait - 1, 0)  # rule 4 for a car that does not move
+    if n == 0 or n == tab.sites:  # nobody can move: waits run down
+        return Batch(pos.copy(), stay), np.zeros_like(pos), np.zeros(rows, np.int64)
+    speeds = _speeds(tab, pos, wait)
+    new = pos + speeds
+    new_wait = stay + np.take(tab.arrive, new) * (speeds > 0)
+    _wrap(tab, new, new_wait)
+    return Batch(new, new_wait), speeds, speeds.sum(axis=1, dtype=np.int64)
+
+
+def _speeds(tab: Tables, pos: Pos, wait: Pos) -> Pos:
+    """Rules 1-3 for every car of every row (``0 < n < N``, so every row has a leader).
+
+    Each car's own bound ``e`` is ``0`` when it waits, ``min(cap, gap)`` for a
+    leader and ``cap`` otherwise; its speed is the minimum of ``e`` from the car
+    up to its cluster's leader (the green wave settled backwards).
+    """
+    n = pos.shape[1]
+    gap = np.empty_like(pos)
+    np.subtract(pos[:, 1:], pos[:, :-1], out=gap[:, :-1])
+    gap[:, -1] = pos[:, 0] + (tab.sites - 1) - pos[:, -1]
+    gap[:, :-1] -= 1
+    follower = gap == 0
+    own: Pos = np.minimum(np.take(tab.cap, pos), gap + follower * np.int32(tab.vmax))
+    own *= wait == 0
+    followers = int(np.count_nonzero(follower))
+    if followers == 0:
+        return own
+    if followers * 5 < follower.size:
+        return _pointer_jump(own, follower)
+    return _segmented_scan(own, follower, tab.vmax, n)
+
+
+def _pointer_jump(own: Pos, follower: npt.NDArray[np.bool_]) -> Pos:
+    """Suffix minima by pointer doubling over the followers only (few followers).
+
+    Invariant: ``val[i] = min(own[i .. ptr[i]-1])``; a follower whose pointer
+    reaches its leader is final.  ``ceil(log2(longest cluster))`` rounds.
+    """
+    n = own.shape[1]
+    val = own.ravel()  # a copy-free view; ``own`` is ours
+    todo = np.flatnonzero(follower.ravel())
+    ptr = todo + 1
+    ptr[todo % n == n - 1] -= n  # the car ahead of the last car is car 0 of the row
+    nxt = np.arange(val.size, dtype=np.int64)
+    nxt[todo] = ptr
+    is_leader = ~follower.ravel()
+    while todo.size:
+        ahead = nxt[todo]
+        val[todo] = np.minimum(val[todo], val[ahead])
+        nxt[todo] = nxt[ahead]
+        todo = todo[~is_leader[ahead]]
+    return own
+
+
+def _segmented_scan(own: Pos, follower: npt.NDArray[np.bool_], vmax: int, n: int) -> Pos:
+    """Suffix minima by one ``minimum.accumulate`` over the reversed cars (many followers).
+
+    Every cluster is lifted by an offset that decreases cluster by cluster in
+    the reversed order, so the running minimum restarts at each leader.  The
+    cars behind a row's last leader belong to the cluster of car 0's leader,
+    across the end of the array: they take at most car 0's speed.
+    """
+    dtype = np.int32 if (vmax + 1) * (n + 1) < 2**31 else np.int64
+    cluster: IntArray = np.cumsum(~follower[:, ::-1], axis=1, dtype=dtype)
+    lift = (n - cluster) * (vmax + 1)
+    rev: IntArray = np.add(own[:, ::-1], lift)
+    np.minimum.accumulate(rev, axis=1, out=rev)
+    rev -= lift
+    speeds = np.ascontiguousarray(rev[:, ::-1], dtype=np.int32)
+    tail = cluster[:, ::-1] == 0
+    np.minimum(speeds, speeds[:, :1] + (~tail) * np.int32(vmax + 1), out=speeds)
+    return speeds
+
+
+def _wrap(tab: Tables, pos: Pos, wait: Pos) -> None:
+    """Bring positions ``>= N`` back and rotate those rows so positions increase again.
+
+    Only the last ``min(n, V_max)`` cars can cross site ``N-1`` in one step, and
+    the cars that did are a suffix of the row (no overtaking): rotating the row
+    right by their number makes it canonical.
+    """
+    n = pos.shape[1]
+    last = pos[:, n - min(n, tab.vmax):]
+    over = last >= tab.sites
+    last -= over * np.int32(tab.sites)
+    counts = over.sum(axis=1)
+    for r in np.flatnonzero(counts).tolist():
+        w = int(counts[r])
+        pos[r] = np.concatenate((pos[r, n - w:], pos[r, : n - w]))
+        wait[r] = np.concatenate((wait[r, n - w:], wait[r, : n - w]))
+
+
+def equal_rows(a: Batch, b: Batch) -> npt.NDArray[np.bool_]:
+    """Row-wise exact equality of two batches of the same shape."""
+    same: npt.NDArray[np.bool_] = (a.pos == b.pos).all(axis=1)
+    if same.any():
+        same[same] = (a.wait[same] == b.wait[same]).all(axis=1)
+    return same
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """Per-row results of :func:`orbits` (``-1`` for rows left open)."""
+
+    transient: IntArray
+    period: IntArray
+    cycle_moves: IntArray
+    steps: IntArray
+
+
+Progress = Callable[[str, int], None]
+"""Called once per batched step with the phase (``"period"`` or ``"transient"``) and
+the number of rows still running in it."""
+
+
+def orbits(tab: Tables, x0: Batch, max_steps: int | None, progress: Progress | None) -> Outcome:
+    """Brent's method on every row; a row not closed within ``max_steps`` steps stays open.
+
+    Brent detects a cycle at step ``2^k - 1 + λ`` for the first ``k`` with
+    ``2^k - 1 >= μ`` and ``2^k >= λ`` (so before step ``2 max(μ, λ) + λ``); a row
+    not detected within ``max_steps`` steps is left open (``-1`` in every field
+    but ``steps``).  A closed row costs ``λ + 2μ`` further steps in phase 2.
+
+    Phase 1 finds each row's period ``λ`` and the moves of one period (the hare's
+    last ``λ`` steps run from the tortoise, which is on the cycle); phase 2
+    finds ``μ`` by running a tortoise from ``x0`` and a hare ``λ`` steps ahead.
+    """
+    rows = x0.rows
+    period = np.full(rows, -1, np.int64)
+    moves = np.full(rows, -1, np.int64)
+    steps = np.zeros(rows, np.int64)
+    _find_periods(tab, x0, max_steps, period, moves, steps, progress)
+    transient = np.full(rows, -1, np.int64)
+    closed = np.flatnonzero(period >= 0)
+    if closed.size:
+        mu, extra = _find_transients(tab, x0.take(closed), period[closed], progress)
+        transient[closed] = mu
+        steps[closed] += extra
+    return Outcome(transient, period, moves, steps)
+
+
+def _find_periods(
+    tab: Tables, x0: Batch, max_steps: int | None, period: IntArray, moves: IntArray,
+    steps: IntArray, progress: Progress | None,
+) -> None:
+    """Phase 1 of Brent for all rows in lockstep (``power`` and ``lam`` are shared)."""
+    live = np.arange(x0.rows)
+    tortoise = x0.copy()
+    hare, _, acc = step(tab, x0)
+    power = lam = t = 1
+    while live.size:
+        same = equal_rows(tortoise, hare)
+        if same.any():
+            period[live[same]], moves[live[same]], steps[live[same]] = lam, acc[same], t
+            keep = ~same
+            live, tortoise, hare, acc = live[keep], tortoise.take(keep), hare.take(keep), acc[keep]
+        if progress is not None:
+            progress("period", int(live.size))
+        if max_steps is not None and t >= max_steps:
+            steps[live] = t
+            return
+        if power == lam:
+            tortoise, power, lam = hare.copy(), power * 2, 0
+            acc = np.zeros_like(acc)
+        hare, _, m = step(tab, hare)
+        acc += m
+        lam, t = lam + 1, t + 1
+
+
+def _find_transients(
+    tab: Tables, x0: Batch, period: IntArray, progress: Progress | None
+) -> tuple[IntArray, IntArray]:
+    """Phase 2 of Brent: ``μ`` of each row given its ``λ``; also the steps spent."""
+    order = np.argsort(-period, kind="stable")
+    lam = period[order]
+    hare = x0.take(order)
+    for t in range(int(lam[0]) if lam.size else 0):  # advance row r by lam[r]: a shrinking prefix
+        k = int(np.searchsorted(-lam, -t, side="left"))  # rows with lam > t
+        head, _, _ = step(tab, Batch(hare.pos[:k], hare.wait[:k]))
+        hare.pos[:k], hare.wait[:k] = head.pos, head.wait
+        if progress is not None:
+            progress("transient", int(lam.size))
+    live = np.arange(lam.size)
+    tortoise = x0.take(order)
+    mu = np.zeros(lam.size, np.int64)
+    t = 0
+    while live.size:
+        same = equal_rows(tortoise, hare)
+        if same.any():
+            mu[live[same]] = t
+            keep = ~same
+            live, tortoise, hare = live[keep], tortoise.take(keep), hare.take(keep)
+        if progress is not None:
+            progress("transient", int(live.size))
+        if not live.size:
+            break
+        tortoise, hare = step(tab, tortoise)[0], step(tab, hare)[0]
+        t += 1
+    out_mu = np.empty_like(mu)
+    out_mu[order] = mu
+    return out_mu, period + 2 * out_mu

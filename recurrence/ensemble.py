@@ -1,0 +1,690 @@
+"""Large rings: batched exact orbits of many states toward the thermodynamic limit.
+
+Theorem 1 of Chau, Xu and Liu speaks of the thermodynamic limit, exhaustive
+enumeration stops near 30 sites.  This module evolves ``K`` states of one ring
+together in numpy, car-major (one array row per state: the sorted car sites and
+their waits), and runs Brent's cycle detection on every row, so that rings of
+thousands of sites give their exact transient ``μ``, period ``λ`` and exact
+``⟨V⟩`` on the attractor from many initial configurations.
+
+- :func:`batch_step` is MODEL.md's ``T`` on a batch (tested equal to
+  :func:`recurrence.model.step` state by state);
+- :func:`batch_orbits` gives every state's :class:`RowOrbit` (tested equal to
+  :func:`recurrence.orbits.analyze_orbit` state by state); states are compared
+  exactly, rows that have closed stop costing work, and a row not closed within
+  ``max_steps`` steps is reported open, never dropped;
+- :func:`random_states`, :func:`random_ensemble` and :func:`states_ensemble`
+  build an :class:`EnsembleResult` from seeded random initial states or from a
+  given list; :func:`finite_size_scan` grows ``N`` at fixed ``d_booth``,
+  ``V_max``, ``t_wait`` and ``ρ``.
+
+References
+----------
+.. [1] H. F. Chau, H. Xu and L.-G. Liu, "Exactly solvable single lane highway
+   traffic model with tollbooths", Theorem 1; ``shared/MODEL.md`` of this project.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from bisect import bisect_right
+from collections import Counter
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass
+from fractions import Fraction
+from itertools import accumulate
+from typing import Any, Literal
+
+import numpy as np
+
+from recurrence import _ensemble_engine as engine
+from recurrence._exact import exact
+from recurrence.model import ModelError, Ring, State, StepResult, format_state
+from recurrence.theorem import regime, ring_theorem_speed
+
+__all__ = [
+    "EnsembleResult",
+    "RowOrbit",
+    "Spread",
+    "Weighting",
+    "batch_orbits",
+    "batch_step",
+    "finite_size_scan",
+    "random_ensemble",
+    "random_states",
+    "states_ensemble",
+]
+
+Weighting = Literal["state", "placement"]
+"""How random initial states are drawn: ``"state"`` weighs every state of
+``S(N, n)`` equally (MODEL.md's ensemble: a placement with ``m`` booth cars
+counts ``(t_wait + 1)^m`` times); ``"placement"`` draws the ``n`` sites
+uniformly and then each booth car's wait uniformly."""
+
+_BYTES_PER_CAR = 4 * 2 * 10  # int32 site and wait, about ten live copies in the engine
+_BYTES_PER_SITE = 8 * 2  # the initial states kept as State tuples (and their decoding)
+
+
+@dataclass(frozen=True)
+class RowOrbit:
+    """The orbit of one state of a batch.
+
+    Attributes
+    ----------
+    index : int
+        The row's position in the batch.
+    initial : State
+        The state that was evolved.
+    cars : int
+        Number of cars ``n``.
+    transient, period : int or None
+        ``μ`` and ``λ``; ``None`` when the row did not close within the step bound.
+    cycle_moves : int or None
+        Total car movement over one period of the cycle.
+    steps : int
+        Applications of ``T`` spent on this row.
+
+    Examples
+    --------
+    >>> from recurrence.model import Ring, parse_state
+    >>> ring = Ring.uniform(12, 2, vmax=3, t_wait=2)
+    >>> row = batch_orbits(ring, [parse_state(ring, "[0]01110[1:1]00101")])[0]
+    >>> row.closed, row.transient, row.period, row.mean_speed
+    (True, 2, 3, Fraction(2, 3))
+    """
+
+    index: int
+    initial: State
+    cars: int
+    transient: int | None
+    period: int | None
+    cycle_moves: int | None
+    steps: int
+
+    @property
+    def closed(self) -> bool:
+        """Whether the orbit closed within the step bound."""
+        return self.period is not None
+
+    @property
+    def mean_speed(self) -> Fraction | None:
+        """``⟨V⟩ = cycle_moves / (n λ)``; ``None`` if open or the ring has no car."""
+        if self.period is None or self.cycle_moves is None or self.cars == 0:
+            return None
+        return Fraction(self.cycle_moves, self.cars * self.period)
+
+
+@dataclass(frozen=True)
+class Spread:
+    """Minimum, median (exact: the mean of the middle two for an even count) and maximum.
+
+    Examples
+    --------
+    >>> Spread.of([3, 1, 4, 2])
+    Spread(min=1, median=Fraction(5, 2), max=4)
+    """
+
+    min: int
+    median: Fraction
+    max: int
+
+    @classmethod
+    def of(cls, values: Iterable[int]) -> Spread:
+        """The spread of a non-empty collection of integers."""
+        v = sorted(values)
+        if not v:
+            raise ModelError("the spread of no values is undefined")
+        mid = len(v) // 2
+        median = Fraction(v[mid]) if len(v) % 2 else Fraction(v[mid - 1] + v[mid], 2)
+        return cls(v[0], median, v[-1])
+
+    def to_json(self) -> dict[str, Any]:
+        """``{"min": int, "median": "p/q", "max": int}``."""
+        return {"min": self.min, "median": exact(self.median), "max": self.max}
+
+
+@dataclass(frozen=True)
+class EnsembleResult:
+    """The orbits of an ensemble of states of one ring with ``n`` cars.
+
+    Attributes
+    ----------
+    ring : Ring
+    cars : int
+    rows : tuple of RowOrbit
+        Every sample, open ones included, in input order.
+    max_steps : int or None
+        The step bound the rows ran under.
+    seed : int or None
+        The seed of a random ensemble (``None`` for a given list).
+    weighting : str or None
+        How a random ensemble was drawn (see :data:`Weighting`).
+
+    Examples
+    --------
+    >>> from recurrence.model import Ring
+    >>> res = random_ensemble(Ring.uniform(20, 2, vmax=2, t_wait=1), 8, 5, seed=1)
+    >>> res.samples, res.closed, res.speeds, res.theorem
+    (5, 5, {Fraction(5, 4): 5}, Fraction(5, 4))
+    """
+
+    ring: Ring
+    cars: int
+    rows: tuple[RowOrbit, ...]
+    max_steps: int | None = None
+    seed: int | None = None
+    weighting: str | None = None
+
+    @property
+    def samples(self) -> int:
+        """Number of rows."""
+        return len(self.rows)
+
+    @property
+    def closed_rows(self) -> tuple[RowOrbit, ...]:
+        """The rows whose orbit closed."""
+        return tuple(r for r in self.rows if r.closed)
+
+    @property
+    def open_rows(self) -> tuple[RowOrbit, ...]:
+        """The rows not closed within ``max_steps``: reported, never averaged."""
+        return tuple(r for r in self.rows if not r.closed)
+
+    @property
+    def closed(self) -> int:
+        """Number of closed rows."""
+        return len(self.closed_rows)
+
+    @property
+    def open(self) -> int:
+        """Number of open rows."""
+        return self.samples - self.closed
+
+    @property
+    def density(self) -> Fraction:
+        """``ρ = n/N``."""
+        return Fraction(self.cars, self.ring.sites)
+
+    @property
+    def speeds(self) -> dict[Fraction, int]:
+        """Distinct attractor speeds of the closed rows → how many rows reached them."""
+        counts = Counter(r.mean_speed for r in self.closed_rows if r.mean_speed is not None)
+        return dict(sorted(counts.items()))
+
+    @property
+    def mean_speed(self) -> Fraction | None:
+        """Mean ``⟨V⟩`` over the closed rows (``None`` if none closed or ``n = 0``)."""
+        v = self._speed_values()
+        return sum(v, Fraction(0)) / len(v) if v else None
+
+    @property
+    def speed_variance(self) -> Fraction | None:
+        """Population variance of ``⟨V⟩`` over the closed rows, exactly."""
+        v, mean = self._speed_values(), self.mean_speed
+        if mean is None:
+            return None
+        return sum(((x - mean) ** 2 for x in v), Fraction(0)) / len(v)
+
+    @property
+    def speed_range(self) -> tuple[Fraction, Fraction] | None:
+        """``(min, max)`` of ``⟨V⟩`` over the closed rows."""
+        v = self._speed_values()
+        return (min(v), max(v)) if v else None
+
+    @property
+    def theorem(self) -> Fraction | None:
+        """Theorem 1's ``⟨V⟩`` for this ring and density (``None`` if it does not apply)."""
+        return ring_theorem_speed(self.ring, self.cars)
+
+    @property
+    def regime(self) -> str | None:
+        """The name of Theorem 1's piece for this density, e.g. ``"c3"``."""
+        if self.theorem is None:
+            return None
+        d = self.ring.booth_density
+        return regime(self.density, self.ring.vmax, self.ring.t_wait, d).name
+
+    @property
+    def mismatches(self) -> tuple[RowOrbit, ...]:
+        """Closed rows whose ``⟨V⟩`` differs from Theorem 1 (none when it does not apply)."""
+        if self.theorem is None:
+            return ()
+        return tuple(r for r in self.closed_rows if r.mean_speed != self.theorem)
+
+    @property
+    def transient(self) -> Spread | None:
+        """Spread of ``μ`` over the closed rows."""
+        return Spread.of(r.transient for r in self.closed_rows if r.transient is not None) \
+            if self.closed else None
+
+    @property
+    def period(self) -> Spread | None:
+        """Spread of ``λ`` over the closed rows."""
+        return Spread.of(r.period for r in self.closed_rows if r.period is not None) \
+            if self.closed else None
+
+    def _speed_values(self) -> list[Fraction]:
+        return [s for r in self.closed_rows if (s := r.mean_speed) is not None]
+
+    def to_json(self, witnesses: int = 0) -> dict[str, Any]:
+        """The JSON form: exact numbers as ``"p/q"`` strings, counts as ints.
+
+        Parameters
+        ----------
+        witnesses : int
+            Include up to this many open rows and rows disagreeing with Theorem 1
+            with their initial states in text notation.
+
+        Examples
+        --------
+        >>> from recurrence.model import Ring
+        >>> res = random_ensemble(Ring.uniform(20, 2, vmax=2, t_wait=1), 8, 3, seed=1)
+        >>> d = res.to_json()
+        >>> d["samples"], d["closed"], d["open"], d["speeds"], d["mean_speed"], d["theorem"]
+        (3, 3, 0, {'5/4': 3}, '5/4', '5/4')
+        """
+        return _json(self, witnesses)
+
+
+def _json(res: EnsembleResult, witnesses: int) -> dict[str, Any]:
+    ring, rng = res.ring, res.speed_range
+    return {
+        "sites": ring.sites, "booths": list(ring.booths), "vmax": ring.vmax,
+        "t_wait": ring.t_wait, "cars": res.cars, "density": exact(res.density),
+        "seed": res.seed, "weighting": res.weighting, "max_steps": res.max_steps,
+        "samples": res.samples, "closed": res.closed, "open": res.open,
+        "speeds": {exact(k): v for k, v in res.speeds.items()},
+        "mean_speed": exact(res.mean_speed),
+        "speed_min": exact(rng[0]) if rng else None, "speed_max": exact(rng[1]) if rng else None,
+        "speed_variance": exact(res.speed_variance),
+        "theorem": exact(res.theorem), "regime": res.regime,
+        "agree": res.closed - len(res.mismatches) if res.theorem is not None else None,
+        "mismatches": len(res.mismatches),
+        "transient": res.transient.to_json() if res.transient else None,
+        "period": res.period.to_json() if res.period else None,
+        "open_rows": [_row_json(ring, r) for r in res.open_rows[:witnesses]],
+        "mismatch_rows": [_row_json(ring, r) for r in res.mismatches[:witnesses]],
+    }
+
+
+def _row_json(ring: Ring, row: RowOrbit) -> dict[str, Any]:
+    return {"row": row.index, "state": format_state(ring, row.initial),
+            "transient": row.transient, "period": row.period,
+            "mean_speed": exact(row.mean_speed), "steps": row.steps}
+
+
+# --- the batched map and orbits ------------------------------------------------------------------
+
+
+def batch_step(ring: Ring, states: Sequence[State]) -> tuple[StepResult, ...]:
+    """One timestep ``T`` of every state, computed together (MODEL.md, "One timestep").
+
+    The result is the same as ``tuple(step(ring, s) for s in states)`` with
+    :func:`recurrence.model.step`; states may have different numbers of cars.
+
+    Raises
+    ------
+    ModelError
+        If a state does not fit the ring.
+
+    Examples
+    --------
+    >>> from recurrence.model import Ring, parse_state
+    >>> ring = Ring(10, (7,), vmax=2, t_wait=0)
+    >>> r = batch_step(ring, [parse_state(ring, "1100101[1]00")])[0]
+    >>> format_state(ring, r.state), r.speeds
+    ('0011010[1]01', (2, 2, 1, 1, 2))
+    """
+    _validate(ring, states)
+    tab, out = engine.Tables.of(ring), [StepResult(State(()), ())] * len(states)
+    for index, group in _by_cars(states).items():
+        after, speeds, _ = engine.step(tab, engine.encode(ring, group))
+        for i, s, v in zip(index, engine.decode(ring, after), speeds.tolist(), strict=True):
+            out[i] = StepResult(s, tuple(v))
+    return tuple(out)
+
+
+def batch_orbits(
+    ring: Ring, states: Sequence[State], *, max_steps: int | None = None, progress: bool = False
+) -> tuple[RowOrbit, ...]:
+    """Exact orbits of many states of one ring, evolved together.
+
+    Each row runs Brent's method on its own, comparing whole states exactly;
+    ``μ``, ``λ`` and ``⟨V⟩`` equal :func:`recurrence.orbits.analyze_orbit`'s.
+
+    Parameters
+    ----------
+    ring : Ring
+    states : sequence of State
+        Any valid states of ``ring`` (rows with different car numbers are run
+        as separate batches).
+    max_steps : int, optional
+        A row whose cycle Brent's method has not found within this many steps
+        is returned open (``transient = period = None``).
+    progress : bool
+        Show a tqdm progress bar on stderr.
+
+    Returns
+    -------
+    tuple of RowOrbit
+        One per state, in order.
+
+    Raises
+    ------
+    ModelError
+        If a state does not fit the ring, ``max_steps < 1``, or the batch would
+        not fit in memory.
+
+    Examples
+    --------
+    >>> from recurrence.model import Ring, parse_state
+    >>> ring = Ring(10, (7,), vmax=2, t_wait=0)
+    >>> [(r.transient, r.period, r.mean_speed) for r in
+    ...  batch_orbits(ring, [parse_state(ring, "1100101[1]00"), parse_state(ring, "0000000[0]00")])]
+    [(6, 2, Fraction(1, 1)), (0, 1, None)]
+    """
+    _validate(ring, states)
+    _check_steps(max_steps)
+    _check_memory(sum(s.n_cars for s in states), len(states) * ring.sites)
+    rows: list[RowOrbit | None] = [None] * len(states)
+    with _progress_bar(progress) as bar:
+        for index, group in _by_cars(states).items():
+            batch = engine.encode(ring, group)
+            for i, row in zip(index, _run(ring, batch, group, max_steps, bar), strict=True):
+                rows[i] = RowOrbit(i, row.initial, row.cars, row.transient, row.period,
+                                   row.cycle_moves, row.steps)
+    return tuple(r for r in rows if r is not None)
+
+
+def _run(
+    ring: Ring, batch: engine.Batch, initial: Sequence[State], max_steps: int | None,
+    bar: _Bar | None,
+) -> list[RowOrbit]:
+    out = engine.orbits(engine.Tables.of(ring), batch, max_steps, bar)
+    rows = []
+    n = int(batch.pos.shape[1])
+    for i, s in enumerate(initial):
+        closed = bool(out.period[i] >= 0)
+        rows.append(RowOrbit(
+            i, s, n,
+            int(out.transient[i]) if closed else None,
+            int(out.period[i]) if closed else None,
+            int(out.cycle_moves[i]) if closed else None,
+            int(out.steps[i]),
+        ))
+    return rows
+
+
+def _validate(ring: Ring, states: Sequence[State]) -> None:
+    for i, s in enumerate(states):
+        if not isinstance(s, State):
+            raise ModelError(f"state {i} is not a State: {s!r}")
+        try:
+            format_state(ring, s)
+        except ModelError as exc:
+            raise ModelError(f"state {i}: {exc}") from None
+
+
+def _by_cars(states: Sequence[State]) -> dict[tuple[int, ...], list[State]]:
+    groups: dict[int, list[int]] = {}
+    for i, s in enumerate(states):
+        groups.setdefault(s.n_cars, []).append(i)
+    return {tuple(ix): [states[i] for i in ix] for ix in groups.values()}
+
+
+def _check_steps(max_steps: int | None) -> None:
+    if max_steps is not None and (isinstance(max_steps, bool) or not isinstance(max_steps, int)
+                                  or max_steps < 1):
+        raise ModelError(f"max_steps must be a positive integer, got {max_steps!r}")
+
+
+def _check_memory(cars: int, sites: int) -> None:
+    """Refuse up front a batch whose working arrays would not fit in memory."""
+    need = cars * _BYTES_PER_CAR + sites * _BYTES_PER_SITE
+    try:
+        have = os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):  # pragma: no cover - non-POSIX
+        have = 8 * 2**30
+    if need > have // 2:
+        raise ModelError(f"the batch needs about {need / 2**30:.1f} GiB but only "
+                         f"{have / 2**30:.1f} GiB of memory is free; use fewer samples")
+
+
+class _Bar:
+    """A tqdm bar counting batched steps; the postfix shows the phase and the rows still running."""
+
+    def __init__(self) -> None:
+        from tqdm import tqdm
+
+        self._bar = tqdm(desc="orbits", unit=" steps", leave=False, dynamic_ncols=True)
+        self._last: tuple[str, int] | None = None
+
+    def __call__(self, phase: str, live: int) -> None:
+        self._bar.update(1)
+        if (phase, live) != self._last:
+            self._last = (phase, live)
+            self._bar.set_postfix_str(f"{phase}: {live} rows running", refresh=False)
+
+    def close(self) -> None:
+        self._bar.close()
+
+
+@contextmanager
+def _progress_bar(show: bool) -> Iterator[_Bar | None]:
+    bar = _Bar() if show else None
+    try:
+        yield bar
+    finally:
+        if bar is not None:
+            bar.close()
+
+
+# --- random initial ensembles --------------------------------------------------------------------
+
+
+def random_states(
+    ring: Ring, cars: int, samples: int, *, seed: int = 0, weighting: Weighting = "state"
+) -> tuple[State, ...]:
+    """Seeded random states of ``ring`` with ``cars`` cars, reproducible from ``seed``.
+
+    Parameters
+    ----------
+    ring : Ring
+    cars : int
+        ``0 <= n <= N``.
+    samples : int
+        How many states, at least 1.
+    seed : int
+        Seed of the numpy generator; the same seed gives the same states.
+    weighting : {"state", "placement"}
+        ``"state"``: uniform over ``S(N, n)`` (MODEL.md); ``"placement"``:
+        uniform placement of the ``n`` cars, then uniform waits.
+
+    Raises
+    ------
+    ModelError
+        If ``cars`` or ``samples`` is out of range or ``weighting`` unknown.
+
+    Examples
+    --------
+    >>> from recurrence.model import Ring, format_state
+    >>> ring = Ring.uniform(12, 2, vmax=3, t_wait=2)
+    >>> [format_state(ring, s) for s in random_states(ring, 5, 2, seed=7)]
+    ['[1]00000[1]10101', '[0]10001[1:1]01010']
+    >>> random_states(ring, 5, 2, seed=7) == random_states(ring, 5, 2, seed=7)
+    True
+    """
+    batch = _random_batch(ring, cars, samples, seed, weighting)
+    return tuple(engine.decode(ring, batch))
+
+
+def _check_ensemble(ring: Ring, cars: int, samples: int, weighting: str) -> None:
+    for name, value in (("cars", cars), ("samples", samples)):
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ModelError(f"{name} must be an integer, got {value!r}")
+    if not 0 <= cars <= ring.sites:
+        raise ModelError(f"cars must be between 0 and the {ring.sites} sites, got {cars}")
+    if samples < 1:
+        raise ModelError(f"samples must be at least 1, got {samples}")
+    if weighting not in ("state", "placement"):
+        raise ModelError(f"unknown weighting {weighting!r} (use state or placement)")
+
+
+def _random_batch(ring: Ring, cars: int, samples: int, seed: int, weighting: str) -> engine.Batch:
+    _check_ensemble(ring, cars, samples, weighting)
+    _check_memory(cars * samples, ring.sites * samples)
+    rng = np.random.default_rng(seed)
+    is_booth = np.zeros(ring.sites, dtype=bool)
+    is_booth[list(ring.booths)] = True
+    booths, others = np.flatnonzero(is_booth), np.flatnonzero(~is_booth)
+    draw_m = _booth_car_sampler(ring, cars) if weighting == "state" else None
+    pos = np.empty((samples, cars), dtype=np.int32)
+    wait = np.zeros((samples, cars), dtype=np.int32)
+    for r in range(samples):
+        if draw_m is None:
+            sites = rng.choice(ring.sites, size=cars, replace=False)
+        else:
+            m = draw_m(rng)
+            sites = np.concatenate([rng.choice(booths, size=m, replace=False),
+                                    rng.choice(others, size=cars - m, replace=False)])
+        pos[r] = np.sort(sites)
+        on_booth = is_booth[pos[r]]
+        wait[r, on_booth] = rng.integers(0, ring.t_wait + 1, size=int(on_booth.sum()))
+    return engine.Batch(pos, wait)
+
+
+def _booth_car_sampler(ring: Ring, cars: int) -> Callable[[np.random.Generator], int]:
+    """Exact sampler of the number ``m`` of booth cars of a uniform state of ``S(N, n)``.
+
+    ``P(m) ∝ C(B, m) C(N - B, n - m) (t_wait + 1)^m``, with integer weights and
+    an exactly uniform integer draw (rejection on random bytes).
+    """
+    b, free, t1 = len(ring.booths), ring.sites - len(ring.booths), ring.t_wait + 1
+    weights = [math.comb(b, m) * math.comb(free, cars - m) * t1**m for m in range(b + 1)]
+    cumulative = list(accumulate(weights))
+    total = cumulative[-1]
+    nbytes = (total.bit_length() + 7) // 8
+    excess = 8 * nbytes - total.bit_length()
+
+    def draw(rng: np.random.Generator) -> int:
+        while True:
+            r = int.from_bytes(rng.bytes(nbytes), "big") >> excess
+            if r < total:
+                return bisect_right(cumulative, r)
+
+    return draw
+
+
+def random_ensemble(
+    ring: Ring, cars: int, samples: int, *, seed: int = 0, weighting: Weighting = "state",
+    max_steps: int | None = None, progress: bool = False,
+) -> EnsembleResult:
+    """Exact orbits of ``samples`` seeded random states with ``cars`` cars.
+
+    Parameters
+    ----------
+    ring, cars, samples, seed, weighting
+        As for :func:`random_states`.
+    max_steps, progress
+        As for :func:`batch_orbits`.
+
+    Returns
+    -------
+    EnsembleResult
+
+    Raises
+    ------
+    ModelError
+        For parameters out of range or a batch that would not fit in memory.
+
+    Examples
+    --------
+    >>> from recurrence.model import Ring
+    >>> res = random_ensemble(Ring.uniform(30, 3, vmax=3, t_wait=2), 9, 4, seed=3)
+    >>> res.speeds, res.theorem, res.regime
+    ({Fraction(10, 9): 4}, Fraction(10, 9), 'b2')
+    """
+    _check_steps(max_steps)
+    batch = _random_batch(ring, cars, samples, seed, weighting)
+    initial = engine.decode(ring, batch)
+    with _progress_bar(progress) as bar:
+        rows = _run(ring, batch, initial, max_steps, bar)
+    return EnsembleResult(ring, cars, tuple(rows), max_steps, seed, weighting)
+
+
+def states_ensemble(
+    ring: Ring, states: Sequence[State], *, max_steps: int | None = None, progress: bool = False
+) -> EnsembleResult:
+    """Exact orbits of a given list of states (all with the same number of cars).
+
+    Raises
+    ------
+    ModelError
+        If the list is empty, the car numbers differ or a state does not fit.
+
+    Examples
+    --------
+    >>> from recurrence.model import Ring, parse_state
+    >>> ring = Ring.uniform(12, 2, vmax=3, t_wait=2)
+    >>> res = states_ensemble(ring, [parse_state(ring, "[0]01110[1:1]00101"),
+    ...                              parse_state(ring, "[1]11111[0]00000")])
+    >>> res.speeds, res.transient
+    ({Fraction(2, 3): 2}, Spread(min=2, median=Fraction(11, 2), max=9))
+    """
+    if not states:
+        raise ModelError("the list of states is empty")
+    counts = sorted({s.n_cars for s in states})
+    if len(counts) > 1:
+        raise ModelError(f"the states have different numbers of cars: {counts}")
+    rows = batch_orbits(ring, states, max_steps=max_steps, progress=progress)
+    return EnsembleResult(ring, counts[0], rows, max_steps)
+
+
+# --- finite-size scans ---------------------------------------------------------------------------
+
+
+def finite_size_scan(
+    sizes: Iterable[int], *, spacing: int, vmax: int, t_wait: int, density: Fraction,
+    samples: int, seed: int = 0, weighting: Weighting = "state",
+    max_steps: int | None = None, progress: bool = False,
+) -> tuple[EnsembleResult, ...]:
+    """Random ensembles on uniform rings of growing ``N`` at fixed ``d_booth = 1/spacing``,
+    ``V_max``, ``t_wait`` and ``ρ``: how ``⟨V⟩`` approaches Theorem 1 and how ``μ`` and
+    ``λ`` grow with ``N``.
+
+    Each size ``N`` gets ``N/spacing`` booths, ``ρN`` cars and its own seed derived
+    from ``(seed, N)``.
+
+    Raises
+    ------
+    ModelError
+        If a size is not a multiple of ``spacing`` or ``ρN`` is not an integer.
+
+    Examples
+    --------
+    >>> from fractions import Fraction
+    >>> scan = finite_size_scan([20, 40], spacing=10, vmax=4, t_wait=2,
+    ...                         density=Fraction(1, 5), samples=3)
+    >>> [(r.ring.sites, r.cars, r.speeds, r.theorem) for r in scan]
+    [(20, 4, {Fraction(5, 3): 3}, Fraction(5, 3)), (40, 8, {Fraction(5, 3): 3}, Fraction(5, 3))]
+    """
+    rho = Fraction(density)
+    if not 0 <= rho <= 1:
+        raise ModelError(f"density must be in [0, 1], got {rho}")
+    out = []
+    for n_sites in sizes:
+        if isinstance(n_sites, bool) or not isinstance(n_sites, int) or n_sites < 1:
+            raise ModelError(f"ring sizes must be positive integers, got {n_sites!r}")
+        if n_sites % spacing:
+            raise ModelError(f"size {n_sites} is not a multiple of the booth spacing {spacing}")
+        cars = rho * n_sites
+        if cars.denominator != 1:
+            raise ModelError(f"density {rho} gives {cars} cars on {n_sites} sites, not an integer")
+        ring = Ring.uniform(n_sites, n_sites // spacing, vmax, t_wait)
+        sub_seed = int(np.random.SeedSequence([seed, n_sites]).generate_state(1)[0])
+        res = random_ensemble(ring, int(cars), samples, seed=sub_seed, weighting=weighting,
+                              max_steps=max_steps, progress=progress)
+        out.append(res)
+    return tuple(out)
