@@ -308,4 +308,186 @@ def _states_json(ss: StateSpace) -> dict[str, Any]:
     }
 
 
-_SUBCOMMANDS: list[Callable[[Any], None]] = [_add_orbit, _add_theorem, _add_states]
+# --- plot --------------------------------------------------------------------------------------
+
+_PLOT_FORMATS = ("png", "svg", "pdf")
+
+
+def _add_plot(sub: Any) -> None:
+    p = sub.add_parser(
+        "plot", help="draw a figure (fig1, diagram, spacetime, cascade, basins) to PNG, SVG or PDF",
+        description="Draw a figure; the format follows the extension of -o FILE (.png, .svg, .pdf). "
+                    "Needs matplotlib: pip install recurrence[plot].")
+    figures = p.add_subparsers(dest="figure", required=True, parser_class=_Parser)
+
+    def add(name: str, help_text: str) -> argparse.ArgumentParser:
+        q: argparse.ArgumentParser = figures.add_parser(name, help=help_text, description=help_text)
+        q.add_argument("-o", "--output", required=True, metavar="FILE",
+                       help="output file: .png, .svg or .pdf")
+        q.add_argument("--dpi", type=int, default=150, help="resolution of a PNG (default 150)")
+        return q
+
+    def add_points(q: argparse.ArgumentParser, sites: str, sample_sites: str) -> None:
+        q.add_argument("--sites", type=_int_list, default=_int_list(sites) if sites else None,
+                       metavar="N,...",
+                       help=f"ring sizes analysed exhaustively: every attractor and the ensemble "
+                            f"mean (default {sites or 'L and 2L, L = 1/d_booth'})")
+        q.add_argument("--sample-sites", type=_int_list, default=_int_list(sample_sites),
+                       metavar="N,...", help=f"ring sizes sampled with random states "
+                                             f"(default {sample_sites or 'none'})")
+        q.add_argument("--samples", type=int, default=3, metavar="M",
+                       help="random states per car count on sampled rings (default 3)")
+        q.add_argument("--seed", type=int, default=0)
+
+    q = add("fig1", "the paper's Fig. 1: <V> against rho in its three cases, with exact ring points")
+    add_points(q, "10,20", "50")
+    q = add("diagram", "fundamental diagram <V>(rho) and J(rho) of Theorem 1 with exact ring points")
+    q.add_argument("--vmax", type=int, required=True, metavar="V")
+    q.add_argument("--t-wait", type=int, required=True, metavar="W")
+    q.add_argument("--booth-density", required=True, metavar="P/Q", help="d_booth = 1/L")
+    q.add_argument("--quantity", choices=("both", "speed", "flux"), default="both")
+    add_points(q, "", "")
+    q = add("spacetime", "space-time diagram of the orbit of one state")
+    add_ring_arguments(q)
+    q.add_argument("--state", required=True, help="the initial state in text notation")
+    q.add_argument("--periods", type=int, default=2, help="periods of the cycle shown (default 2)")
+    q = add("cascade", "the image cascade |T^k(S)| against k, one line per car count")
+    add_ring_arguments(q)
+    q.add_argument("--cars", type=_int_list, metavar="n,...", help="car counts (default 1..N-1)")
+    q = add("basins", "the state graph of a tiny ring: attractor cycles, transient trees, "
+                      "Garden-of-Eden leaves")
+    add_ring_arguments(q)
+    q.add_argument("--cars", type=int, required=True, metavar="n")
+    q.add_argument("--part", default="all", help="all, recurrent, or an attractor index")
+    q.add_argument("--labels", action=argparse.BooleanOptionalAction, default=None,
+                   help="write state labels (default: for at most 30 states)")
+    p.set_defaults(handler=_run_plot)
+
+
+def _run_plot(args: argparse.Namespace) -> int:
+    suffix = args.output.rsplit(".", 1)[-1].lower() if "." in args.output else ""
+    if suffix not in _PLOT_FORMATS:
+        raise UsageError(f"cannot tell the format of {args.output!r}: end it in .png, .svg or .pdf")
+    if args.dpi < 1:
+        raise UsageError(f"--dpi must be at least 1, got {args.dpi}")
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        from recurrence import plots
+    except ImportError:
+        raise UsageError("plotting needs matplotlib: pip install recurrence[plot]") from None
+    if getattr(args, "samples", 1) < 1:
+        raise UsageError(f"--samples must be at least 1, got {args.samples}")
+    if args.figure == "fig1":
+        fig = plots.figure1(sites=args.sites, sample_sites=args.sample_sites,
+                            samples=args.samples, seed=args.seed)
+    elif args.figure == "diagram":
+        d = parse_fraction(args.booth_density, "booth density")
+        points: list[plots.RingPoint] = []
+        for n_sites in args.sites if args.sites is not None else (d.denominator, 2 * d.denominator):
+            points += plots.ring_points(plots.uniform_ring(n_sites, d, args.vmax, args.t_wait),
+                                        samples=args.samples, seed=args.seed)
+        for n_sites in args.sample_sites:
+            ring = plots.uniform_ring(n_sites, d, args.vmax, args.t_wait)
+            points += plots.sampled_points(ring, range(1, n_sites + 1), args.samples, args.seed)
+        fig = plots.fundamental_diagram(args.vmax, args.t_wait, d, points, quantity=args.quantity)
+    elif args.figure == "spacetime":
+        ring = ring_from_args(args)
+        fig = plots.spacetime(analyze_orbit(ring, parse_state(ring, args.state)),
+                              periods=args.periods)
+    elif args.figure == "cascade":
+        ring = ring_from_args(args)
+        cars = args.cars if args.cars is not None else range(1, ring.sites)
+        fig = plots.image_cascade([analyze_state_space(ring, n) for n in cars])
+    else:
+        ring = ring_from_args(args)
+        part: str | int = int(args.part) if args.part.isdigit() else args.part
+        fig = plots.basins(ring, args.cars, part=part, labels=args.labels)
+    try:
+        fig.savefig(args.output, format=suffix, dpi=args.dpi)
+    except OSError as exc:
+        raise UsageError(f"cannot write {args.output}: {exc.strerror or exc}") from None
+    print(f"wrote {args.output}")
+    return 0
+
+
+# --- ensemble ----------------------------------------------------------------------------------
+
+
+def _add_ensemble(sub: Any) -> None:
+    p = sub.add_parser("ensemble", help="exact orbits of many random states of a large ring",
+                       description="Evolve many states of one ring together until every orbit closes; "
+                                   "report the attractor speeds, mu and lambda beside Theorem 1.")
+    add_ring_arguments(p)
+    cars = p.add_mutually_exclusive_group(required=True)
+    cars.add_argument("--cars", type=int, metavar="n", help="number of cars")
+    cars.add_argument("--density", metavar="P/Q", help="density rho; rho*N must be an integer")
+    cars.add_argument("--states-file", metavar="PATH", help="initial states, one per line")
+    p.add_argument("--samples", type=int, default=16, metavar="K", help="random states (default 16)")
+    p.add_argument("--seed", type=int, default=0, metavar="S", help="random seed (default 0)")
+    p.add_argument("--weighting", choices=("state", "placement"), default="state",
+                   help="uniform over S(N, n) (default) or uniform placements with uniform waits")
+    p.add_argument("--max-steps", type=int, default=10**6, metavar="M",
+                   help="rows not closed within M steps are reported open (default 10^6)")
+    p.add_argument("--scan", type=_int_list, metavar="N1,N2,...",
+                   help="finite-size scan: these ring sizes at the ring's d_booth and the density")
+    p.add_argument("--witnesses", type=int, default=3, metavar="W",
+                   help="show up to W open or disagreeing rows with their states (default 3)")
+    add_resource_arguments(p)
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(handler=_run_ensemble)
+
+
+def _run_ensemble(args: argparse.Namespace) -> int:
+    from recurrence import ensemble as ens
+
+    ring, progress = ring_from_args(args), False if args.quiet else None
+    if args.samples < 1 or args.witnesses < 0 or args.max_steps < 1:
+        raise UsageError("--samples and --max-steps must be at least 1, --witnesses at least 0")
+    opts: dict[str, Any] = {"max_steps": args.max_steps, "max_memory": args.max_memory,
+                            "progress": progress}
+    if args.scan is not None:
+        if not ring.is_uniform or args.states_file is not None:
+            raise UsageError("--scan needs uniform booths (--booths) and --cars or --density")
+        scan = ens.finite_size_scan(args.scan, spacing=ring.sites // len(ring.booths),
+                                    vmax=ring.vmax, t_wait=ring.t_wait, density=_ensemble_density(args),
+                                    samples=args.samples, seed=args.seed, weighting=args.weighting, **opts)
+        if args.json:
+            print_json({"scan": [r.to_json(args.witnesses) for r in scan]})
+        else:
+            print(ens.format_scan(scan))
+        return 0
+    if args.states_file is not None:
+        states = ens.parse_states(ring, _read_text(args.states_file), source=args.states_file)
+        res = ens.states_ensemble(ring, states, **opts)
+    else:
+        cars = _ensemble_density(args) * ring.sites
+        res = ens.random_ensemble(ring, int(cars), args.samples, seed=args.seed,
+                                  weighting=args.weighting, **opts)
+    print_json(res.to_json(args.witnesses)) if args.json else print(
+        ens.format_ensemble(res, witnesses=args.witnesses))
+    return 0
+
+
+def _ensemble_density(args: argparse.Namespace) -> Fraction:
+    if args.density is None:
+        if not 0 <= args.cars <= args.sites:
+            raise UsageError(f"--cars must be between 0 and the {args.sites} sites, got {args.cars}")
+        return Fraction(args.cars, args.sites)
+    rho = parse_fraction(args.density, "density")
+    if not 0 <= rho <= 1 or (rho * args.sites).denominator != 1:
+        raise UsageError(f"density {rho} does not give a whole number of cars on {args.sites} sites")
+    return rho
+
+
+def _read_text(path: str) -> str:
+    try:
+        with open(path, encoding="utf-8") as f:
+            return f.read()
+    except OSError as exc:
+        raise UsageError(f"cannot read {path}: {exc.strerror or exc}") from None
+
+
+_SUBCOMMANDS: list[Callable[[Any], None]] = [_add_orbit, _add_theorem, _add_states, _add_plot,
+                                             _add_ensemble]
