@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 import os
+import sys
 from bisect import bisect_right
 from collections import Counter
 from collections.abc import Callable, Iterable, Iterator, Sequence
@@ -41,7 +42,7 @@ import numpy as np
 
 from recurrence import _ensemble_engine as engine
 from recurrence._exact import exact
-from recurrence.model import ModelError, Ring, State, StepResult, format_state
+from recurrence.model import ModelError, Ring, State, StepResult, format_state, parse_state
 from recurrence.theorem import regime, ring_theorem_speed
 
 __all__ = [
@@ -51,7 +52,11 @@ __all__ = [
     "Weighting",
     "batch_orbits",
     "batch_step",
+    "estimate_memory",
     "finite_size_scan",
+    "format_ensemble",
+    "format_scan",
+    "parse_states",
     "random_ensemble",
     "random_states",
     "states_ensemble",
@@ -347,7 +352,8 @@ def batch_step(ring: Ring, states: Sequence[State]) -> tuple[StepResult, ...]:
 
 
 def batch_orbits(
-    ring: Ring, states: Sequence[State], *, max_steps: int | None = None, progress: bool = False
+    ring: Ring, states: Sequence[State], *, max_steps: int | None = None,
+    max_memory: int | None = None, progress: bool | None = False,
 ) -> tuple[RowOrbit, ...]:
     """Exact orbits of many states of one ring, evolved together.
 
@@ -363,8 +369,11 @@ def batch_orbits(
     max_steps : int, optional
         A row whose cycle Brent's method has not found within this many steps
         is returned open (``transient = period = None``).
-    progress : bool
-        Show a tqdm progress bar on stderr.
+    max_memory : int, optional
+        Refuse batches estimated (:func:`estimate_memory`) above this many bytes;
+        default 80% of the memory available.
+    progress : bool or None
+        Show a tqdm progress bar on stderr; ``None``: only when stderr is a terminal.
 
     Returns
     -------
@@ -387,7 +396,7 @@ def batch_orbits(
     """
     _validate(ring, states)
     _check_steps(max_steps)
-    _check_memory(sum(s.n_cars for s in states), len(states) * ring.sites)
+    _check_memory(sum(s.n_cars for s in states), len(states) * ring.sites, max_memory)
     rows: list[RowOrbit | None] = [None] * len(states)
     with _progress_bar(progress) as bar:
         for index, group in _by_cars(states).items():
@@ -440,16 +449,40 @@ def _check_steps(max_steps: int | None) -> None:
         raise ModelError(f"max_steps must be a positive integer, got {max_steps!r}")
 
 
-def _check_memory(cars: int, sites: int) -> None:
-    """Refuse up front a batch whose working arrays would not fit in memory."""
-    need = cars * _BYTES_PER_CAR + sites * _BYTES_PER_SITE
+def _available_memory() -> int:
+    """Bytes of memory available now (``MemAvailable``), else the physical memory."""
     try:
-        have = os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+        with open("/proc/meminfo", encoding="ascii") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
     except (ValueError, OSError, AttributeError):  # pragma: no cover - non-POSIX
-        have = 8 * 2**30
-    if need > have // 2:
-        raise ModelError(f"the batch needs about {need / 2**30:.1f} GiB but only "
-                         f"{have / 2**30:.1f} GiB of memory is free; use fewer samples")
+        return 8 * 2**30
+
+
+def estimate_memory(cars: int, sites: int) -> int:
+    """Bytes a batch of ``cars`` cars in all on ``sites`` sites in all needs, roughly.
+
+    About ten live int32 copies of every car's site and wait in the engine, plus
+    the initial states kept as :class:`~recurrence.model.State` tuples.
+
+    >>> estimate_memory(cars=64 * 1600, sites=64 * 10_000) // 2**20
+    17
+    """
+    return cars * _BYTES_PER_CAR + sites * _BYTES_PER_SITE
+
+
+def _check_memory(cars: int, sites: int, max_memory: int | None) -> None:
+    """Refuse up front a batch whose working arrays would not fit in memory."""
+    need = estimate_memory(cars, sites)
+    limit = int(0.8 * _available_memory()) if max_memory is None else max_memory
+    if need > limit:
+        raise ModelError(f"the batch needs about {need / 2**30:.2f} GiB of memory; the limit is "
+                         f"{limit / 2**30:.2f} GiB (use fewer samples or raise --max-memory)")
 
 
 class _Bar:
@@ -472,7 +505,9 @@ class _Bar:
 
 
 @contextmanager
-def _progress_bar(show: bool) -> Iterator[_Bar | None]:
+def _progress_bar(show: bool | None) -> Iterator[_Bar | None]:
+    if show is None:
+        show = sys.stderr.isatty()
     bar = _Bar() if show else None
     try:
         yield bar
@@ -485,7 +520,8 @@ def _progress_bar(show: bool) -> Iterator[_Bar | None]:
 
 
 def random_states(
-    ring: Ring, cars: int, samples: int, *, seed: int = 0, weighting: Weighting = "state"
+    ring: Ring, cars: int, samples: int, *, seed: int = 0, weighting: Weighting = "state",
+    max_memory: int | None = None,
 ) -> tuple[State, ...]:
     """Seeded random states of ``ring`` with ``cars`` cars, reproducible from ``seed``.
 
@@ -501,6 +537,8 @@ def random_states(
     weighting : {"state", "placement"}
         ``"state"``: uniform over ``S(N, n)`` (MODEL.md); ``"placement"``:
         uniform placement of the ``n`` cars, then uniform waits.
+    max_memory : int, optional
+        As for :func:`batch_orbits`.
 
     Raises
     ------
@@ -516,7 +554,7 @@ def random_states(
     >>> random_states(ring, 5, 2, seed=7) == random_states(ring, 5, 2, seed=7)
     True
     """
-    batch = _random_batch(ring, cars, samples, seed, weighting)
+    batch = _random_batch(ring, cars, samples, seed, weighting, max_memory)
     return tuple(engine.decode(ring, batch))
 
 
@@ -532,9 +570,11 @@ def _check_ensemble(ring: Ring, cars: int, samples: int, weighting: str) -> None
         raise ModelError(f"unknown weighting {weighting!r} (use state or placement)")
 
 
-def _random_batch(ring: Ring, cars: int, samples: int, seed: int, weighting: str) -> engine.Batch:
+def _random_batch(
+    ring: Ring, cars: int, samples: int, seed: int, weighting: str, max_memory: int | None
+) -> engine.Batch:
     _check_ensemble(ring, cars, samples, weighting)
-    _check_memory(cars * samples, ring.sites * samples)
+    _check_memory(cars * samples, ring.sites * samples, max_memory)
     rng = np.random.default_rng(seed)
     is_booth = np.zeros(ring.sites, dtype=bool)
     is_booth[list(ring.booths)] = True
@@ -579,7 +619,7 @@ def _booth_car_sampler(ring: Ring, cars: int) -> Callable[[np.random.Generator],
 
 def random_ensemble(
     ring: Ring, cars: int, samples: int, *, seed: int = 0, weighting: Weighting = "state",
-    max_steps: int | None = None, progress: bool = False,
+    max_steps: int | None = None, max_memory: int | None = None, progress: bool | None = False,
 ) -> EnsembleResult:
     """Exact orbits of ``samples`` seeded random states with ``cars`` cars.
 
@@ -587,7 +627,7 @@ def random_ensemble(
     ----------
     ring, cars, samples, seed, weighting
         As for :func:`random_states`.
-    max_steps, progress
+    max_steps, max_memory, progress
         As for :func:`batch_orbits`.
 
     Returns
@@ -607,7 +647,7 @@ def random_ensemble(
     ({Fraction(10, 9): 4}, Fraction(10, 9), 'b2')
     """
     _check_steps(max_steps)
-    batch = _random_batch(ring, cars, samples, seed, weighting)
+    batch = _random_batch(ring, cars, samples, seed, weighting, max_memory)
     initial = engine.decode(ring, batch)
     with _progress_bar(progress) as bar:
         rows = _run(ring, batch, initial, max_steps, bar)
@@ -615,9 +655,12 @@ def random_ensemble(
 
 
 def states_ensemble(
-    ring: Ring, states: Sequence[State], *, max_steps: int | None = None, progress: bool = False
+    ring: Ring, states: Sequence[State], *, max_steps: int | None = None,
+    max_memory: int | None = None, progress: bool | None = False,
 ) -> EnsembleResult:
     """Exact orbits of a given list of states (all with the same number of cars).
+
+    ``max_steps``, ``max_memory`` and ``progress`` are as for :func:`batch_orbits`.
 
     Raises
     ------
@@ -638,7 +681,8 @@ def states_ensemble(
     counts = sorted({s.n_cars for s in states})
     if len(counts) > 1:
         raise ModelError(f"the states have different numbers of cars: {counts}")
-    rows = batch_orbits(ring, states, max_steps=max_steps, progress=progress)
+    rows = batch_orbits(ring, states, max_steps=max_steps, max_memory=max_memory,
+                        progress=progress)
     return EnsembleResult(ring, counts[0], rows, max_steps)
 
 
@@ -648,14 +692,14 @@ def states_ensemble(
 def finite_size_scan(
     sizes: Iterable[int], *, spacing: int, vmax: int, t_wait: int, density: Fraction,
     samples: int, seed: int = 0, weighting: Weighting = "state",
-    max_steps: int | None = None, progress: bool = False,
+    max_steps: int | None = None, max_memory: int | None = None, progress: bool | None = False,
 ) -> tuple[EnsembleResult, ...]:
     """Random ensembles on uniform rings of growing ``N`` at fixed ``d_booth = 1/spacing``,
     ``V_max``, ``t_wait`` and ``ρ``: how ``⟨V⟩`` approaches Theorem 1 and how ``μ`` and
     ``λ`` grow with ``N``.
 
     Each size ``N`` gets ``N/spacing`` booths, ``ρN`` cars and its own seed derived
-    from ``(seed, N)``.
+    from ``(seed, N)``; the other parameters are as for :func:`random_ensemble`.
 
     Raises
     ------
@@ -685,6 +729,140 @@ def finite_size_scan(
         ring = Ring.uniform(n_sites, n_sites // spacing, vmax, t_wait)
         sub_seed = int(np.random.SeedSequence([seed, n_sites]).generate_state(1)[0])
         res = random_ensemble(ring, int(cars), samples, seed=sub_seed, weighting=weighting,
-                              max_steps=max_steps, progress=progress)
+                              max_steps=max_steps, max_memory=max_memory, progress=progress)
         out.append(res)
     return tuple(out)
+
+
+# --- text reports --------------------------------------------------------------------------------
+
+
+def format_ensemble(result: EnsembleResult, *, witnesses: int = 3) -> str:
+    """A plain-text report of an ensemble, Theorem 1 beside it.
+
+    Open rows and rows whose ``⟨V⟩`` differs from Theorem 1 are counted, and up
+    to ``witnesses`` of each are shown with their initial state.
+
+    Examples
+    --------
+    >>> from recurrence.model import Ring
+    >>> print(format_ensemble(random_ensemble(Ring.uniform(20, 2, 2, 1), 8, 5, seed=1)))
+    ring: N = 20, 2 uniform booths (d_booth = 1/10), V_max = 2, t_wait = 1
+    cars: n = 8, rho = 2/5; 5 samples (seed 1, weighting state)
+    orbits: 5 closed, 0 open (max steps: none)
+    attractor speeds: 5/4 (5)
+    <V> over the closed rows: mean 5/4, min 5/4, max 5/4, variance 0
+    Theorem 1: 5/4 (regime c4); agrees on 5 of 5 closed rows
+    transient mu: min 5, median 7, max 15
+    period lambda: min 2, median 2, max 2
+    """
+    res, ring = result, result.ring
+    lines = [f"ring: N = {ring.sites}, {_booth_text(ring)}, V_max = {ring.vmax}, "
+             f"t_wait = {ring.t_wait}",
+             f"cars: n = {res.cars}, rho = {res.density}; {res.samples} samples"
+             + (f" (seed {res.seed}, weighting {res.weighting})" if res.seed is not None else ""),
+             f"orbits: {res.closed} closed, {res.open} open (max steps: "
+             f"{res.max_steps if res.max_steps is not None else 'none'})",
+             "attractor speeds: " + (", ".join(f"{v} ({c})" for v, c in res.speeds.items()) or "-")]
+    if res.speed_range is not None:
+        lo, hi = res.speed_range
+        lines.append(f"<V> over the closed rows: mean {res.mean_speed}, min {lo}, max {hi}, "
+                     f"variance {res.speed_variance}")
+    if res.theorem is None:
+        lines.append("Theorem 1: n/a (booths not uniform, or no car)")
+    else:
+        lines.append(f"Theorem 1: {res.theorem} (regime {res.regime}); agrees on "
+                     f"{res.closed - len(res.mismatches)} of {res.closed} closed rows")
+    for name, spread in (("transient mu", res.transient), ("period lambda", res.period)):
+        if spread is not None:
+            lines.append(f"{name}: min {spread.min}, median {spread.median}, max {spread.max}")
+    lines += _witness_lines(ring, "open rows", res.open_rows, witnesses)
+    lines += _witness_lines(ring, "rows disagreeing with Theorem 1", res.mismatches, witnesses)
+    return "\n".join(lines)
+
+
+def _booth_text(ring: Ring) -> str:
+    if ring.is_uniform:
+        return f"{len(ring.booths)} uniform booths (d_booth = {ring.booth_density})"
+    shown = ", ".join(map(str, ring.booths[:12])) + (", ..." if len(ring.booths) > 12 else "")
+    return f"{len(ring.booths)} booths at [{shown}]"
+
+
+def _witness_lines(ring: Ring, what: str, rows: Sequence[RowOrbit], limit: int) -> list[str]:
+    if not rows:
+        return []
+    out = [f"{what}: {len(rows)}" + (f"; the first {min(limit, len(rows))}:" if limit else "")]
+    for r in rows[:limit]:
+        orbit = (f"<V> = {r.mean_speed}, mu = {r.transient}, lambda = {r.period}" if r.closed
+                 else f"open after {r.steps} steps")
+        out.append(f"  row {r.index} ({orbit}): {format_state(ring, r.initial)}")
+    return out
+
+
+def format_scan(results: Sequence[EnsembleResult]) -> str:
+    """A table of a :func:`finite_size_scan`: one line per ``N``.
+
+    Columns: ``N``, ``n``, closed and open rows, the number of distinct
+    attractor speeds, the mean ``⟨V⟩`` and its difference from Theorem 1, and
+    the spreads of ``μ`` and ``λ``.
+
+    Examples
+    --------
+    >>> from fractions import Fraction
+    >>> scan = finite_size_scan([20, 40], spacing=10, vmax=4, t_wait=2,
+    ...                         density=Fraction(1, 5), samples=3)
+    >>> print(format_scan(scan))
+    finite-size scan: d_booth = 1/10, V_max = 4, t_wait = 2, rho = 1/5; Theorem 1: 5/3
+         N      n  closed  open  speeds  mean <V>  - Theorem  mu min/med/max   lambda min/med/max
+        20      4       3     0       1       5/3          0  10 / 11 / 12     3 / 3 / 3
+        40      8       3     0       1       5/3          0  21 / 26 / 30     3 / 3 / 3
+    """
+    if not results:
+        return "finite-size scan: no sizes"
+    first = results[0]
+    lines = [f"finite-size scan: d_booth = {first.ring.booth_density}, V_max = {first.ring.vmax}, "
+             f"t_wait = {first.ring.t_wait}, rho = {first.density}; "
+             f"Theorem 1: {exact(first.theorem) or 'n/a'}",
+             f"{'N':>6}  {'n':>5}  {'closed':>6}  {'open':>4}  {'speeds':>6}  {'mean <V>':>8}  "
+             f"{'- Theorem':>9}  {'mu min/med/max':<15}  lambda min/med/max"]
+    for r in results:
+        diff = r.mean_speed - r.theorem if r.mean_speed is not None and r.theorem is not None \
+            else None
+        lines.append(f"{r.ring.sites:>6}  {r.cars:>5}  {r.closed:>6}  {r.open:>4}  "
+                     f"{len(r.speeds):>6}  {exact(r.mean_speed) or '-':>8}  {exact(diff) or '-':>9}  "
+                     f"{_spread_text(r.transient):<15}  {_spread_text(r.period)}")
+    return "\n".join(lines)
+
+
+def _spread_text(s: Spread | None) -> str:
+    return "-" if s is None else f"{s.min} / {s.median} / {s.max}"
+
+
+def parse_states(ring: Ring, text: str, *, source: str = "line") -> tuple[State, ...]:
+    """Parse one state per line in the text notation; blank lines and ``#`` comments are skipped.
+
+    Raises
+    ------
+    ModelError
+        Naming ``source`` and the line of the first state that does not parse.
+
+    Examples
+    --------
+    >>> from recurrence.model import Ring
+    >>> ring = Ring(10, (7,), vmax=2, t_wait=0)
+    >>> len(parse_states(ring, "# two states\\n1100101[1]00\\n\\n0000000[0]01\\n"))
+    2
+    >>> parse_states(ring, "1100101[1]00\\n1100101[1]000", source="in.txt")
+    Traceback (most recent call last):
+    ...
+    recurrence.model.ModelError: in.txt, line 2: the state has 11 sites but the ring has 10
+    """
+    states = []
+    for i, line in enumerate(text.splitlines(), 1):
+        if not line.strip() or line.lstrip().startswith("#"):
+            continue
+        try:
+            states.append(parse_state(ring, line))
+        except ModelError as exc:
+            raise ModelError(f"{source}, line {i}: {exc}") from None
+    return tuple(states)
