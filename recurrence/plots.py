@@ -37,10 +37,11 @@ from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.figure import Figure
 
 from recurrence.model import ModelError, Ring, State, step
-from recurrence.orbits import Orbit, analyze_orbit
+from recurrence.orbits import Orbit
 from recurrence.theorem import critical_densities, mean_speed, regimes, theorem_case
 
 if TYPE_CHECKING:
+    from recurrence.ensemble import EnsembleResult
     from recurrence.statespace import StateSpace
 
 __all__ = [
@@ -48,6 +49,7 @@ __all__ = [
     "RingPoint",
     "basins",
     "disagreeing",
+    "ensemble_points",
     "figure1",
     "fundamental_diagram",
     "image_cascade",
@@ -170,6 +172,7 @@ def orbit_points(orbits: Iterable[Orbit]) -> list[RingPoint]:
     Examples
     --------
     >>> from recurrence.model import parse_state
+    >>> from recurrence.orbits import analyze_orbit
     >>> ring = Ring(10, (7,), vmax=2, t_wait=0)
     >>> orbit = analyze_orbit(ring, parse_state(ring, "1100101[1]00"))
     >>> [(p.cars, p.mean_speed, p.kind, p.weight) for p in orbit_points([orbit, orbit])]
@@ -249,27 +252,53 @@ def random_state(ring: Ring, cars: int, rng: random.Random) -> State:
     return State.from_cars(n_sites, sites, waits)
 
 
+def ensemble_points(results: Iterable[EnsembleResult]) -> list[RingPoint]:
+    """One ``"orbit"`` point per distinct attractor speed of each ensemble, weighted by its rows.
+
+    Parameters
+    ----------
+    results : iterable of recurrence.ensemble.EnsembleResult
+        From :func:`recurrence.ensemble.random_ensemble` or
+        :func:`~recurrence.ensemble.states_ensemble`; open rows (orbits not closed
+        within the step bound) have no exact speed and give no point.
+
+    Examples
+    --------
+    >>> from recurrence.ensemble import states_ensemble
+    >>> from recurrence.model import parse_state
+    >>> ring = Ring.uniform(12, 2, vmax=3, t_wait=2)
+    >>> res = states_ensemble(ring, [parse_state(ring, "[0]01110[1:1]00101")])
+    >>> [(p.cars, p.mean_speed, p.weight) for p in ensemble_points([res])]
+    [(6, Fraction(2, 3), 1)]
+    """
+    return [RingPoint(r.ring, r.cars, v, "orbit", w) for r in results for v, w in r.speeds.items()]
+
+
 def sampled_points(
     ring: Ring, cars: Iterable[int], samples: int = 4, seed: int = 0
 ) -> list[RingPoint]:
     """Points from the exact orbits of ``samples`` uniformly random states per car count.
 
-    Each random state is evolved until its orbit closes
-    (:func:`recurrence.orbits.analyze_orbit`); the point is the exact ``⟨V⟩``
-    of the attractor it reaches.  This sees only the attractors that the
+    The states are drawn by :func:`random_state` (seeded, uniform over
+    ``S(N, n)``) and evolved together until every orbit closes
+    (:func:`recurrence.ensemble.states_ensemble`); each point is the exact
+    ``⟨V⟩`` of an attractor they reach.  This sees only the attractors the
     samples happen to reach; use :func:`ring_points` on small rings for all.
 
     Examples
     --------
     >>> ring = Ring.uniform(20, 2, vmax=3, t_wait=0)
-    >>> [(p.cars, p.mean_speed) for p in sampled_points(ring, [4], samples=2)]
-    [(4, Fraction(5, 2))]
+    >>> [(p.cars, p.mean_speed, p.weight) for p in sampled_points(ring, [4], samples=2)]
+    [(4, Fraction(5, 2), 2)]
     """
+    from recurrence.ensemble import states_ensemble
+
     rng = random.Random(seed)
-    orbits = [
-        analyze_orbit(ring, random_state(ring, n, rng)) for n in cars for _ in range(samples)
-    ]
-    return orbit_points(orbits)
+    results = []
+    for n in cars:
+        states = [random_state(ring, n, rng) for _ in range(samples)]
+        results.append(states_ensemble(ring, states))
+    return ensemble_points(results)
 
 
 def ring_points(
@@ -707,6 +736,7 @@ def spacetime(
     Examples
     --------
     >>> from recurrence.model import parse_state
+    >>> from recurrence.orbits import analyze_orbit
     >>> ring = Ring.uniform(12, 2, vmax=3, t_wait=2)
     >>> orbit = analyze_orbit(ring, parse_state(ring, "[0]01110[1:1]00101"))
     >>> fig = spacetime(orbit, periods=2)
@@ -1009,39 +1039,55 @@ def basins(
                          f"{max_states}); use a smaller ring or fewer cars")
     space = analyze_state_space(ring, cars, progress=False)
     graph = state_graph(ring, cars, part=part)
-    if ax is None:
-        fig = Figure(figsize=(9, 7.5), layout="constrained")
-        ax = fig.add_subplot()
-    else:
-        fig = _figure_of(ax)
     by_attractor: dict[int, list[str]] = {}
     for v, data in graph.nodes(data=True):
         by_attractor.setdefault(int(data["attractor"]), []).append(v)
+    layouts = {i: _radial_layout(graph, sorted(nodes)) for i, nodes in by_attractor.items()}
+    # Shelf packing: basins left to right, wrapping into rows of about the same total width.
+    gap = 1.4
+    widths = {i: 2 * max(r, 0.6) + gap for i, (_, r) in layouts.items()}
+    row_limit = max(max(widths.values()), 1.8 * math.sqrt(sum(w * w for w in widths.values())))
     pos: dict[str, tuple[float, float]] = {}
-    x_offset, captions = 0.0, []
-    for index in sorted(by_attractor):
-        nodes = sorted(by_attractor[index])
-        layout, radius = _radial_layout(graph, nodes)
+    centres: dict[str, tuple[float, float]] = {}
+    captions: list[tuple[float, float, str]] = []
+    x, y_top, row_height, extent_x = 0.0, 0.0, 0.0, 0.0
+    for index in sorted(layouts):
+        layout, radius = layouts[index]
         radius = max(radius, 0.6)
-        x_offset += radius
-        for v, (x, y) in layout.items():
-            pos[v] = (x + x_offset, y)
+        if x > 0 and x + widths[index] > row_limit:
+            x, y_top, row_height = 0.0, y_top - row_height, 0.0
+        cx, cy = x + radius, y_top - radius
+        for v, (px, py) in layout.items():
+            pos[v] = (px + cx, py + cy)
+            centres[v] = (cx, cy)
         a = space.attractors[index]
-        bottom = min(y for _, y in layout.values())
-        captions.append((x_offset, bottom - 0.45,
-                         f"attractor {index}\n" + rf"$\lambda = {a.period}$, "
+        captions.append((cx, cy + min(py for _, py in layout.values()) - 0.45,
+                         f"attractor {index}: " + rf"$\lambda = {a.period}$, "
                          rf"$\langle V\rangle = {_speed_tex(a.mean_speed)}$"
                          f"\nbasin {a.basin_size} states"))
-        x_offset += radius + 1.2
-    edges = [(pos[u], pos[v]) for u, v in graph.edges() if u != v]
-    if len(edges) <= 400:
-        for (x0, y0), (x1, y1) in edges:
-            ax.annotate("", xy=(x1, y1), xytext=(x0, y0), zorder=1,
-                        arrowprops={"arrowstyle": "-|>", "color": "0.55", "lw": 0.7,
-                                    "shrinkA": 4, "shrinkB": 5, "mutation_scale": 7})
+        x += widths[index]
+        extent_x = max(extent_x, x - gap)
+        row_height = max(row_height, 2 * radius + 1.6)
+    extent_y = -(y_top - row_height)
+    if ax is None:
+        scale = min(0.6, 14.0 / max(extent_x, 1.0), 11.0 / max(extent_y, 1.0))
+        fig = Figure(figsize=(max(6.5, extent_x * scale + 0.6), extent_y * scale + 2.0),
+                     layout="constrained")
+        ax = fig.add_subplot()
     else:
-        ax.add_collection(LineCollection([list(e) for e in edges], colors="0.6", linewidths=0.5,
-                                         zorder=1))
+        fig = _figure_of(ax)
+    edges = [(pos[u], pos[v], bool(graph.nodes[u]["recurrent"])) for u, v in graph.edges() if u != v]
+    if len(edges) <= 400:
+        for (x0, y0), (x1, y1), on_cycle in edges:
+            # Cycle edges bend, so that the two arrows of a 2-cycle do not lie on one line.
+            ax.annotate("", xy=(x1, y1), xytext=(x0, y0), zorder=1,
+                        arrowprops={"arrowstyle": "-|>", "lw": 1.0 if on_cycle else 0.7,
+                                    "color": _RECURRENT_COLOUR if on_cycle else "0.55",
+                                    "shrinkA": 5, "shrinkB": 6, "mutation_scale": 8,
+                                    "connectionstyle": f"arc3,rad={0.3 if on_cycle else 0}"})
+    else:
+        ax.add_collection(LineCollection([[a, b] for a, b, _ in edges], colors="0.6",
+                                         linewidths=0.5, zorder=1))
     kinds = {"recurrent": [], "transient": [], "garden": []}  # type: dict[str, list[str]]
     for v, data in graph.nodes(data=True):
         kind = "recurrent" if data["recurrent"] else "garden" if data["garden_of_eden"] else "transient"
@@ -1066,17 +1112,22 @@ def basins(
     if labels is None:
         labels = graph.number_of_nodes() <= 30
     if labels:
-        for v, (x, y) in pos.items():
-            ax.annotate(v, (x, y), xytext=(4, 4), textcoords="offset points", fontsize=6.5,
-                        family="monospace", color="0.2", zorder=4)
-    for x, y, text in captions:
-        ax.text(x, y, text, ha="center", va="top", fontsize=8)
+        for v, (px, py) in pos.items():
+            dx, dy = px - centres[v][0], py - centres[v][1]
+            norm = math.hypot(dx, dy)
+            ux, uy = (dx / norm, dy / norm) if norm > 1e-9 else (0.0, -1.0)
+            ha = "left" if ux > 0.35 else "right" if ux < -0.35 else "center"
+            va = "bottom" if uy > 0.35 else "top" if uy < -0.35 else "center"
+            ax.annotate(v, (px, py), xytext=(6 * ux, 6 * uy), textcoords="offset points",
+                        fontsize=6.5, family="monospace", color="0.2", zorder=4, ha=ha, va=va,
+                        gid="state-label")
+    for cx, cy, text in captions:
+        ax.text(cx, cy, text, ha="center", va="top", fontsize=8, gid="caption")
     ax.set_aspect("equal")
     ax.set_axis_off()
-    ax.autoscale_view()
-    lo, hi = ax.get_ylim()
-    ax.set_ylim(min(lo, min(y for _, y, _ in captions) - 1.3), hi + 0.3)
-    ax.legend(loc="upper left", fontsize=8, framealpha=0.9, bbox_to_anchor=(0.0, 1.0))
+    ax.set_xlim(-0.6, extent_x + 0.6)
+    ax.set_ylim(-extent_y - 0.2, 0.4)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, 0.0), ncol=4, fontsize=8, frameon=False)
     what = {"all": "every state", "recurrent": "recurrent states"}.get(str(part),
                                                                         f"basin of attractor {part}")
     ax.set_title(

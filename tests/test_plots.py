@@ -401,3 +401,26 @@ def test_states_of_the_drawn_graph_parse_back() -> None:
     ring = Ring.uniform(5, 1, vmax=2, t_wait=1)
     for label in state_graph(ring, 2).nodes:
         assert isinstance(parse_state(ring, label), State)
+
+
+def test_sampled_points_equal_single_state_orbits() -> None:
+    """The batched ensemble path gives the speeds that analyze_orbit gives state by state."""
+    ring = Ring.uniform(20, 2, vmax=4, t_wait=2)
+    points = plots.sampled_points(ring, [1, 3, 7], samples=3, seed=11)
+    rng = random.Random(11)
+    expected: Counter[tuple[int, Fraction]] = Counter()
+    for n in (1, 3, 7):
+        for _ in range(3):
+            orbit = analyze_orbit(ring, plots.random_state(ring, n, rng))
+            assert orbit.mean_speed is not None
+            expected[(n, orbit.mean_speed)] += 1
+    assert Counter({(p.cars, p.mean_speed): p.weight for p in points}) == expected
+
+
+def test_ensemble_points_skip_nothing_closed() -> None:
+    from recurrence.ensemble import states_ensemble
+
+    ring = Ring.uniform(12, 2, vmax=3, t_wait=2)
+    states = [parse_state(ring, "[0]01110[1:1]00101"), parse_state(ring, "[1]11111[0]00000")]
+    (point,) = plots.ensemble_points([states_ensemble(ring, states)])
+    assert (point.mean_speed, point.weight, point.kind) == (F(2, 3), 2, "orbit")
