@@ -52,10 +52,13 @@ def side_by_side(sites: int, samples: int, ref_rows: int, steps: int) -> None:
     ring = Ring.uniform(sites, sites // 10, 4, 2)
     states = random_states(ring, int(Fraction(4, 25) * sites), samples, seed=99)
     tab, batch = engine.Tables.of(ring), engine.encode(ring, list(states))
-    t0 = time.perf_counter()
-    for _ in range(steps):
-        batch = engine.step(tab, batch)[0]
-    batched = samples * steps / (time.perf_counter() - t0)
+    start, times = batch, []
+    for _ in range(5):  # the batched run is short: take the median of five
+        batch, t0 = start, time.perf_counter()
+        for _ in range(steps):
+            batch = engine.step(tab, batch)[0]
+        times.append(time.perf_counter() - t0)
+    batched = samples * steps / sorted(times)[2]
     t0 = time.perf_counter()
     single = engine.encode(ring, list(states[:1]))
     for _ in range(steps):

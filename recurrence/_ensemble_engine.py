@@ -234,86 +234,137 @@ the number of rows still running in it."""
 def orbits(tab: Tables, x0: Batch, max_steps: int | None, progress: Progress | None) -> Outcome:
     """Brent's method on every row; a row not closed within ``max_steps`` steps stays open.
 
-    Brent detects a cycle at step ``2^k - 1 + λ`` for the first ``k`` with
-    ``2^k - 1 >= μ`` and ``2^k >= λ`` (so before step ``2 max(μ, λ) + λ``); a row
-    not detected within ``max_steps`` steps is left open (``-1`` in every field
-    but ``steps``).  A closed row costs ``λ + 2μ`` further steps in phase 2.
-
-    Phase 1 finds each row's period ``λ`` and the moves of one period (the hare's
-    last ``λ`` steps run from the tortoise, which is on the cycle); phase 2
-    finds ``μ`` by running a tortoise from ``x0`` and a hare ``λ`` steps ahead.
+    Phase 1 (:func:`_find_periods`) finds each row's period ``λ`` and the moves
+    of one period: the hare's last ``λ`` steps run from the tortoise, which is
+    on the cycle.  Brent detects a cycle at step ``2^k - 1 + λ`` for the first
+    ``k`` with ``2^k - 1 >= μ`` and ``2^k >= λ`` (so before step
+    ``2 max(μ, λ) + λ``); a row not detected within ``max_steps`` steps is left
+    open (``-1`` in every field but ``steps``).  Phase 2
+    (:func:`_find_transients`) finds ``μ`` with a tortoise and a hare ``λ``
+    steps apart, started from the tortoises that phase 1 kept.
     """
     rows = x0.rows
     period = np.full(rows, -1, np.int64)
     moves = np.full(rows, -1, np.int64)
     steps = np.zeros(rows, np.int64)
-    _find_periods(tab, x0, max_steps, period, moves, steps, progress)
+    stage = np.full(rows, -1, np.int64)
+    snaps = _find_periods(tab, x0, max_steps, period, moves, steps, stage, progress)
     transient = np.full(rows, -1, np.int64)
     closed = np.flatnonzero(period >= 0)
     if closed.size:
-        mu, extra = _find_transients(tab, x0.take(closed), period[closed], progress)
+        mu, extra = _find_transients(tab, snaps, closed, period[closed], stage[closed], progress)
         transient[closed] = mu
         steps[closed] += extra
     return Outcome(transient, period, moves, steps)
 
 
+@dataclass(frozen=True)
+class _Snapshot:
+    """Phase 1's tortoise of stage ``k`` (at step ``2^k - 1``) for the rows ``live`` then."""
+
+    live: IntArray
+    batch: Batch
+
+
 def _find_periods(
     tab: Tables, x0: Batch, max_steps: int | None, period: IntArray, moves: IntArray,
-    steps: IntArray, progress: Progress | None,
-) -> None:
-    """Phase 1 of Brent for all rows in lockstep (``power`` and ``lam`` are shared)."""
+    steps: IntArray, stage: IntArray, progress: Progress | None,
+) -> list[_Snapshot]:
+    """Phase 1 of Brent for all rows in lockstep (``power`` and ``lam`` are shared).
+
+    Returns the tortoise of every stage; arrays are never written in place, so
+    keeping them costs no copy.  ``stage[r]`` is the stage in which row ``r`` closed.
+    """
     live = np.arange(x0.rows)
-    tortoise = x0.copy()
+    tortoise = x0
+    snaps = [_Snapshot(live, x0)]
     hare, _, acc = step(tab, x0)
     power = lam = t = 1
     while live.size:
         same = equal_rows(tortoise, hare)
         if same.any():
-            period[live[same]], moves[live[same]], steps[live[same]] = lam, acc[same], t
+            done = live[same]
+            period[done], moves[done], steps[done], stage[done] = lam, acc[same], t, len(snaps) - 1
             keep = ~same
             live, tortoise, hare, acc = live[keep], tortoise.take(keep), hare.take(keep), acc[keep]
         if progress is not None:
             progress("period", int(live.size))
         if max_steps is not None and t >= max_steps:
             steps[live] = t
-            return
-        if power == lam:
-            tortoise, power, lam = hare.copy(), power * 2, 0
+            break
+        if power == lam and live.size:
+            tortoise, power, lam = hare, power * 2, 0
+            snaps.append(_Snapshot(live, hare))
             acc = np.zeros_like(acc)
         hare, _, m = step(tab, hare)
         acc += m
         lam, t = lam + 1, t + 1
+    return snaps
 
 
 def _find_transients(
-    tab: Tables, x0: Batch, period: IntArray, progress: Progress | None
+    tab: Tables, snaps: list[_Snapshot], rows: IntArray, lam: IntArray, stage: IntArray,
+    progress: Progress | None,
 ) -> tuple[IntArray, IntArray]:
-    """Phase 2 of Brent: ``μ`` of each row given its ``λ``; also the steps spent."""
-    order = np.argsort(-period, kind="stable")
-    lam = period[order]
-    hare = x0.take(order)
-    for t in range(int(lam[0]) if lam.size else 0):  # advance row r by lam[r]: a shrinking prefix
-        k = int(np.searchsorted(-lam, -t, side="left"))  # rows with lam > t
-        head, _, _ = step(tab, Batch(hare.pos[:k], hare.wait[:k]))
-        hare.pos[:k], hare.wait[:k] = head.pos, head.wait
+    """Phase 2 of Brent: ``μ`` of each closed row, and the steps spent on it.
+
+    A row that closed in stage ``K`` ran stage ``K - 1`` to its end without
+    closing; if ``2^(K-1) >= λ`` its tortoise ``x_a``, ``a = 2^(K-1) - 1``, is
+    therefore off the cycle and ``μ > a``.  The tortoise starts at ``x_a``
+    (``a = 0`` otherwise) and the hare at ``x_(a+λ)``, reached from the last
+    kept tortoise at or before ``a + λ``; both then step together until they meet.
+    """
+    prev = stage - 1
+    start = np.where((prev >= 0) & (np.left_shift(1, np.maximum(prev, 0)) >= lam),
+                     np.left_shift(1, np.maximum(prev, 0)) - 1, 0)
+    target = start + lam
+    near = np.minimum(np.floor(np.log2(target + 1)).astype(np.int64), stage)  # 2^j - 1 <= target
+    near = np.where(np.left_shift(1, near) - 1 > target, near - 1, near)  # guard float rounding
+    tortoise = _gather(snaps, np.where(start > 0, prev, 0), rows)
+    hare = _advance(tab, _gather(snaps, near, rows), target - (np.left_shift(1, near) - 1), progress)
+    mu = _meet(tab, tortoise, hare, progress) + start
+    return mu, (target - (np.left_shift(1, near) - 1)) + 2 * (mu - start)
+
+
+def _gather(snaps: list[_Snapshot], which: IntArray, rows: IntArray) -> Batch:
+    """Row ``rows[i]`` of snapshot ``which[i]``, for every ``i`` (a new batch)."""
+    n = snaps[0].batch.pos.shape[1]
+    out = Batch(np.empty((rows.size, n), np.int32), np.empty((rows.size, n), np.int32))
+    for j in np.unique(which).tolist():
+        sel = np.flatnonzero(which == j)
+        at = np.searchsorted(snaps[j].live, rows[sel])
+        out.pos[sel], out.wait[sel] = snaps[j].batch.pos[at], snaps[j].batch.wait[at]
+    return out
+
+
+def _advance(tab: Tables, batch: Batch, by: IntArray, progress: Progress | None) -> Batch:
+    """Row ``i`` stepped ``by[i]`` times: rows sorted by ``by`` run as a shrinking prefix."""
+    order = np.argsort(-by, kind="stable")
+    todo, rows = by[order], batch.take(order)
+    for t in range(int(todo[0]) if todo.size else 0):
+        k = int(np.searchsorted(-todo, -t, side="left"))  # rows with todo > t
+        head = step(tab, Batch(rows.pos[:k], rows.wait[:k]))[0]
+        rows.pos[:k], rows.wait[:k] = head.pos, head.wait
         if progress is not None:
-            progress("transient", int(lam.size))
-    live = np.arange(lam.size)
-    tortoise = x0.take(order)
-    mu = np.zeros(lam.size, np.int64)
+            progress("transient", int(todo.size))
+    back = np.argsort(order)
+    return rows.take(back)
+
+
+def _meet(tab: Tables, tortoise: Batch, hare: Batch, progress: Progress | None) -> IntArray:
+    """Steps until each row's tortoise and hare are equal, both stepping together."""
+    live = np.arange(tortoise.rows)
+    met = np.zeros(tortoise.rows, np.int64)
     t = 0
-    while live.size:
+    while True:
         same = equal_rows(tortoise, hare)
         if same.any():
-            mu[live[same]] = t
+            met[live[same]] = t
             keep = ~same
             live, tortoise, hare = live[keep], tortoise.take(keep), hare.take(keep)
         if progress is not None:
             progress("transient", int(live.size))
         if not live.size:
-            break
+            return met
         tortoise, hare = step(tab, tortoise)[0], step(tab, hare)[0]
         t += 1
-    out_mu = np.empty_like(mu)
-    out_mu[order] = mu
-    return out_mu, period + 2 * out_mu
