@@ -448,8 +448,16 @@ def _draw_critical(ax: Axes, names: Sequence[tuple[str, Fraction]], rows: Sequen
                 bbox={"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.85})
 
 
-def _point_label(kind: str, sites: int) -> str:
-    return f"N = {sites}: {_KIND_TEXT[kind]}"
+def _ring_name(ring: Ring) -> str:
+    if ring.booths == tuple(range(0, ring.sites, ring.spacing or ring.sites)):
+        return f"N = {ring.sites}"
+    return f"N = {ring.sites}, booths at {list(ring.booths)}"
+
+
+def _point_gid(kind: str, ring: Ring) -> str:
+    if _ring_name(ring) == f"N = {ring.sites}":
+        return f"points:{kind}:{ring.sites}"
+    return f"points:{kind}:{ring.sites}:" + ",".join(map(str, ring.booths))
 
 
 def _draw_points(ax: Axes, points: Sequence[RingPoint], quantity: str, vmax: int,
@@ -461,23 +469,25 @@ def _draw_points(ax: Axes, points: Sequence[RingPoint], quantity: str, vmax: int
                 f"a point from a ring with V_max = {r.vmax}, t_wait = {r.t_wait}, "
                 f"d_booth = {r.booth_density} cannot be drawn over the curve of "
                 f"V_max = {vmax}, t_wait = {t_wait}, d_booth = {d}")
-    groups: dict[tuple[str, int], list[RingPoint]] = {}
+    groups: dict[tuple[str, Ring], list[RingPoint]] = {}
     for p in points:
-        groups.setdefault((p.kind, p.ring.sites), []).append(p)
-    sizes = sorted({p.ring.sites for p in points})
+        groups.setdefault((p.kind, p.ring), []).append(p)
+    rings = sorted({p.ring for p in points}, key=lambda r: (r.sites, _ring_name(r) != f"N = {r.sites}",
+                                                            r.booths))
     palette = ["#1f77b4", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#17becf", "#e377c2"]
-    colour = {n: palette[i % len(palette)] for i, n in enumerate(sizes)}
+    colour = {r: palette[i % len(palette)] for i, r in enumerate(rings)}
     order = {"attractor": 0, "orbit": 1, "ensemble": 2}
     # Larger rings first, so the smaller rings' points (a subset of densities) stay visible on top.
-    for (kind, sites), group in sorted(groups.items(), key=lambda g: (-g[0][1], order[g[0][0]])):
+    for (kind, ring), group in sorted(groups.items(),
+                                      key=lambda g: (-rings.index(g[0][1]), order[g[0][0]])):
         xs = [float(p.density) for p in group]
         ys = [float(_value(p.density, p.mean_speed, quantity)) for p in group]
         hollow = kind == "ensemble"
-        rank = sizes.index(sites)
+        rank = rings.index(ring)
         ax.scatter(xs, ys, marker=_KIND_MARKER[kind], s=30 if hollow else 18,
-                   facecolors="none" if hollow else colour[sites], edgecolors=colour[sites],
-                   linewidths=1.1, zorder=(5 if hollow else 4) + 0.1 * (len(sizes) - rank),
-                   label=_point_label(kind, sites), gid=f"points:{kind}:{sites}")
+                   facecolors="none" if hollow else colour[ring], edgecolors=colour[ring],
+                   linewidths=1.1, zorder=(5 if hollow else 4) + 0.1 * (len(rings) - rank),
+                   label=f"{_ring_name(ring)}: {_KIND_TEXT[kind]}", gid=_point_gid(kind, ring))
     bad = disagreeing(points)
     if points:
         note = (f"all {len(points)} exact ring points equal Theorem 1" if not bad else
@@ -669,14 +679,14 @@ def figure1(
     return fig
 
 
-def _legend_order(label: str) -> tuple[int, int, int]:
+def _legend_order(label: str) -> tuple[int, int, str, int]:
     if label == "Theorem 1":
-        return (0, 0, 0)
+        return (0, 0, "", 0)
     if label.startswith("differs"):
-        return (2, 0, 0)
+        return (2, 0, "", 0)
     head, text = label.split(": ", 1)
-    kinds = list(_KIND_TEXT.values())
-    return (1, int(head.removeprefix("N = ")), kinds.index(text))
+    sites = int(head.split(",")[0].removeprefix("N = "))
+    return (1, sites, head, list(_KIND_TEXT.values()).index(text))
 
 
 def uniform_ring(sites: int, booth_density: Fraction, vmax: int, t_wait: int) -> Ring:

@@ -424,3 +424,21 @@ def test_ensemble_points_skip_nothing_closed() -> None:
     states = [parse_state(ring, "[0]01110[1:1]00101"), parse_state(ring, "[1]11111[0]00000")]
     (point,) = plots.ensemble_points([states_ensemble(ring, states)])
     assert (point.mean_speed, point.weight, point.kind) == (F(2, 3), 2, "orbit")
+
+
+def test_non_uniform_ring_points_are_named_and_flagged_at_low_density() -> None:
+    """Booths at 0 and 5 of 20 sites: the same d_booth, but free flow is slower than the formula."""
+    ring = Ring(20, (0, 5), vmax=3, t_wait=2)
+    points = plots.ring_points(ring, [1, 3, 12])
+    assert sorted({p.cars for p in plots.disagreeing(points)}) == [1]
+    uniform = plots.ring_points(Ring.uniform(20, 2, vmax=3, t_wait=2), [1])
+    fig = plots.fundamental_diagram(3, 2, D, points + uniform, quantity="speed", resolution=50)
+    (ax,) = fig.axes
+    assert {"points:attractor:20:0,5", "points:attractor:20"} <= _gids(ax)
+    legend = ax.get_legend()
+    assert legend is not None
+    labels = [t.get_text() for t in legend.get_texts()]
+    assert "N = 20, booths at [0, 5]: every attractor" in labels
+    assert labels.index("N = 20: every attractor") < labels.index(
+        "N = 20, booths at [0, 5]: every attractor")
+    assert _offsets(ax, "disagreeing") == [(0.05, float(F(20, 11)))] * 2  # attractor and ensemble
