@@ -42,7 +42,7 @@ import numpy as np
 
 from recurrence import _ensemble_engine as engine
 from recurrence._exact import exact
-from recurrence.model import ModelError, Ring, State, StepResult, format_state, parse_state
+from recurrence.model import EMPTY, ModelError, Ring, State, StepResult, parse_state
 from recurrence.theorem import regime, ring_theorem_speed
 
 __all__ = [
@@ -68,8 +68,8 @@ Weighting = Literal["state", "placement"]
 counts ``(t_wait + 1)^m`` times); ``"placement"`` draws the ``n`` sites
 uniformly and then each booth car's wait uniformly."""
 
-_BYTES_PER_CAR = 4 * 2 * 10  # int32 site and wait, about ten live copies in the engine
-_BYTES_PER_SITE = 8 * 2  # the initial states kept as State tuples (and their decoding)
+_BYTES_PER_CAR = 8 * 28  # int32 site and wait: working copies, temporaries, phase 1's tortoises
+_BYTES_PER_SITE = 8 * 3  # the initial states kept as State tuples, and their decoding
 
 
 @dataclass(frozen=True)
@@ -315,7 +315,7 @@ def _json(res: EnsembleResult, witnesses: int) -> dict[str, Any]:
 
 
 def _row_json(ring: Ring, row: RowOrbit) -> dict[str, Any]:
-    return {"row": row.index, "state": format_state(ring, row.initial),
+    return {"row": row.index, "state": _text(ring, row.initial),
             "transient": row.transient, "period": row.period,
             "mean_speed": exact(row.mean_speed), "steps": row.steps}
 
@@ -336,7 +336,7 @@ def batch_step(ring: Ring, states: Sequence[State]) -> tuple[StepResult, ...]:
 
     Examples
     --------
-    >>> from recurrence.model import Ring, parse_state
+    >>> from recurrence.model import Ring, format_state, parse_state
     >>> ring = Ring(10, (7,), vmax=2, t_wait=0)
     >>> r = batch_step(ring, [parse_state(ring, "1100101[1]00")])[0]
     >>> format_state(ring, r.state), r.speeds
@@ -427,13 +427,30 @@ def _run(
 
 
 def _validate(ring: Ring, states: Sequence[State]) -> None:
+    """The checks of :func:`~recurrence.model.format_state`, vectorized (large rings)."""
+    limit = np.zeros(ring.sites, dtype=np.int64)
+    limit[list(ring.booths)] = ring.t_wait
     for i, s in enumerate(states):
         if not isinstance(s, State):
             raise ModelError(f"state {i} is not a State: {s!r}")
-        try:
-            format_state(ring, s)
-        except ModelError as exc:
-            raise ModelError(f"state {i}: {exc}") from None
+        if len(s.cells) != ring.sites:
+            raise ModelError(f"state {i}: the state has {len(s.cells)} sites "
+                             f"but the ring has {ring.sites}")
+        cells = np.asarray(s.cells, dtype=np.int64)
+        bad = np.flatnonzero((cells != EMPTY) & ((cells < 0) | (cells > limit)))
+        if bad.size:
+            x = int(bad[0])
+            raise ModelError(f"state {i}: site {x}: wait {s.cells[x]} is not allowed "
+                             f"(at most {limit[x]} there)")
+
+
+def _text(ring: Ring, state: State) -> str:
+    """:func:`~recurrence.model.format_state`, with the booth set built once (large rings)."""
+    booths = ring.booth_set
+    return "".join(
+        ("[0]" if c == EMPTY else "[1]" if c == 0 else f"[1:{c}]") if x in booths
+        else ("0" if c == EMPTY else "1")
+        for x, c in enumerate(state.cells))
 
 
 def _by_cars(states: Sequence[State]) -> dict[tuple[int, ...], list[State]]:
@@ -467,11 +484,14 @@ def _available_memory() -> int:
 def estimate_memory(cars: int, sites: int) -> int:
     """Bytes a batch of ``cars`` cars in all on ``sites`` sites in all needs, roughly.
 
-    About ten live int32 copies of every car's site and wait in the engine, plus
-    the initial states kept as :class:`~recurrence.model.State` tuples.
+    The engine keeps every car's site and wait (int32) in its working copies,
+    temporaries and the tortoises of Brent's phase 1 (one per doubling); the
+    initial states are kept as :class:`~recurrence.model.State` tuples.  The
+    figure is calibrated on the benchmark's two cases (measured peaks 36 and
+    143 MiB).
 
     >>> estimate_memory(cars=64 * 1600, sites=64 * 10_000) // 2**20
-    17
+    36
     """
     return cars * _BYTES_PER_CAR + sites * _BYTES_PER_SITE
 
@@ -795,7 +815,7 @@ def _witness_lines(ring: Ring, what: str, rows: Sequence[RowOrbit], limit: int) 
     for r in rows[:limit]:
         orbit = (f"<V> = {r.mean_speed}, mu = {r.transient}, lambda = {r.period}" if r.closed
                  else f"open after {r.steps} steps")
-        out.append(f"  row {r.index} ({orbit}): {format_state(ring, r.initial)}")
+        out.append(f"  row {r.index} ({orbit}): {_text(ring, r.initial)}")
     return out
 
 

@@ -13,6 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from recurrence import _ensemble_engine as engine
+from recurrence import ensemble as ens
 from recurrence.cli import main
 from recurrence.ensemble import (
     EnsembleResult,
@@ -263,6 +264,22 @@ def test_bad_input(call: object, message: str) -> None:
     ring = Ring.uniform(20, 2, vmax=2, t_wait=1)
     with pytest.raises(ModelError, match=message):
         call(ring)  # type: ignore[operator]
+
+
+def test_bad_waits_are_named() -> None:
+    ring = Ring(5, (2,), vmax=2, t_wait=1)
+    with pytest.raises(ModelError, match="state 1: site 2: wait 2 is not allowed \\(at most 1 there\\)"):
+        batch_orbits(ring, [State((0, -1, 1, -1, -1)), State((0, -1, 2, -1, -1))])
+    with pytest.raises(ModelError, match="state 0: site 0: wait 1 is not allowed \\(at most 0"):
+        batch_step(ring, [State((1, -1, -1, -1, -1))])
+    with pytest.raises(ModelError, match="state 0 is not a State"):
+        batch_step(ring, ["0[0]000"])  # type: ignore[list-item]
+
+
+@pytest.mark.parametrize("ring", RINGS[:6], ids=lambda r: f"N{r.sites}")
+def test_witness_text_equals_format_state(ring: Ring) -> None:
+    for s in _batch(ring, seed=1):
+        assert ens._text(ring, s) == format_state(ring, s)
 
 
 def test_memory_estimate_grows_with_the_batch() -> None:
