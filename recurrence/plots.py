@@ -489,18 +489,42 @@ def _draw_points(ax: Axes, points: Sequence[RingPoint], quantity: str, vmax: int
                    linewidths=1.1, zorder=(5 if hollow else 4) + 0.1 * (len(rings) - rank),
                    label=f"{_ring_name(ring)}: {_KIND_TEXT[kind]}", gid=_point_gid(kind, ring))
     bad = disagreeing(points)
-    if points:
-        note = (f"all {len(points)} exact ring points equal Theorem 1" if not bad else
-                f"{len(bad)} of {len(points)} exact ring points differ from Theorem 1 (circled)")
-        ax.text(0.03, 0.03, note, transform=ax.transAxes, fontsize=8, ha="left", va="bottom",
-                color=_DISAGREE_COLOR if bad else "0.3", gid="agreement-note", zorder=7,
-                bbox={"boxstyle": "square,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.85})
     if bad:
         ax.scatter([float(p.density) for p in bad],
                    [float(_value(p.density, p.mean_speed, quantity)) for p in bad],
                    marker="o", s=110, facecolors="none", edgecolors=_DISAGREE_COLOR,
                    linewidths=1.6, zorder=6, label="differs from Theorem 1 (exactly)",
                    gid="disagreeing")
+
+
+def _agreement_note(points: Sequence[RingPoint]) -> str | None:
+    """How many points equal Theorem 1 exactly, in words (``None`` without points)."""
+    if not points:
+        return None
+    bad = disagreeing(points)
+    if not bad:
+        return f"all {len(points)} exact ring points equal Theorem 1"
+    return f"{len(bad)} of {len(points)} exact ring points differ from Theorem 1 (circled)"
+
+
+def _note_in_axes(ax: Axes, points: Sequence[RingPoint]) -> None:
+    """The agreement note in the lower left, which a decreasing ⟨V⟩(ρ) always leaves free."""
+    note = _agreement_note(points)
+    if note is not None:
+        ax.text(0.03, 0.03, note, transform=ax.transAxes, fontsize=8, ha="left", va="bottom",
+                color=_DISAGREE_COLOR if disagreeing(points) else "0.3", gid="agreement-note",
+                zorder=7, bbox={"boxstyle": "square,pad=0.15", "fc": "white", "ec": "none",
+                                "alpha": 0.85})
+
+
+def _sorted_legend_entries(axes: Iterable[Axes]) -> tuple[list[Any], list[str]]:
+    """The legend entries of ``axes``, each label once, in reading order."""
+    entries: dict[str, Any] = {}
+    for a in axes:
+        for h, label in zip(*a.get_legend_handles_labels(), strict=True):
+            entries.setdefault(label, h)
+    labels = sorted(entries, key=_legend_order)
+    return [entries[k] for k in labels], labels
 
 
 def _panel(ax: Axes, vmax: int, t_wait: int, d: Fraction, points: Sequence[RingPoint],
@@ -590,14 +614,20 @@ def fundamental_diagram(
         fig = _figure_of(ax)
         axes = [ax]
     else:
-        fig = Figure(figsize=(5.6 * len(quantities), 4.6), layout="constrained")
+        fig = Figure(figsize=(5.6 * len(quantities), 5.2), layout="constrained")
         axes = list(fig.subplots(1, len(quantities), squeeze=False)[0])
     for a, q in zip(axes, quantities, strict=True):
         _panel(a, vmax, t_wait, d, points, q, resolution)
-        pairs = sorted(zip(*a.get_legend_handles_labels(), strict=True),
-                       key=lambda hl: _legend_order(hl[1]))
-        a.legend([h for h, _ in pairs], [label for _, label in pairs], loc="upper right",
-                 fontsize=7.5, framealpha=0.9)
+    handles, labels = _sorted_legend_entries(axes)
+    note = _agreement_note(points)
+    if ax is None:  # one legend for the figure, below the panels, so it hides nothing
+        legend = fig.legend(handles, labels, loc="outside lower center", ncol=min(3, len(labels)),
+                            fontsize=8.5, frameon=False, title=note, title_fontsize=9)
+    else:
+        legend = ax.legend(handles, labels, loc="best", fontsize=7.5, framealpha=0.9, title=note,
+                           title_fontsize=8)
+    if disagreeing(points):
+        legend.get_title().set_color(_DISAGREE_COLOR)
     case = theorem_case(vmax, t_wait, d)
     if ax is None:
         fig.suptitle(f"Theorem 1, case ({case}): " + _params_tex(vmax, t_wait, d))
@@ -655,8 +685,7 @@ def figure1(
     Fig. 1 and Theorem 1 of the paper (module references).
     """
     fig = Figure(figsize=(15, 5.4), layout="constrained")
-    axes = fig.subplots(1, 3, sharey=False)
-    handles: dict[str, Any] = {}
+    axes = list(fig.subplots(1, 3, sharey=False))
     for ax, (t_wait, d, vmax), letter in zip(axes, FIG1_PARAMETERS, "abc", strict=True):
         points: list[RingPoint] = []
         for n_sites in sites:
@@ -666,13 +695,12 @@ def figure1(
             ring = uniform_ring(n_sites, d, vmax, t_wait)
             points.extend(sampled_points(ring, range(1, n_sites + 1), samples, seed))
         _panel(ax, vmax, t_wait, d, points, "speed", resolution)
+        _note_in_axes(ax, points)
         ax.set_title(f"({letter}) " + _params_tex(vmax, t_wait, d),
                      loc="left", fontsize=10.5)
-        for h, label in zip(*ax.get_legend_handles_labels(), strict=True):
-            handles.setdefault(label, h)
-    labels = sorted(handles, key=_legend_order)
-    fig.legend([handles[k] for k in labels], labels, loc="outside lower center",
-               ncol=min(3, max(1, len(labels))), fontsize=9, frameon=False)
+    handles, labels = _sorted_legend_entries(axes)
+    fig.legend(handles, labels, loc="outside lower center", ncol=min(3, max(1, len(labels))),
+               fontsize=9, frameon=False)
     fig.suptitle(r"Fig. 1 of Chau, Xu and Liu reproduced: $\langle V\rangle$ against $\rho$ in the "
                  "three cases of Theorem 1, with exact points from finite uniform rings",
                  fontsize=12)
@@ -771,7 +799,7 @@ def spacetime(
     own = ax is None
     if ax is None:
         cell = min(0.3, 11.0 / ring.sites, 13.0 / rows)  # inches per site and per timestep
-        fig = Figure(figsize=(max(5.5, cell * ring.sites + 2.6), cell * rows + 2.4),
+        fig = Figure(figsize=(max(5.5, cell * ring.sites + 2.6), cell * rows + 2.0),
                      layout="constrained")
         ax = fig.add_subplot()
     else:
@@ -822,7 +850,7 @@ def spacetime(
         rf"$\langle V\rangle = {_speed_tex(speed)}$",
         fontsize=9.5)
     bar = fig.colorbar(marks, ax=ax, ticks=range(ring.vmax + 1), orientation="horizontal",
-                       location="bottom", shrink=0.6, aspect=30, pad=0.01)
+                       location="bottom", shrink=0.5, aspect=40, pad=0.01)
     bar.set_label("car colour: speed $v$ in the step to the next row (sites per timestep)",
                   fontsize=8.5)
     return fig

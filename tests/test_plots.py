@@ -131,7 +131,8 @@ def test_fundamental_diagram_flags_a_disagreeing_point_and_not_an_agreeing_one()
     assert _offsets(speed_ax, "disagreeing") == [(0.25, 1.4)]
     assert _offsets(flux_ax, "disagreeing") == [(0.25, 0.25 * 1.4)]
     assert _offsets(speed_ax, "points:attractor:20") == [(0.15, float(F(5, 3)))]
-    assert any("1 of 2 exact ring points differ" in t for t in _texts(speed_ax))
+    (legend,) = fig.legends
+    assert legend.get_title().get_text() == "1 of 2 exact ring points differ from Theorem 1 (circled)"
 
 
 def test_fundamental_diagram_without_disagreement_has_no_flag() -> None:
@@ -141,7 +142,9 @@ def test_fundamental_diagram_without_disagreement_has_no_flag() -> None:
     (ax,) = fig.axes
     assert "disagreeing" not in _gids(ax)
     assert {"points:attractor:10", "points:ensemble:10", "theorem-curve"} <= _gids(ax)
-    assert any(t.startswith("all ") and "equal Theorem 1" in t for t in _texts(ax))
+    (legend,) = fig.legends
+    n = len(points)
+    assert legend.get_title().get_text() == f"all {n} exact ring points equal Theorem 1"
 
 
 @pytest.mark.parametrize(
@@ -210,6 +213,9 @@ def test_figure1_has_the_three_cases_with_ring_points() -> None:
     (legend,) = fig.legends
     labels = [t.get_text() for t in legend.get_texts()]
     assert labels[0] == "Theorem 1" and "N = 10: every attractor" in labels
+    for ax in fig.axes:
+        (note,) = [t for t in ax.texts if _gid(t) == "agreement-note"]
+        assert note.get_text() == "all 40 exact ring points equal Theorem 1"  # 10 + 10 + 20
 
 
 # --- space-time, cascade, basins -----------------------------------------------------------------
@@ -435,10 +441,10 @@ def test_non_uniform_ring_points_are_named_and_flagged_at_low_density() -> None:
     fig = plots.fundamental_diagram(3, 2, D, points + uniform, quantity="speed", resolution=50)
     (ax,) = fig.axes
     assert {"points:attractor:20:0,5", "points:attractor:20"} <= _gids(ax)
-    legend = ax.get_legend()
-    assert legend is not None
+    (legend,) = fig.legends
     labels = [t.get_text() for t in legend.get_texts()]
     assert "N = 20, booths at [0, 5]: every attractor" in labels
+    assert legend.get_title().get_text().startswith("2 of 8 exact ring points differ")
     assert labels.index("N = 20: every attractor") < labels.index(
         "N = 20, booths at [0, 5]: every attractor")
     assert _offsets(ax, "disagreeing") == [(0.05, float(F(20, 11)))] * 2  # attractor and ensemble
