@@ -327,7 +327,18 @@ def batch_step(ring: Ring, states: Sequence[State]) -> tuple[StepResult, ...]:
     """One timestep ``T`` of every state, computed together (MODEL.md, "One timestep").
 
     The result is the same as ``tuple(step(ring, s) for s in states)`` with
-    :func:`recurrence.model.step`; states may have different numbers of cars.
+    :func:`recurrence.model.step`, computed car-major in numpy.
+
+    Parameters
+    ----------
+    ring : Ring
+    states : sequence of State
+        Valid states of ``ring``; they may have different numbers of cars.
+
+    Returns
+    -------
+    tuple of StepResult
+        One per state: the next state and the speed of every car.
 
     Raises
     ------
@@ -357,8 +368,10 @@ def batch_orbits(
 ) -> tuple[RowOrbit, ...]:
     """Exact orbits of many states of one ring, evolved together.
 
-    Each row runs Brent's method on its own, comparing whole states exactly;
-    ``μ``, ``λ`` and ``⟨V⟩`` equal :func:`recurrence.orbits.analyze_orbit`'s.
+    Each row runs Brent's method on its own, comparing whole states exactly
+    (sorted car sites and waits, never a hash); ``μ``, ``λ`` and ``⟨V⟩`` equal
+    :func:`recurrence.orbits.analyze_orbit`'s.  ``⟨V⟩`` on the cycle is
+    ``Σ moves over one period / (n λ)`` (MODEL.md, "Speeds, orbits, averages").
 
     Parameters
     ----------
@@ -659,6 +672,11 @@ def random_ensemble(
     ModelError
         For parameters out of range or a batch that would not fit in memory.
 
+    References
+    ----------
+    MODEL.md, "Speeds, orbits, averages": the ``"state"`` weighting samples ``S(N, n)``
+    uniformly, as the paper's ensemble averages weigh it.
+
     Examples
     --------
     >>> from recurrence.model import Ring
@@ -680,7 +698,18 @@ def states_ensemble(
 ) -> EnsembleResult:
     """Exact orbits of a given list of states (all with the same number of cars).
 
-    ``max_steps``, ``max_memory`` and ``progress`` are as for :func:`batch_orbits`.
+    Parameters
+    ----------
+    ring : Ring
+    states : sequence of State
+        The initial states, e.g. from :func:`parse_states`.
+    max_steps, max_memory, progress
+        As for :func:`batch_orbits`.
+
+    Returns
+    -------
+    EnsembleResult
+        With ``seed`` and ``weighting`` ``None``.
 
     Raises
     ------
@@ -714,17 +743,39 @@ def finite_size_scan(
     samples: int, seed: int = 0, weighting: Weighting = "state",
     max_steps: int | None = None, max_memory: int | None = None, progress: bool | None = False,
 ) -> tuple[EnsembleResult, ...]:
-    """Random ensembles on uniform rings of growing ``N`` at fixed ``d_booth = 1/spacing``,
-    ``V_max``, ``t_wait`` and ``ρ``: how ``⟨V⟩`` approaches Theorem 1 and how ``μ`` and
-    ``λ`` grow with ``N``.
+    """Random ensembles on uniform rings of growing ``N`` at fixed ``d_booth``, ``V_max``,
+    ``t_wait`` and ``ρ``: how ``⟨V⟩`` approaches Theorem 1 and how ``μ``, ``λ`` grow with ``N``.
 
-    Each size ``N`` gets ``N/spacing`` booths, ``ρN`` cars and its own seed derived
-    from ``(seed, N)``; the other parameters are as for :func:`random_ensemble`.
+    Parameters
+    ----------
+    sizes : iterable of int
+        The ring sizes ``N``, each a multiple of ``spacing`` with ``ρN`` an integer;
+        all are checked before any is run.
+    spacing : int
+        ``L = 1/d_booth``: size ``N`` gets ``N/L`` uniform booths.
+    vmax, t_wait : int
+        ``V_max`` and ``t_wait``.
+    density : Fraction
+        ``ρ``; size ``N`` gets ``ρN`` cars.
+    samples, seed, weighting, max_steps, max_memory, progress
+        As for :func:`random_ensemble`; size ``N`` runs with its own seed derived
+        from ``(seed, N)``.
+
+    Returns
+    -------
+    tuple of EnsembleResult
+        One per size, in order (see :func:`format_scan`).
 
     Raises
     ------
     ModelError
-        If a size is not a multiple of ``spacing`` or ``ρN`` is not an integer.
+        If a size is not a multiple of ``spacing``, ``ρN`` is not an integer, or
+        another parameter is out of range.
+
+    References
+    ----------
+    Theorem 1 of Chau, Xu and Liu is stated in the thermodynamic limit
+    ``N → ∞`` at fixed ``d_booth`` and ``ρ``.
 
     Examples
     --------
@@ -734,9 +785,22 @@ def finite_size_scan(
     >>> [(r.ring.sites, r.cars, r.speeds, r.theorem) for r in scan]
     [(20, 4, {Fraction(5, 3): 3}, Fraction(5, 3)), (40, 8, {Fraction(5, 3): 3}, Fraction(5, 3))]
     """
+    out = []
+    for ring, cars in _scan_rings(sizes, spacing, vmax, t_wait, density):
+        sub_seed = int(np.random.SeedSequence([seed, ring.sites]).generate_state(1)[0])
+        out.append(random_ensemble(ring, cars, samples, seed=sub_seed, weighting=weighting,
+                                   max_steps=max_steps, max_memory=max_memory, progress=progress))
+    return tuple(out)
+
+
+def _scan_rings(
+    sizes: Iterable[int], spacing: int, vmax: int, t_wait: int, density: Fraction
+) -> list[tuple[Ring, int]]:
     rho = Fraction(density)
     if not 0 <= rho <= 1:
         raise ModelError(f"density must be in [0, 1], got {rho}")
+    if isinstance(spacing, bool) or not isinstance(spacing, int) or spacing < 1:
+        raise ModelError(f"the booth spacing must be a positive integer, got {spacing!r}")
     out = []
     for n_sites in sizes:
         if isinstance(n_sites, bool) or not isinstance(n_sites, int) or n_sites < 1:
@@ -746,12 +810,8 @@ def finite_size_scan(
         cars = rho * n_sites
         if cars.denominator != 1:
             raise ModelError(f"density {rho} gives {cars} cars on {n_sites} sites, not an integer")
-        ring = Ring.uniform(n_sites, n_sites // spacing, vmax, t_wait)
-        sub_seed = int(np.random.SeedSequence([seed, n_sites]).generate_state(1)[0])
-        res = random_ensemble(ring, int(cars), samples, seed=sub_seed, weighting=weighting,
-                              max_steps=max_steps, max_memory=max_memory, progress=progress)
-        out.append(res)
-    return tuple(out)
+        out.append((Ring.uniform(n_sites, n_sites // spacing, vmax, t_wait), int(cars)))
+    return out
 
 
 # --- text reports --------------------------------------------------------------------------------
