@@ -51,6 +51,7 @@ RINGS = [
     Ring(23, (0, 3, 4, 15), vmax=4, t_wait=3),  # irregular booths, adjacent ones
     Ring(17, (), vmax=2, t_wait=1),            # no booth
     Ring(1, (0,), vmax=1, t_wait=1),
+    Ring(7, (3,), vmax=10, t_wait=2),          # V_max larger than the ring
     Ring.uniform(120, 6, vmax=4, t_wait=2),    # medium
     Ring(97, (5, 11, 40, 41, 80), vmax=3, t_wait=1),
 ]
@@ -134,6 +135,16 @@ def test_batch_orbits_property(ring_state: tuple[Ring, State]) -> None:
     row, orbit = batch_orbits(ring, [s])[0], analyze_orbit(ring, s)
     assert (row.transient, row.period, row.mean_speed) == \
         (orbit.transient, orbit.period, orbit.mean_speed)
+
+
+@settings(max_examples=60, deadline=None)
+@given(ring_batches())
+def test_batch_orbits_property_on_batches(batch: tuple[Ring, list[State]]) -> None:
+    ring, states = batch
+    for s, row in zip(states, batch_orbits(ring, states), strict=True):
+        orbit = analyze_orbit(ring, s)
+        assert (row.transient, row.period, row.mean_speed) == \
+            (orbit.transient, orbit.period, orbit.mean_speed)
 
 
 def test_model_worked_example() -> None:
