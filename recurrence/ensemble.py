@@ -635,7 +635,8 @@ def _booth_car_sampler(ring: Ring, cars: int) -> Callable[[np.random.Generator],
     an exactly uniform integer draw (rejection on random bytes).
     """
     b, free, t1 = len(ring.booths), ring.sites - len(ring.booths), ring.t_wait + 1
-    weights = [math.comb(b, m) * math.comb(free, cars - m) * t1**m for m in range(b + 1)]
+    lo, hi = max(0, cars - free), min(b, cars)  # m booth cars and cars - m others must fit
+    weights = [math.comb(b, m) * math.comb(free, cars - m) * t1**m for m in range(lo, hi + 1)]
     cumulative = list(accumulate(weights))
     total = cumulative[-1]
     nbytes = (total.bit_length() + 7) // 8
@@ -645,7 +646,7 @@ def _booth_car_sampler(ring: Ring, cars: int) -> Callable[[np.random.Generator],
         while True:
             r = int.from_bytes(rng.bytes(nbytes), "big") >> excess
             if r < total:
-                return bisect_right(cumulative, r)
+                return lo + bisect_right(cumulative, r)
 
     return draw
 

@@ -230,6 +230,22 @@ def test_weightings(weighting: str, booth_share: Fraction) -> None:
     assert abs(draws[State((1, -1, -1))] - draws[State((0, -1, -1))]) < 300  # waits uniform
 
 
+@pytest.mark.parametrize("weighting", ["state", "placement"])
+@pytest.mark.parametrize("ring", RINGS, ids=lambda r: f"N{r.sites}-B{len(r.booths)}")
+def test_random_states_every_car_count(ring: Ring, weighting: str) -> None:
+    """Fewer cars than booths, more cars than free sites, empty and full rings."""
+    for cars in range(ring.sites + 1):
+        for s in random_states(ring, cars, 2, seed=cars, weighting=weighting):  # type: ignore[arg-type]
+            assert s.n_cars == cars and parse_state(ring, format_state(ring, s)) == s
+
+
+def test_state_weighting_is_uniform_on_a_small_state_space() -> None:
+    """Two cars, three sites of which two are booths, t_wait = 2: |S| = 3*3 + 2*3 = 15 states."""
+    ring = Ring(3, (0, 1), vmax=1, t_wait=2)
+    draws = Counter(random_states(ring, 2, 15_000, seed=3))
+    assert len(draws) == 15 and max(draws.values()) - min(draws.values()) < 200
+
+
 def test_ensemble_result_statistics() -> None:
     ring = Ring(20, (0, 3), vmax=3, t_wait=1)
     res = random_ensemble(ring, 6, 12, seed=0)
