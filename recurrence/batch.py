@@ -17,7 +17,7 @@ import numpy.typing as npt
 from recurrence.indexing import SiteArrays
 from recurrence.model import Ring
 
-__all__ = ["batch_step", "booth_caps"]
+__all__ = ["batch_speeds", "batch_step", "booth_caps"]
 
 
 def booth_caps(ring: Ring) -> npt.NDArray[np.int64]:
@@ -64,6 +64,21 @@ def batch_step(
     """
     speed = _speeds(ring, occupied, wait)
     return (*_move(ring, occupied, wait, speed), speed.sum(axis=0, dtype=np.int64))
+
+
+def batch_speeds(
+    ring: Ring, occupied: npt.NDArray[np.bool_], wait: npt.NDArray[np.int8]
+) -> npt.NDArray[np.integer[Any]]:
+    """Every site's car speed in the step from each state (``0`` on empty sites), site-major.
+
+    The speeds are settled from each cluster's leader backwards (MODEL.md, rules 1–3).
+
+    >>> ring = Ring(10, (7,), vmax=2, t_wait=0)
+    >>> occ = np.array([[c == "1"] for c in "1100101100"])
+    >>> batch_speeds(ring, occ, np.zeros((10, 1), dtype=np.int8))[:, 0].tolist()
+    [2, 2, 0, 0, 1, 0, 1, 2, 0, 0]
+    """
+    return _speeds(ring, occupied, wait)
 
 
 def _speeds(

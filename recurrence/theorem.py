@@ -15,6 +15,7 @@ at every transition except ``ρ = 1``.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 from fractions import Fraction
 from typing import Literal
@@ -34,6 +35,7 @@ __all__ = [
     "ring_theorem_speed",
     "symbolic_mean_speed",
     "theorem_case",
+    "transition_limits",
 ]
 
 Case = Literal["a", "b", "c"]
@@ -301,3 +303,41 @@ def check_continuity() -> tuple[ContinuityCheck, ...]:
             kink = sympy.simplify((sympy.diff(right, RHO) - sympy.diff(left, RHO)).subs(RHO, at))
             out.append(ContinuityCheck(case, name, at, jump, kink))
     return tuple(out)
+
+
+def transition_limits(
+    vmax: int, t_wait: int, booth_density: Fraction
+) -> list[tuple[str, Fraction, Fraction, Fraction]]:
+    """Each transition ``(name, ρ*, left, right)``: the pieces on either side evaluated at ``ρ*``.
+
+    The values come from the symbolic pieces with the parameters substituted,
+    independently of :func:`mean_speed`; empty pieces (``ρ*`` equal to the next
+    transition) are skipped.
+
+    >>> from fractions import Fraction as F
+    >>> transition_limits(3, 0, F(1, 10))
+    [('rho_a', Fraction(1, 5), Fraction(5, 2), Fraction(5, 2)), ('1/2', Fraction(1, 2), Fraction(1, 1), Fraction(1, 1)), ('1', Fraction(1, 1), Fraction(1, 1), Fraction(0, 1))]
+    """
+    _, t, d, c = _parameters(vmax, t_wait, booth_density)
+    case = theorem_case(vmax, t_wait, booth_density)
+    subs = {D: _rational(d), C: c, T: t}
+    names = {"a": ["rho_a", "1/2"], "b": ["rho_b"], "c": ["rho_c1", "rho_c2", "rho_c3"]}[case]
+    kept: list[tuple[str, Fraction, sympy.Expr]] = []  # (name of its upper end, upper end, expression)
+    for (expr, upper), name in zip(_symbolic_pieces(case), [*names, "1"], strict=True):
+        end = min(_fraction(sympy.sympify(upper).subs(subs)), Fraction(1))
+        if not kept or end > kept[-1][1]:
+            kept.append((name if end < 1 else "1", end, expr.subs(subs)))
+    kept.append(("", Fraction(1), sympy.Integer(0)))  # the jam
+    return [
+        (name, end, _fraction(left.subs(RHO, _rational(end))), _fraction(right.subs(RHO, _rational(end))))
+        for (name, end, left), (_, _, right) in itertools.pairwise(kept)
+    ]
+
+
+def _rational(x: Fraction) -> sympy.Rational:
+    return sympy.Rational(x.numerator, x.denominator)
+
+
+def _fraction(x: sympy.Expr) -> Fraction:
+    r = sympy.Rational(x)
+    return Fraction(int(r.p), int(r.q))

@@ -1,0 +1,236 @@
+"""Local patterns over a window of sites, and how long they survive under ``T``.
+
+A pattern is a sequence of site tokens, read like the state notation and
+anchored at every site of the ring (indices modulo ``N``):
+
+=========  =================================================================
+token      matches a site that …
+=========  =================================================================
+``0``      is empty (booth or not)
+``1``      holds a car (any wait, booth or not)
+``*``      anything
+``~0``     is empty and not a booth (likewise ``~1``, ``~*``)
+``[0]``    is an empty booth
+``[1]``    is a booth with a ready car (wait 0)
+``[1:c]``  is a booth with a car of wait ``c``
+``[1:+]``  is a booth with a waiting car (wait ``>= 1``)
+``[1:*]``  is a booth with any car
+``[*]``    is a booth
+=========  =================================================================
+
+Lemma 2's key step is the pattern ``[1]01``: a ready car on a booth, the next
+site empty, the one after occupied.  Since a state is in ``T^k(S)`` iff its
+height is at least ``k`` (:mod:`recurrence.graph`), the smallest ``k`` with
+the pattern absent from ``T^k(S)`` is one more than the largest height of a
+matching state, and the pattern survives into the recurrent states iff a
+recurrent state matches.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from recurrence.graph import RECURRENT
+from recurrence.model import ModelError, Ring, State
+from recurrence.statespace import CHUNK, Exploration
+
+__all__ = ["Pattern", "PatternResult", "SiteTest", "check_pattern", "match_states", "parse_pattern"]
+
+LEMMA2_KEY_STEP = "[1]01"
+"""The configuration whose inverse image under ``T²`` the proof of Lemma 2 says is empty."""
+
+
+@dataclass(frozen=True)
+class SiteTest:
+    """What one window position requires: occupancy, booth-ness and wait (``None``: any)."""
+
+    occupied: bool | None
+    booth: bool | None
+    wait: int | None = None
+    waiting: bool | None = None
+
+
+@dataclass(frozen=True)
+class Pattern:
+    """A parsed pattern: one :class:`SiteTest` per window position."""
+
+    text: str
+    sites: tuple[SiteTest, ...]
+
+    def matches(self, ring: Ring, state: State, at: int) -> bool:
+        """Whether the window anchored at site ``at`` matches (plain reference version).
+
+        >>> from recurrence.model import parse_state
+        >>> ring = Ring.uniform(6, 1, vmax=2, t_wait=1)
+        >>> parse_pattern("[1]01").matches(ring, parse_state(ring, "[1]01000"), 0)
+        True
+        """
+        for j, test in enumerate(self.sites):
+            x = (at + j) % ring.sites
+            c = state.cells[x]
+            if test.booth is not None and (x in ring.booth_set) != test.booth:
+                return False
+            if test.occupied is not None and (c >= 0) != test.occupied:
+                return False
+            if test.wait is not None and c != test.wait:
+                return False
+            if test.waiting is not None and (c > 0) != test.waiting:
+                return False
+        return True
+
+
+_TOKEN = re.compile(r"\s*(?:(~?)([01*])|\[(?:(0)|(\*)|1(?::(\d+|\+|\*))?)\])")
+
+
+def parse_pattern(text: str) -> Pattern:
+    """Parse the pattern syntax of this module.
+
+    Raises
+    ------
+    ModelError
+        For an unknown token or an empty pattern.
+
+    Examples
+    --------
+    >>> parse_pattern("[1]01").sites[0]
+    SiteTest(occupied=True, booth=True, wait=0, waiting=None)
+    >>> parse_pattern("1x")
+    Traceback (most recent call last):
+    ...
+    recurrence.model.ModelError: cannot read the pattern at character 2: 'x'
+    """
+    tests, pos, body = [], 0, text.strip()
+    while pos < len(body):
+        m = _TOKEN.match(body, pos)
+        if m is None:
+            raise ModelError(f"cannot read the pattern at character {pos + 1}: {body[pos:pos + 6]!r}")
+        tests.append(_site_test(m))
+        pos = m.end()
+    if not tests:
+        raise ModelError("the pattern is empty")
+    return Pattern(body, tuple(tests))
+
+
+def _site_test(m: re.Match[str]) -> SiteTest:
+    tilde, plain, empty_booth, any_booth, wait = m.groups()
+    if plain is not None:
+        occupied = None if plain == "*" else plain == "1"
+        return SiteTest(occupied, False if tilde else None)
+    if empty_booth is not None:
+        return SiteTest(False, True)
+    if any_booth is not None:
+        return SiteTest(None, True)
+    if wait is None:
+        return SiteTest(True, True, wait=0)
+    if wait == "+":
+        return SiteTest(True, True, waiting=True)
+    if wait == "*":
+        return SiteTest(True, True)
+    return SiteTest(True, True, wait=int(wait))
+
+
+def match_states(
+    ring: Ring, pattern: Pattern, occupied: npt.NDArray[np.bool_], wait: npt.NDArray[np.int8]
+) -> npt.NDArray[np.bool_]:
+    """Per state of a site-major batch, whether the pattern occurs anywhere on the ring.
+
+    >>> ring = Ring.uniform(6, 1, vmax=2, t_wait=1)
+    >>> occ = np.array([[True, True], [False, False], [True, False], [False, True],
+    ...                 [False, False], [False, False]])
+    >>> match_states(ring, parse_pattern("[1]01"), occ, np.zeros((6, 2), dtype=np.int8)).tolist()
+    [True, False]
+    """
+    booth = np.zeros(ring.sites, dtype=np.bool_)
+    booth[list(ring.booths)] = True
+    found = np.zeros(occupied.shape[1], dtype=np.bool_)
+    for at in range(ring.sites):
+        ok = np.ones(occupied.shape[1], dtype=np.bool_)
+        for j, test in enumerate(pattern.sites):
+            x = (at + j) % ring.sites
+            if test.booth is not None and booth[x] != test.booth:
+                ok[:] = False
+                break
+            if test.occupied is not None:
+                ok &= occupied[x] == test.occupied
+            if test.wait is not None:
+                ok &= wait[x] == test.wait
+            if test.waiting is not None:
+                ok &= (wait[x] > 0) == test.waiting
+        found |= ok
+    return found
+
+
+@dataclass(frozen=True)
+class PatternResult:
+    """How long a pattern survives on ``S(N, n)``.
+
+    Attributes
+    ----------
+    matching : int
+        States of ``S(N, n)`` in which the pattern occurs.
+    absent_from : int or None
+        The smallest ``k`` with the pattern absent from ``T^k(S)``; ``None``
+        when it survives into the recurrent states.
+    witness : State or None
+        A matching state of greatest height (recurrent if the pattern survives).
+    start : State or None
+        A state ``h`` steps before the witness (``h`` its height), so the
+        orbit of ``start`` shows the pattern at step ``h``.
+    height : int or None
+        The witness's height (``None`` when recurrent).
+    """
+
+    pattern: str
+    matching: int
+    absent_from: int | None
+    witness: State | None
+    start: State | None
+    height: int | None
+
+
+def check_pattern(exploration: Exploration, pattern: Pattern | str) -> PatternResult:
+    """The smallest ``k`` with ``pattern`` absent from ``T^k(S)``, with a witness orbit.
+
+    Examples
+    --------
+    >>> from recurrence.statespace import explore
+    >>> r = check_pattern(explore(Ring.uniform(6, 1, vmax=2, t_wait=1), 2), "[1]01")
+    >>> r.absent_from, r.matching, r.height  # one state matches, and it has no preimage
+    (1, 1, 0)
+    """
+    pat = parse_pattern(pattern) if isinstance(pattern, str) else pattern
+    best, best_h, matching = -1, -1, 0
+    height = exploration.graph.height
+    for start in range(0, exploration.graph.size, CHUNK):
+        ids = np.arange(start, min(exploration.graph.size, start + CHUNK), dtype=np.int64)
+        hit = match_states(exploration.ring, pat, *exploration.index.unrank_batch(ids))
+        matching += int(hit.sum())
+        if hit.any():
+            h = height[ids[hit]].astype(np.int64)
+            j = int(np.argmax(h))
+            if int(h[j]) > best_h:
+                best, best_h = int(ids[hit][j]), int(h[j])
+    if best < 0:
+        return PatternResult(pat.text, 0, 0, None, None, None)
+    if best_h == RECURRENT:
+        w = exploration.state(best)
+        return PatternResult(pat.text, matching, None, w, w, None)
+    chain_start = _preimage_chain(exploration, best, best_h)
+    return PatternResult(pat.text, matching, best_h + 1, exploration.state(best),
+                         exploration.state(chain_start), best_h)
+
+
+def _preimage_chain(exploration: Exploration, target: int, h: int) -> int:
+    """A state ``h`` steps before ``target`` (which has height ``h``), by walking down the heights."""
+    succ: Any = exploration.successor
+    height = exploration.graph.height
+    x = target
+    for level in range(h - 1, -1, -1):
+        pre = np.flatnonzero((succ == x) & (height == level))
+        x = int(pre[0])
+    return x
