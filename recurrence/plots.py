@@ -918,14 +918,20 @@ def image_cascade(spaces: Sequence[StateSpace], *, ax: Axes | None = None) -> Fi
         ax = fig.add_subplot()
     else:
         fig = _figure_of(ax)
-    for space in sorted(spaces, key=lambda s: (s.ring.sites, s.cars)):
+    from matplotlib import colormaps
+
+    ordered = sorted(spaces, key=lambda s: (s.ring.sites, s.cars))
+    cmap = colormaps["viridis"]
+    for i, space in enumerate(ordered):
         ks = list(range(len(space.image_sizes)))
         label = (rf"$n = {space.cars}$ ($\rho = {_frac_tex(Fraction(space.cars, space.ring.sites))}$):"
                  f" {space.size} states, {space.recurrent} recurrent")
         if len({s.ring for s in spaces}) > 1:
             label = f"N = {space.ring.sites}, " + label
+        # Colour runs with the density (viridis, dark = sparse), so that many lines stay apart.
+        colour = cmap(0.9 * i / max(1, len(ordered) - 1))
         (line,) = ax.plot(ks, space.image_sizes, marker="o", ms=3.5, lw=1.3, label=label,
-                          gid=f"cascade:{space.ring.sites}:{space.cars}")
+                          color=colour, gid=f"cascade:{space.ring.sites}:{space.cars}")
         ax.plot([ks[-1]], [space.image_sizes[-1]], marker="*", ms=10, color=line.get_color(),
                 ls="none", zorder=4)
     ax.set_yscale("log")
