@@ -331,7 +331,8 @@ def _add_plot(sub: Any) -> None:
         q.add_argument("--sites", type=_int_list, default=_int_list(sites) if sites else None,
                        metavar="N,...",
                        help=f"ring sizes analysed exhaustively: every attractor and the ensemble "
-                            f"mean (default {sites or 'L and 2L, L = 1/d_booth'})")
+                            f"mean; car counts with more than 10^6 states are sampled instead "
+                            f"(default {sites or 'L and 2L, L = 1/d_booth'})")
         q.add_argument("--sample-sites", type=_int_list, default=_int_list(sample_sites),
                        metavar="N,...", help=f"ring sizes sampled with random states "
                                              f"(default {sample_sites or 'none'})")
@@ -339,7 +340,8 @@ def _add_plot(sub: Any) -> None:
                        help="random states per car count on sampled rings (default 3)")
         q.add_argument("--seed", type=int, default=0)
 
-    q = add("fig1", "the paper's Fig. 1: <V> against rho in its three cases, with exact ring points")
+    q = add("fig1", "the paper's Fig. 1: <V> against rho in its three cases, with exact ring points "
+                    "(about 15 s with the defaults; the README's docs/fig1.png)")
     add_points(q, "10,20", "50")
     q = add("diagram", "fundamental diagram <V>(rho) and J(rho) of Theorem 1 with exact ring points")
     q.add_argument("--vmax", type=int, required=True, metavar="V")
