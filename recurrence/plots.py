@@ -154,6 +154,18 @@ class RingPoint:
 def disagreeing(points: Iterable[RingPoint]) -> list[RingPoint]:
     """The points whose exact ``⟨V⟩`` differs from Theorem 1 at their density.
 
+    The comparison is between ``Fraction``s, so a difference of ``10^-12`` counts.
+
+    Parameters
+    ----------
+    points : iterable of RingPoint
+        Any points; those Theorem 1 does not apply to (``RingPoint.theorem is None``) are left out.
+
+    Returns
+    -------
+    list of RingPoint
+        The disagreeing points, in input order.
+
     Examples
     --------
     >>> from fractions import Fraction as F
@@ -162,12 +174,26 @@ def disagreeing(points: Iterable[RingPoint]) -> list[RingPoint]:
     >>> bad = RingPoint(ring, 4, F(1), "attractor")
     >>> disagreeing([good, bad]) == [bad]
     True
+
+    References
+    ----------
+    Theorem 1 of the paper (module references).
     """
     return [p for p in points if p.agrees is False]
 
 
 def orbit_points(orbits: Iterable[Orbit]) -> list[RingPoint]:
     """One point per distinct ``(ring, n, ⟨V⟩)`` among ``orbits``, weighted by how many reached it.
+
+    Parameters
+    ----------
+    orbits : iterable of Orbit
+        From :func:`recurrence.orbits.analyze_orbit`; orbits of an empty ring give no point.
+
+    Returns
+    -------
+    list of RingPoint
+        ``kind="orbit"`` points, in order of first appearance.
 
     Examples
     --------
@@ -229,6 +255,24 @@ def random_state(ring: Ring, cars: int, rng: random.Random) -> State:
     ``C(K, j) C(N-K, n-j) (t_wait+1)^j``, then the sites and the waits
     uniformly, so every state of ``S(N, n)`` is equally likely.
 
+    Parameters
+    ----------
+    ring : Ring
+        The ring.
+    cars : int
+        ``0 <= n <= N``.
+    rng : random.Random
+        The generator; the same seed gives the same state.
+
+    Returns
+    -------
+    State
+
+    Raises
+    ------
+    ModelError
+        If ``n`` is out of range.
+
     Examples
     --------
     >>> ring = Ring.uniform(12, 2, vmax=3, t_wait=2)
@@ -262,6 +306,11 @@ def ensemble_points(results: Iterable[EnsembleResult]) -> list[RingPoint]:
         :func:`~recurrence.ensemble.states_ensemble`; open rows (orbits not closed
         within the step bound) have no exact speed and give no point.
 
+    Returns
+    -------
+    list of RingPoint
+        ``kind="orbit"`` points, weighted by the number of rows that reached each speed.
+
     Examples
     --------
     >>> from recurrence.ensemble import states_ensemble
@@ -284,6 +333,22 @@ def sampled_points(
     (:func:`recurrence.ensemble.states_ensemble`); each point is the exact
     ``⟨V⟩`` of an attractor they reach.  This sees only the attractors the
     samples happen to reach; use :func:`ring_points` on small rings for all.
+
+    Parameters
+    ----------
+    ring : Ring
+        The ring.
+    cars : iterable of int
+        The car counts.
+    samples : int
+        Random states per car count.
+    seed : int
+        Seed of the :class:`random.Random` that draws all the states.
+
+    Returns
+    -------
+    list of RingPoint
+        ``kind="orbit"`` points, weighted by how many samples reached each speed.
 
     Examples
     --------
@@ -324,6 +389,12 @@ def ring_points(
         sampled (:func:`sampled_points` with ``samples`` states).
     samples, seed : int
         Sampling of the large car counts.
+
+    Returns
+    -------
+    list of RingPoint
+        Per car count, the exhaustive points (every attractor and the ensemble
+        mean) or the sampled ones.
 
     Examples
     --------
@@ -719,6 +790,20 @@ def _legend_order(label: str) -> tuple[int, int, str, int]:
 
 def uniform_ring(sites: int, booth_density: Fraction, vmax: int, t_wait: int) -> Ring:
     """The uniform ring of ``sites`` sites with ``d_booth · N`` evenly spaced booths.
+
+    Parameters
+    ----------
+    sites : int
+        ``N``, a multiple of ``L = 1/d_booth``.
+    booth_density : Fraction
+        ``d_booth``.
+    vmax, t_wait : int
+        ``V_max`` and ``t_wait``.
+
+    Returns
+    -------
+    Ring
+        ``Ring.uniform(N, d_booth N, V_max, t_wait)``: booths at ``0, L, 2L, …``.
 
     Raises
     ------
