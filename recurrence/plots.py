@@ -832,6 +832,7 @@ def spacetime(
     periods: int = 1,
     ax: Axes | None = None,
     show_waits: bool | None = None,
+    max_cells: int = 1_000_000,
 ) -> Figure:
     """A space-time diagram of an orbit: cars as squares coloured by speed, time downwards.
 
@@ -851,10 +852,18 @@ def spacetime(
         Draw into this Axes.
     show_waits : bool, optional
         Write the waits into the squares (default: when at most 40 sites).
+    max_cells : int
+        Refuse diagrams of more than this many sites × timesteps (they would
+        draw for minutes and show nothing readable).
 
     Returns
     -------
     Figure
+
+    Raises
+    ------
+    ModelError
+        If ``periods < 1`` or the diagram has more than ``max_cells`` cells.
 
     Examples
     --------
@@ -874,6 +883,10 @@ def spacetime(
         raise ModelError(f"periods must be at least 1, got {periods}")
     ring = orbit.ring
     rows = orbit.transient + orbit.period * periods
+    if rows * ring.sites > max_cells:
+        raise ModelError(f"the diagram would have {rows} timesteps × {ring.sites} sites, more than "
+                         f"{max_cells:,} cells (transient {orbit.transient}, period {orbit.period}); "
+                         f"use fewer periods or a smaller ring")
     states, speeds = [], []
     s = orbit.initial
     for _ in range(rows):

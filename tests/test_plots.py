@@ -246,6 +246,8 @@ def test_spacetime_rejects_zero_periods() -> None:
     orbit = analyze_orbit(ring, parse_state(ring, "1100101[1]00"))
     with pytest.raises(ModelError, match="periods must be at least 1"):
         plots.spacetime(orbit, periods=0)
+    with pytest.raises(ModelError, match="8 timesteps × 10 sites, more than 50 cells"):
+        plots.spacetime(orbit, max_cells=50)
 
 
 def test_image_cascade_one_line_per_car_count() -> None:
