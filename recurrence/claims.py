@@ -27,7 +27,7 @@ import numpy as np
 import numpy.typing as npt
 
 from recurrence.batch import batch_speeds, booth_caps
-from recurrence.model import ModelError, Ring, State
+from recurrence.model import EMPTY, ModelError, Ring, State
 from recurrence.patterns import LEMMA2_KEY_STEP, check_pattern
 from recurrence.statespace import Exploration, explore
 from recurrence.theorem import critical_densities, mean_speed, regime, regimes, transition_limits
@@ -69,45 +69,71 @@ class Claim:
 
 @dataclass(frozen=True, eq=False)
 class Sector:
-    """``S(N, n)`` explored, with its recurrent states laid out for vectorized predicates.
+    """Recurrent states of one ``S(N, n)``, laid out for vectorized predicates.
 
-    Columns are the recurrent states cycle after cycle (each in orbit order);
-    ``successor[p]`` is the column of ``T`` of column ``p``.
+    Columns are the recurrent states cycle after cycle (each in orbit order):
+    ``occupied`` and ``wait`` are site-major ``(N, R)`` arrays, cycle ``i``
+    starts at column ``cycle_starts[i]`` and has ``periods[i]`` states, and
+    ``successor[p]`` is the column of ``T`` of column ``p``.  Built from a whole
+    exploration (:meth:`from_exploration`) or from given cycles
+    (:meth:`from_cycles`, for hand-made examples).
     """
 
-    exploration: Exploration
+    ring: Ring
+    cars: int
+    occupied: BoolArray
+    wait: npt.NDArray[np.int8]
+    cycle_starts: npt.NDArray[np.int64]
+    periods: npt.NDArray[np.int64]
+    exploration: Exploration | None = None
 
-    @property
-    def ring(self) -> Ring:
-        return self.exploration.ring
+    @classmethod
+    def from_exploration(cls, e: Exploration) -> Sector:
+        g = e.graph
+        occ, wait = e.index.unrank_batch(g.cycle_states)
+        return cls(e.ring, e.cars, occ, wait, np.asarray(g.cycle_starts, dtype=np.int64),
+                   np.asarray(g.periods, dtype=np.int64), e)
 
-    @property
-    def cars(self) -> int:
-        return self.exploration.cars
+    @classmethod
+    def from_cycles(cls, ring: Ring, cycles: list[list[State]]) -> Sector:
+        """A sector holding just the given cycles (each a list of states in orbit order).
+
+        >>> from recurrence.model import parse_state
+        >>> ring = Ring.uniform(5, 1, vmax=2, t_wait=1)
+        >>> sec = Sector.from_cycles(ring, [[parse_state(ring, "[1]0101"), parse_state(ring, "[1:1]1010")]])
+        >>> sec.blocked[:, 0].tolist()
+        [True, False, True, False, False]
+        """
+        states = [s for c in cycles for s in c]
+        occ = np.array([[c != EMPTY for c in s.cells] for s in states], dtype=np.bool_).T
+        wait = np.array([[max(c, 0) for c in s.cells] for s in states], dtype=np.int8).T
+        periods = np.array([len(c) for c in cycles], dtype=np.int64)
+        starts = np.concatenate(([0], np.cumsum(periods)[:-1])).astype(np.int64)
+        return cls(ring, states[0].n_cars, occ.reshape(ring.sites, -1), wait.reshape(ring.sites, -1),
+                   starts, periods)
 
     @property
     def density(self) -> Fraction:
         return Fraction(self.cars, self.ring.sites)
 
-    @cached_property
-    def indices(self) -> npt.NDArray[np.int64]:
-        return self.exploration.graph.cycle_states
+    @property
+    def explored(self) -> Exploration:
+        if self.exploration is None:
+            raise ModelError("this claim needs the whole state space, not just given cycles")
+        return self.exploration
 
     @cached_property
     def cycle_of(self) -> npt.NDArray[np.int64]:
-        g = self.exploration.graph
-        return np.repeat(np.arange(g.cycle_count), g.periods)
+        return np.repeat(np.arange(self.periods.size), self.periods)
 
     @cached_property
     def successor(self) -> npt.NDArray[np.int64]:
-        g = self.exploration.graph
-        starts = np.asarray(g.cycle_starts)[self.cycle_of]
-        periods = np.asarray(g.periods, dtype=np.int64)[self.cycle_of]
-        return starts + (np.arange(self.indices.size) - starts + 1) % periods
+        starts, periods = self.cycle_starts[self.cycle_of], self.periods[self.cycle_of]
+        return starts + (np.arange(self.cycle_of.size) - starts + 1) % periods
 
-    @cached_property
+    @property
     def arrays(self) -> tuple[BoolArray, npt.NDArray[np.int8]]:
-        return self.exploration.index.unrank_batch(self.indices)
+        return self.occupied, self.wait
 
     @cached_property
     def speed(self) -> npt.NDArray[np.int64]:
@@ -164,8 +190,13 @@ class Sector:
         booths = list(self.ring.booths)
         return occ[booths] & (self.speed[booths] > 0)
 
+    def state(self, column: int) -> State:
+        """The state in ``column``."""
+        occ, wait = self.arrays
+        return State(tuple(int(wait[x, column]) if occ[x, column] else EMPTY for x in range(self.ring.sites)))
+
     def witness(self, column: int, note: str) -> Witness:
-        state = self.exploration.state(int(self.indices[column]))
+        state = self.state(column)
         return Witness(self.ring, self.cars, state, note, state)
 
 
@@ -247,7 +278,7 @@ def _expected(sec: Sector) -> Fraction:
 
 def _check_theorem1(sec: Sector) -> Witness | None:
     want = _expected(sec)
-    for i, a in enumerate(sec.exploration.attractors()):
+    for i, a in enumerate(sec.explored.attractors()):
         if a.mean_speed != want:
             return Witness(sec.ring, sec.cars, a.state, f"attractor {i} (period {a.period}, basin "
                            f"{a.basin_size}) has <V> = {a.mean_speed}; Theorem 1 gives {want}", a.state)
@@ -255,7 +286,7 @@ def _check_theorem1(sec: Sector) -> Witness | None:
 
 
 def _check_theorem1_ensemble(sec: Sector) -> Witness | None:
-    want, summary = _expected(sec), sec.exploration.summary()
+    want, summary = _expected(sec), sec.explored.summary()
     if summary.ensemble_mean_speed == want:
         return None
     odd = next(a for a in summary.attractors if a.mean_speed != want)
@@ -318,7 +349,7 @@ def _check_lemma2(sec: Sector) -> Witness | None:
 
 
 def _check_lemma2_key_step(sec: Sector) -> Witness | None:
-    r = check_pattern(sec.exploration, LEMMA2_KEY_STEP)
+    r = check_pattern(sec.explored, LEMMA2_KEY_STEP)
     if r.absent_from is not None and r.absent_from <= 2:
         return None
     where = "a recurrent state" if r.height is None else f"T^{r.height}(S)"
@@ -379,15 +410,14 @@ def _check_prop4_queue(sec: Sector) -> Witness | None:
 
 
 def _check_prop4_flux(sec: Sector) -> Witness | None:
-    g = sec.exploration.graph
-    through = np.add.reduceat(sec.departures.astype(np.int64), g.cycle_starts, axis=1)
-    periods = np.asarray(g.periods, dtype=np.int64)
+    through = np.add.reduceat(sec.departures.astype(np.int64), sec.cycle_starts, axis=1)
+    periods = sec.periods
     bad = through * (sec.ring.t_wait + 1) != periods[None, :]
     cyc = _first_column(bad)
     if cyc is None:
         return None
     k = _first_site(bad, cyc)
-    return sec.witness(int(g.cycle_starts[cyc]), f"the booth at site {sec.ring.booths[k]} lets "
+    return sec.witness(int(sec.cycle_starts[cyc]), f"the booth at site {sec.ring.booths[k]} lets "
                        f"{through[k, cyc]} cars through in a period of {periods[cyc]} steps; the claim "
                        f"needs {Fraction(int(periods[cyc]), sec.ring.t_wait + 1)}")
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from collections.abc import Callable, Sequence
 from fractions import Fraction
@@ -16,9 +17,13 @@ from typing import Any, NoReturn
 
 from recurrence import __version__
 from recurrence._exact import exact, parse_fraction
+from recurrence.claims import CLAIM_NAMES, claim
 from recurrence.model import ModelError, Ring, format_state, parse_state
 from recurrence.orbits import analyze_orbit, spacetime_diagram
-from recurrence.statespace import StateSpace, analyze_state_space
+from recurrence.patterns import PatternResult, check_pattern, parse_pattern
+from recurrence.report import verdicts_json, verdicts_markdown, verdicts_table
+from recurrence.statespace import StateSpace, analyze_state_space, explore
+from recurrence.store import ResultStore, default_store_path
 from recurrence.theorem import (
     critical_densities,
     mean_speed,
@@ -27,6 +32,7 @@ from recurrence.theorem import (
     ring_theorem_speed,
     theorem_case,
 )
+from recurrence.verify import ENGINE_VERSION, Grid, run_sweep, verdicts
 
 __all__ = [
     "UsageError",
@@ -491,5 +497,130 @@ def _read_text(path: str) -> str:
         raise UsageError(f"cannot read {path}: {exc.strerror or exc}") from None
 
 
-_SUBCOMMANDS: list[Callable[[Any], None]] = [_add_orbit, _add_theorem, _add_states, _add_plot,
-                                             _add_ensemble]
+# --- verify ------------------------------------------------------------------------------------
+
+
+def _range_list(text: str) -> tuple[int, ...]:
+    """``"1-4"``, ``"0,2,3"`` or a mix: the integers given."""
+    out: list[int] = []
+    try:
+        for part in text.split(","):
+            lo, _, hi = part.strip().partition("-")
+            out.extend(range(int(lo), int(hi) + 1) if hi else [int(lo)])
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected integers like 1-4 or 0,2,3, got {text!r}") from None
+    return tuple(sorted(set(out)))
+
+
+def _add_verify(sub: Any) -> None:
+    p = sub.add_parser("verify", help="check every claim of the paper over a grid of rings, with witnesses",
+                       description="Check Theorem 1 and every lemma and proposition of the paper on every "
+                                   "ring of a grid; exit 0 when all hold, 1 when any fails.")
+    p.add_argument("--max-sites", type=int, default=None, metavar="N", help="largest ring (default 12)")
+    p.add_argument("--min-sites", type=int, default=1, metavar="N")
+    p.add_argument("--vmax", type=_range_list, default=(1, 2, 3, 4), metavar="LIST", help="default 1-4")
+    p.add_argument("--t-wait", type=_range_list, default=(0, 1, 2, 3), metavar="LIST", help="default 0-3")
+    p.add_argument("--max-states", type=int, default=None, metavar="M",
+                   help="skip sectors S(N, n) larger than this (default 250000)")
+    p.add_argument("--quick", action="store_true", help="a grid of seconds: N <= 7, sectors <= 20000 states")
+    p.add_argument("--claims", metavar="NAMES", help="comma-separated claim names (default: all)")
+    p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, metavar="J", help="worker processes")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="run the rings on this Dask scheduler")
+    p.add_argument("--store", metavar="FILE", help=f"results database (default {default_store_path()})")
+    p.add_argument("--from-store", action="store_true", help="report stored results, compute nothing")
+    p.add_argument("--report", metavar="FILE", help="also write the verdicts as Markdown")
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(handler=_run_verify)
+
+
+def _grid(args: argparse.Namespace) -> Grid:
+    max_sites = args.max_sites if args.max_sites is not None else (7 if args.quick else 12)
+    max_states = args.max_states if args.max_states is not None else (20_000 if args.quick else 250_000)
+    return Grid(max_sites, args.min_sites, args.vmax, args.t_wait, max_states)
+
+
+def _run_verify(args: argparse.Namespace) -> int:
+    grid = _grid(args)
+    names = CLAIM_NAMES if args.claims is None else tuple(claim(n.strip()).name for n in args.claims.split(","))
+    if args.jobs < 1:
+        raise UsageError(f"--jobs must be at least 1, got {args.jobs}")
+    path = args.store or default_store_path()
+    with ResultStore(path, ENGINE_VERSION, readonly=args.from_store) as store:
+        if args.from_store:
+            records = [r for r in (store.get(ring, grid.max_states) for ring in grid.rings()) if r is not None]
+            missing = len(grid.rings()) - len(records)
+            if missing:
+                print(f"recurrence verify: {missing} rings of the grid are not in the store", file=sys.stderr)
+        else:
+            records = run_sweep(grid, store, jobs=args.jobs, scheduler=args.scheduler,
+                                progress=False if args.quiet else None)
+    result = verdicts(records, names)
+    if args.report:
+        _write(args.report, verdicts_markdown(result, grid))
+    if args.json:
+        print_json(verdicts_json(result, grid))
+    else:
+        print(verdicts_table(result, grid))
+    return 0 if all(v.held for v in result.values()) else 1
+
+
+def _write(path: str, text: str) -> None:
+    try:
+        with open(path, "w", encoding="utf-8") as f:
+            f.write(text)
+    except OSError as exc:
+        raise UsageError(f"cannot write the report {path}: {exc.strerror}") from None
+
+
+# --- pattern -----------------------------------------------------------------------------------
+
+
+def _add_pattern(sub: Any) -> None:
+    p = sub.add_parser("pattern", help="how long a local pattern survives: smallest k absent from T^k(S)",
+                       description="For each car count, the smallest k with the pattern absent from "
+                                   "T^k(S), or that it survives into the recurrent states, with a witness.")
+    add_ring_arguments(p)
+    p.add_argument("--pattern", required=True, help="e.g. '[1]01' (see recurrence.patterns)")
+    p.add_argument("--cars", type=int, metavar="n", help="one car count (default: every 1..N)")
+    add_resource_arguments(p)
+    p.add_argument("--diagram", action="store_true", help="print each witness's orbit")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(handler=_run_pattern)
+
+
+def _run_pattern(args: argparse.Namespace) -> int:
+    ring = ring_from_args(args)
+    pattern = parse_pattern(args.pattern)
+    counts = [args.cars] if args.cars is not None else list(range(1, ring.sites + 1))
+    rows = []
+    for n in counts:
+        r = check_pattern(explore(ring, n, max_memory=args.max_memory, progress=False if args.quiet else None),
+                          pattern)
+        rows.append((n, r))
+    if args.json:
+        print_json({"pattern": pattern.text, "results": [_pattern_json(ring, n, r) for n, r in rows]})
+        return 0
+    print(f"pattern {pattern.text} on N = {ring.sites}, booths at {list(ring.booths)}, "
+          f"V_max = {ring.vmax}, t_wait = {ring.t_wait}")
+    for n, r in rows:
+        verdict = ("never occurs" if r.matching == 0 else
+                   "survives into the recurrent states" if r.absent_from is None else
+                   f"absent from T^{r.absent_from}(S)")
+        witness = "" if r.witness is None else f"; witness {format_state(ring, r.witness)}"
+        print(f"  n = {n:>3}: {r.matching:,} states match, {verdict}{witness}")
+        if args.diagram and r.start is not None:
+            print(spacetime_diagram(analyze_orbit(ring, r.start)))
+    return 0
+
+
+def _pattern_json(ring: Ring, n: int, r: PatternResult) -> dict[str, Any]:
+    return {"cars": n, "matching": r.matching, "absent_from": r.absent_from,
+            "survives": r.matching > 0 and r.absent_from is None, "height": r.height,
+            "witness": None if r.witness is None else format_state(ring, r.witness),
+            "start": None if r.start is None else format_state(ring, r.start)}
+
+
+_SUBCOMMANDS: list[Callable[[Any], None]] = [
+    _add_verify, _add_pattern, _add_orbit, _add_theorem, _add_states, _add_ensemble, _add_plot,
+]

@@ -11,8 +11,10 @@ recomputes nothing; :func:`verdicts` folds the records into one
 
 from __future__ import annotations
 
+import importlib
 import multiprocessing as mp
-from collections.abc import Callable, Iterable, Iterator
+import uuid
+from collections.abc import Iterable, Iterator
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -119,7 +121,7 @@ def check_ring(ring: Ring, max_states: int) -> dict[str, Any]:
         if state_space_size(ring, cars) > max_states:
             results.extend([c.name, cars, "skipped", None] for c in todo)
             continue
-        sector = Sector(explore(ring, cars, max_memory=2**62))
+        sector = Sector.from_exploration(explore(ring, cars, max_memory=2**62))
         results.extend([c.name, cars, *_outcome(c.check(sector))] for c in todo)
     return {"ring": _ring_json(ring), "results": results}
 
@@ -174,6 +176,7 @@ def run_sweep(
     interrupted sweep loses at most the rings in flight.
     """
     rings = grid.rings()
+    run = uuid.uuid4().hex
     todo = [r for r in rings if store.get(r, grid.max_states) is None]
     tasks = [(_ring_json(r), grid.max_states) for r in todo]
     with Progress(len(rings), "rings", progress) as bar:
@@ -181,7 +184,7 @@ def run_sweep(
         for record in _execute(tasks, jobs, scheduler):
             ring = Ring(record["ring"]["sites"], tuple(record["ring"]["booth_sites"]),
                         record["ring"]["vmax"], record["ring"]["t_wait"])
-            store.put(ring, grid.max_states, record)
+            store.put(ring, grid.max_states, {**record, "run": run})
             bar.advance(1)
     return [_stored(store, r, grid.max_states) for r in rings]
 
@@ -208,16 +211,16 @@ def _execute(tasks: list[tuple[dict[str, Any], int]], jobs: int, scheduler: str 
 
 def _execute_dask(tasks: list[tuple[dict[str, Any], int]], scheduler: str) -> Iterator[dict[str, Any]]:
     try:
-        from dask.distributed import Client, as_completed
+        distributed: Any = importlib.import_module("dask.distributed")
     except ImportError:
         raise ModelError("--scheduler needs Dask: pip install 'recurrence[distributed]'") from None
     try:
-        client = Client(scheduler, timeout=10)
+        client = distributed.Client(scheduler, timeout=10)
     except (OSError, TimeoutError, ValueError) as exc:
         raise ModelError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
     try:
         futures = client.map(_ring_task, tasks, pure=False)
-        for future in as_completed(futures):
+        for future in distributed.as_completed(futures):
             yield future.result()
     finally:
         client.close()

@@ -1,0 +1,248 @@
+"""Tests of recurrence.claims: hand-made states, and the vectorized predicates against naive ones."""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import pytest
+
+from recurrence.batch import booth_caps
+from recurrence.claims import CLAIMS, Sector, claim
+from recurrence.indexing import StateIndex
+from recurrence.model import ModelError, Ring, State, parse_state, step
+from recurrence.orbits import analyze_orbit
+from recurrence.patterns import parse_pattern
+from recurrence.statespace import explore
+from recurrence.theorem import mean_speed, regime
+
+# --- naive, state-by-state versions of the terms of MODEL.md -----------------------------------
+
+
+def _waiting(ring: Ring, s: State, x: int) -> bool:
+    return x in ring.booth_set and s.cells[x] > 0
+
+
+def naive_blocked(ring: Ring, s: State) -> list[int]:
+    speeds = step(ring, s).speeds
+    caps = booth_caps(ring)
+    return [x for x, v in zip(s.cars, speeds, strict=True) if not _waiting(ring, s, x) and v < caps[x]]
+
+
+def naive_blocker(ring: Ring, s: State, x: int) -> int:
+    n, y = ring.sites, (x + 1) % ring.sites
+    for _ in range(n):  # through the car's own cluster
+        if not s.occupied(y):
+            break
+        if _waiting(ring, s, y):
+            return y
+        y = (y + 1) % n
+    else:
+        return (x + 1) % n  # a full ring without waiting cars
+    while not s.occupied(y):
+        y = (y + 1) % n
+    return y
+
+
+def naive_cluster_on_booth(ring: Ring, s: State, y: int) -> bool:
+    run, x = {y}, y
+    while s.occupied(x - 1) and len(run) < ring.sites:
+        x = (x - 1) % ring.sites
+        run.add(x)
+    x = y
+    while s.occupied(x + 1) and len(run) < ring.sites:
+        x = (x + 1) % ring.sites
+        run.add(x)
+    return bool(run & ring.booth_set)
+
+
+def _departs(ring: Ring, s: State) -> dict[int, int]:
+    moved = {x for x, v in zip(s.cars, step(ring, s).speeds, strict=True) if v > 0}
+    return {b: int(b in moved) for b in ring.booths}
+
+
+def naive_holds(name: str, ring: Ring, cars: int) -> bool:
+    """Whether a claim holds on S(N, n), by orbits of every state and plain loops."""
+    index = StateIndex(ring, cars)
+    states = [index.unrank(i) for i in range(index.size)]
+    orbits = [analyze_orbit(ring, s) for s in states]
+    cycles = {o.cycle[0]: o for o in orbits}
+    cycles = {frozenset(o.cycle): o for o in cycles.values()}
+    recurrent = [s for c in cycles for s in c]
+    rho, d = Fraction(cars, ring.sites), ring.booth_density
+    want = mean_speed(rho, ring.vmax, ring.t_wait, d)
+    nxt = {s: step(ring, s).state for s in recurrent}
+    if name == "theorem1":
+        return all(o.mean_speed == want for o in cycles.values())
+    if name == "theorem1_ensemble":
+        return sum((o.mean_speed for o in orbits), Fraction(0)) / len(orbits) == want  # type: ignore[misc]
+    if name == "prop1":
+        return not any(naive_blocked(ring, s) for s in recurrent)
+    if name == "lemma2":
+        return all(naive_cluster_on_booth(ring, s, naive_blocker(ring, s, x))
+                   for s in recurrent for x in naive_blocked(ring, s))
+    if name == "lemma2_key_step":
+        pat = parse_pattern("[1]01")
+        twice = {step(ring, step(ring, s).state).state for s in states}
+        return not any(pat.matches(ring, s, x) for s in twice for x in range(ring.sites))
+    if name == "lemma3":
+        ok = True
+        if rho <= Fraction(1, 2):
+            ok &= not any(s.occupied(x) and s.occupied(x + 1) for s in recurrent for x in range(ring.sites))
+        if rho >= Fraction(1, 2):
+            ok &= not any(not s.occupied(x) and not s.occupied(x + 1)
+                          for s in recurrent for x in range(ring.sites))
+        return ok
+    if name == "prop2":
+        second = regime(rho, ring.vmax, ring.t_wait, d).index == 2
+        for s in recurrent:
+            speed = dict(zip(s.cars, step(ring, s).speeds, strict=True))
+            later = dict(zip(nxt[s].cars, step(ring, nxt[s]).speeds, strict=True))
+            for x in naive_blocked(ring, s):
+                b = naive_blocker(ring, s, x)
+                moves = speed[b] > 0 or (not second and speed[b] == 0 and later[b] > 0)
+                if b not in ring.booth_set or not moves:
+                    return False
+        return True
+    if name == "prop3":
+        return all(_departs(ring, s)[b] + _departs(ring, nxt[s])[b] == 1 for s in recurrent for b in ring.booths)
+    if name == "prop4_queue":
+        return all(any(s.occupied(b) and s.occupied(b - 1) and s.occupied(b - 2) for b in ring.booths)
+                   for s in recurrent)
+    if name == "prop4_flux":
+        return all(sum(_departs(ring, s)[b] for s in c) * (ring.t_wait + 1) == len(c)
+                   for c in cycles for b in ring.booths)
+    raise AssertionError(name)
+
+
+def _cases() -> list[tuple[str, Ring, int]]:
+    out = []
+    for sites in range(2, 8):
+        for k in (k for k in range(1, sites + 1) if sites % k == 0):
+            for vmax in (1, 2, 3):
+                for t_wait in (0, 1, 2):
+                    ring = Ring.uniform(sites, k, vmax, t_wait)
+                    for cars in range(1, sites + 1):
+                        if StateIndex(ring, cars).size > 400:
+                            continue
+                        for name, c in CLAIMS.items():
+                            if c.level == "sector" and name != "arrangement" and c.applies(ring, cars):
+                                out.append((name, ring, cars))
+    return out
+
+
+CASES = _cases()
+
+
+@pytest.mark.parametrize("name", sorted({c[0] for c in CASES}))
+def test_vectorized_claims_equal_naive(name: str) -> None:
+    cases = [c for c in CASES if c[0] == name][::3]
+    assert len(cases) >= 5
+    verdicts = set()
+    for _, ring, cars in cases:
+        fast = CLAIMS[name].check(Sector.from_exploration(explore(ring, cars))) is None
+        assert fast == naive_holds(name, ring, cars), (name, ring, cars)
+        verdicts.add(fast)
+    if name in ("lemma2", "lemma2_key_step", "lemma3", "prop4_queue"):
+        assert verdicts == {True, False}  # both outcomes are exercised
+
+
+# --- hand-made states ----------------------------------------------------------------------------
+
+FIVE = Ring.uniform(5, 1, vmax=2, t_wait=1)
+
+
+def _sector(ring: Ring, *cycles: list[str]) -> Sector:
+    return Sector.from_cycles(ring, [[parse_state(ring, s) for s in c] for c in cycles])
+
+
+def test_lemma2_fails_on_a_lone_car_blocking_a_booth_car() -> None:
+    # [1]0101 -> [1:1]1010 -> [1]0101: the ready car at 0 has v = 1 < 2 because of the car at 2,
+    # whose cluster {2} holds no booth
+    sec = _sector(FIVE, ["[1]0101", "[1:1]1010"])
+    w = CLAIMS["lemma2"].check(sec)
+    assert w is not None and "blocker at site 2" in w.note
+    assert CLAIMS["prop1"].check(sec) is not None
+
+
+def test_lemma2_holds_when_the_blocker_waits_on_a_booth() -> None:
+    ring = Ring(6, (2,), vmax=2, t_wait=1)
+    sec = _sector(ring, ["01[1:1]000"])
+    assert sec.blocked[:, 0].tolist() == [False, True, False, False, False, False]
+    assert sec.blocker[1, 0] == 2 and CLAIMS["lemma2"].check(sec) is None
+
+
+@pytest.mark.parametrize(("ring", "state", "holds"), [
+    (Ring.uniform(10, 1, 2, 0), "[1]000010000", True),
+    (FIVE, "[1]0101", False),
+])
+def test_prop1(ring: Ring, state: str, holds: bool) -> None:
+    assert (CLAIMS["prop1"].check(_sector(ring, [state])) is None) == holds
+
+
+@pytest.mark.parametrize(("state", "holds"), [("[1]1100", False), ("[1]1010", True)])
+def test_lemma3_dense(state: str, holds: bool) -> None:
+    ring = Ring.uniform(5, 1, vmax=2, t_wait=0)
+    assert (CLAIMS["lemma3"].check(_sector(ring, [state])) is None) == holds
+
+
+def test_lemma3_fails_when_every_site_is_a_booth() -> None:
+    ring = Ring.uniform(4, 4, vmax=2, t_wait=0)
+    orbit = analyze_orbit(ring, parse_state(ring, "[0][0][1][1]"))
+    assert orbit.transient == 0  # recurrent: a cluster of two circulates
+    w = CLAIMS["lemma3"].check(Sector.from_cycles(ring, [list(orbit.cycle)]))
+    assert w is not None and "form a cluster" in w.note
+
+
+@pytest.mark.parametrize(("state", "holds"), [("[1]01", False)])
+def test_prop4_queue_small(state: str, holds: bool) -> None:
+    ring = Ring.uniform(3, 1, vmax=1, t_wait=2)
+    assert (CLAIMS["prop4_queue"].check(_sector(ring, [state])) is None) == holds
+
+
+def test_prop4_queue_holds_with_a_queue() -> None:
+    assert CLAIMS["prop4_queue"].check(_sector(FIVE, ["[1]0011"])) is None
+
+
+def test_prop4_flux_and_prop3_on_cycles() -> None:
+    example = Ring.uniform(12, 2, vmax=3, t_wait=2)
+    cycle = analyze_orbit(example, parse_state(example, "[0]01110[1:1]00101")).cycle
+    assert CLAIMS["prop4_flux"].check(Sector.from_cycles(example, [list(cycle)])) is None
+    lone = Ring.uniform(4, 1, vmax=1, t_wait=1)
+    orbit = analyze_orbit(lone, parse_state(lone, "[1]000"))
+    sec = Sector.from_cycles(lone, [list(orbit.cycle)])
+    assert orbit.period == 5 and CLAIMS["prop4_flux"].check(sec) is not None  # 1 car in 5 steps, not 1 in 2
+    paper = Ring(10, (7,), vmax=2, t_wait=0)
+    cyc = analyze_orbit(paper, parse_state(paper, "1100101[1]00")).cycle
+    assert CLAIMS["prop3"].check(Sector.from_cycles(paper, [list(cyc)])) is None
+    lone0 = Ring.uniform(4, 1, vmax=1, t_wait=0)
+    cyc0 = analyze_orbit(lone0, parse_state(lone0, "[1]000")).cycle
+    assert CLAIMS["prop3"].check(Sector.from_cycles(lone0, [list(cyc0)])) is not None
+
+
+@pytest.mark.parametrize(("state", "holds"), [("001[1]0000", True), ("001[1:1]0000", False)])
+def test_prop2_first_piece(state: str, holds: bool) -> None:
+    ring = Ring(8, (3,), vmax=2, t_wait=1)  # one booth: uniform up to rotation; case (c)
+    sec = _sector(ring, [state])
+    assert regime(sec.density, 2, 1, ring.booth_density).name == "c2"
+    assert (CLAIMS["prop2"].check(sec) is None) == holds
+
+
+def test_claims_needing_the_whole_space_refuse_bare_cycles() -> None:
+    with pytest.raises(ModelError, match="whole state space"):
+        CLAIMS["lemma2_key_step"].check(_sector(FIVE, ["[1]0101"]))
+
+
+def test_unknown_claim() -> None:
+    with pytest.raises(ModelError, match="unknown claim 'lemma9'"):
+        claim("lemma9")
+
+
+def test_continuity_holds_for_the_figure_parameters() -> None:
+    for vmax, t_wait in ((3, 0), (3, 2), (4, 2)):
+        assert CLAIMS["continuity"].check(Ring.uniform(10, 1, vmax, t_wait)) is None
+
+
+def test_arrangement_holds_on_a_small_dense_ring() -> None:
+    ring = Ring.uniform(8, 2, vmax=2, t_wait=1)
+    assert CLAIMS["arrangement"].applies(ring, 7)
+    assert CLAIMS["arrangement"].check(Sector.from_exploration(explore(ring, 7))) is None
