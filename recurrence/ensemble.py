@@ -68,7 +68,7 @@ Weighting = Literal["state", "placement"]
 counts ``(t_wait + 1)^m`` times); ``"placement"`` draws the ``n`` sites
 uniformly and then each booth car's wait uniformly."""
 
-_BYTES_PER_CAR = 8 * 28  # int32 site and wait: working copies, temporaries, phase 1's tortoises
+_BYTES_PER_CAR = 8 * 28  # int32 site and wait (int16 below 16384 sites): copies, temporaries, tortoises
 _BYTES_PER_SITE = 8 * 3  # the initial states kept as State tuples, and their decoding
 
 
@@ -497,11 +497,12 @@ def _available_memory() -> int:
 def estimate_memory(cars: int, sites: int) -> int:
     """Bytes a batch of ``cars`` cars in all on ``sites`` sites in all needs, roughly.
 
-    The engine keeps every car's site and wait (int32) in its working copies,
+    The engine keeps every car's site and wait (int32; int16 on rings below
+    16384 sites, where this over-estimates) in its working copies,
     temporaries and the tortoises of Brent's phase 1 (one per doubling); the
     initial states are kept as :class:`~recurrence.model.State` tuples.  The
-    figure is calibrated on the benchmark's two cases (measured peaks 36 and
-    143 MiB).
+    figure is calibrated on the benchmark's two cases (peaks of 36 and 143 MiB
+    measured with int32 arrays).
 
     >>> estimate_memory(cars=64 * 1600, sites=64 * 10_000) // 2**20
     36
@@ -613,8 +614,8 @@ def _random_batch(
     is_booth[list(ring.booths)] = True
     booths, others = np.flatnonzero(is_booth), np.flatnonzero(~is_booth)
     draw_m = _booth_car_sampler(ring, cars) if weighting == "state" else None
-    pos = np.empty((samples, cars), dtype=np.int32)
-    wait = np.zeros((samples, cars), dtype=np.int32)
+    pos = np.empty((samples, cars), dtype=engine.cell_dtype(ring))
+    wait = np.zeros((samples, cars), dtype=engine.cell_dtype(ring))
     for r in range(samples):
         if draw_m is None:
             sites = rng.choice(ring.sites, size=cars, replace=False)

@@ -98,11 +98,19 @@ def test_both_green_wave_routes_equal_reference(density: float) -> None:
     tab, batch = engine.Tables.of(ring), engine.encode(ring, states)
     gap = np.diff(batch.pos, axis=1, append=batch.pos[:, :1] + ring.sites) - 1
     follower = gap == 0
-    own = np.minimum(np.take(tab.cap, batch.pos), gap + follower * tab.vmax).astype(np.int32)
+    own = np.minimum(np.take(tab.cap, batch.pos), gap + follower * tab.vmax).astype(batch.pos.dtype)
     own *= batch.wait == 0
     expected = np.array([step(ring, s).speeds for s in states])
     assert (engine._pointer_jump(own.copy(), follower) == expected).all()
     assert (engine._segmented_scan(own.copy(), follower, tab.vmax, own.shape[1]) == expected).all()
+
+
+def test_wide_dtype_on_rings_of_16384_sites_or_more() -> None:
+    """Rings too large for int16 run in int32 and still agree with the reference."""
+    ring = Ring(16_400, (0, 3, 4, 9000, 16_399), vmax=4, t_wait=2)
+    assert engine.cell_dtype(ring) is np.int32 and engine.cell_dtype(Ring(16_383, (), 1, 0)) is np.int16
+    states = [*random_states(ring, 2000, 2, seed=1), State.from_cars(16_400, range(16_000, 16_400))]
+    assert batch_step(ring, states) == tuple(step(ring, s) for s in states)
 
 
 def test_clusters_across_the_end_of_the_array() -> None:
