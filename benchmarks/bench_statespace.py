@@ -26,7 +26,7 @@ from recurrence.batch import batch_step
 from recurrence.graph import analyze_functional_graph
 from recurrence.indexing import StateIndex
 from recurrence.model import Ring, step
-from recurrence.statespace import explore, successor_table
+from recurrence.statespace import successor_table
 
 
 def _timed(f: Callable[[], Any]) -> tuple[float, Any]:

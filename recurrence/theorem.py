@@ -315,8 +315,8 @@ def transition_limits(
     transition) are skipped.
 
     >>> from fractions import Fraction as F
-    >>> transition_limits(3, 0, F(1, 10))
-    [('rho_a', Fraction(1, 5), Fraction(5, 2), Fraction(5, 2)), ('1/2', Fraction(1, 2), Fraction(1, 1), Fraction(1, 1)), ('1', Fraction(1, 1), Fraction(1, 1), Fraction(0, 1))]
+    >>> [(name, str(at), str(left), str(right)) for name, at, left, right in transition_limits(3, 0, F(1, 10))]
+    [('rho_a', '1/5', '5/2', '5/2'), ('1/2', '1/2', '1', '1'), ('1', '1', '1', '0')]
     """
     _, t, d, c = _parameters(vmax, t_wait, booth_density)
     case = theorem_case(vmax, t_wait, booth_density)

@@ -1,0 +1,99 @@
+"""Tests of recurrence.patterns: the syntax, vectorized matching, and survival under T."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from recurrence.cli import main
+from recurrence.graph import RECURRENT
+from recurrence.indexing import StateIndex
+from recurrence.model import ModelError, Ring, step
+from recurrence.orbits import analyze_orbit
+from recurrence.patterns import check_pattern, match_states, parse_pattern
+from recurrence.statespace import explore
+from tests.strategies import rings
+
+TOKENS = ["0", "1", "*", "~0", "~1", "~*", "[0]", "[1]", "[1:1]", "[1:2]", "[1:+]", "[1:*]", "[*]"]
+
+
+@given(rings(max_sites=8), st.lists(st.sampled_from(TOKENS), min_size=1, max_size=4), st.data())
+def test_vectorized_match_equals_plain(ring: Ring, tokens: list[str], data: st.DataObject) -> None:
+    pattern = parse_pattern("".join(tokens))
+    cars = data.draw(st.integers(0, ring.sites))
+    index = StateIndex(ring, cars)
+    ids = np.unique(np.linspace(0, index.size - 1, 200).astype(np.int64))
+    fast = match_states(ring, pattern, *index.unrank_batch(ids))
+    for j, i in enumerate(ids.tolist()):
+        s = index.unrank(i)
+        assert bool(fast[j]) == any(pattern.matches(ring, s, x) for x in range(ring.sites))
+
+
+def _naive_absent_from(ring: Ring, cars: int, text: str) -> int | None:
+    """Iterate the image T^k(S) as a set of states until the pattern is gone or the set is stable."""
+    pattern = parse_pattern(text)
+    index = StateIndex(ring, cars)
+    current = {index.unrank(i) for i in range(index.size)}
+    k = 0
+    while True:
+        if not any(pattern.matches(ring, s, x) for s in current for x in range(ring.sites)):
+            return k
+        image = {step(ring, s).state for s in current}
+        if image == current:
+            return None
+        current, k = image, k + 1
+
+
+@pytest.mark.parametrize("text", ["[1]01", "11", "[1:+]0", "~1[0]"])
+@pytest.mark.parametrize("ring", [Ring.uniform(6, 1, 2, 1), Ring.uniform(8, 2, 3, 2), Ring(7, (1, 2), 2, 1)])
+def test_absent_from_equals_iterated_images(ring: Ring, text: str) -> None:
+    for cars in range(1, ring.sites + 1):
+        e = explore(ring, cars)
+        r = check_pattern(e, text)
+        assert r.absent_from == _naive_absent_from(ring, cars, text)
+        if r.witness is not None:  # the witness orbit shows the pattern after `height` steps
+            pattern = parse_pattern(text)
+            assert any(pattern.matches(ring, r.witness, x) for x in range(ring.sites))
+            s = r.start
+            assert s is not None
+            for _ in range(r.height or 0):
+                s = step(ring, s).state
+            assert s == r.witness
+            if r.height is None:
+                assert analyze_orbit(ring, r.witness).transient == 0
+            else:
+                assert e.graph.height[e.index.rank(r.start)] == 0  # a Garden-of-Eden state
+
+
+def test_recurrent_pattern_witness_is_recurrent() -> None:
+    ring = Ring.uniform(5, 1, vmax=2, t_wait=1)
+    r = check_pattern(explore(ring, 3), "[1]01")
+    assert r.absent_from is None and r.witness is not None
+    assert analyze_orbit(ring, r.witness).transient == 0
+    assert int(np.iinfo(np.uint16).max) == RECURRENT
+
+
+@pytest.mark.parametrize(("text", "message"), [("", "the pattern is empty"), ("2", "cannot read the pattern"),
+                                                ("[2]", "cannot read the pattern")])
+def test_bad_patterns(text: str, message: str) -> None:
+    with pytest.raises(ModelError, match=message):
+        parse_pattern(text)
+
+
+def test_pattern_cli(capsys: pytest.CaptureFixture[str]) -> None:
+    argv = ["pattern", "--sites", "5", "--booths", "1", "--vmax", "2", "--t-wait", "1", "--pattern", "[1]01",
+            "--json", "--quiet"]
+    assert main(argv) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["pattern"] == "[1]01" and [r["cars"] for r in data["results"]] == [1, 2, 3, 4, 5]
+    three = data["results"][2]
+    assert three["survives"] is True and three["absent_from"] is None and three["height"] is None
+    assert main([*argv[:-2], "--cars", "3", "--diagram"]) == 0
+    assert "<- cycle" in capsys.readouterr().out
+    assert main([*argv[:9], "--pattern", "[3]"]) == 2
+    assert "cannot read the pattern" in capsys.readouterr().err
+
