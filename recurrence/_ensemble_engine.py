@@ -21,7 +21,8 @@ import numpy.typing as npt
 
 from recurrence.model import EMPTY, ModelError, Ring, State
 
-__all__ = ["Batch", "Outcome", "Tables", "decode", "encode", "orbits", "step"]
+__all__ = ["Batch", "Outcome", "Tables", "cell_dtype", "decode", "encode", "equal_rows", "orbits",
+           "step"]
 
 IntArray = npt.NDArray[np.int64]
 Pos = npt.NDArray[np.signedinteger[Any]]
@@ -71,7 +72,12 @@ class Tables:
 
 @dataclass
 class Batch:
-    """``R`` canonical rows of car positions and waits (mutable working arrays)."""
+    """``R`` canonical rows of car positions and waits.
+
+    Only the function that creates a batch's arrays writes into them; once
+    handed on they are read-only by convention, which lets Brent's phase 1
+    keep its tortoises without copying them.
+    """
 
     pos: Pos
     wait: Pos
