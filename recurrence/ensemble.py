@@ -123,17 +123,18 @@ class RowOrbit:
 
 @dataclass(frozen=True)
 class Spread:
-    """Minimum, median (exact: the mean of the middle two for an even count) and maximum.
+    """Minimum, median (exact: the mean of the middle two for an even count), maximum and mean.
 
     Examples
     --------
-    >>> Spread.of([3, 1, 4, 2])
-    Spread(min=1, median=Fraction(5, 2), max=4)
+    >>> Spread.of([3, 1, 4, 2, 2])
+    Spread(min=1, median=Fraction(2, 1), max=4, mean=Fraction(12, 5))
     """
 
     min: int
     median: Fraction
     max: int
+    mean: Fraction
 
     @classmethod
     def of(cls, values: Iterable[int]) -> Spread:
@@ -143,11 +144,12 @@ class Spread:
             raise ModelError("the spread of no values is undefined")
         mid = len(v) // 2
         median = Fraction(v[mid]) if len(v) % 2 else Fraction(v[mid - 1] + v[mid], 2)
-        return cls(v[0], median, v[-1])
+        return cls(v[0], median, v[-1], Fraction(sum(v), len(v)))
 
     def to_json(self) -> dict[str, Any]:
-        """``{"min": int, "median": "p/q", "max": int}``."""
-        return {"min": self.min, "median": exact(self.median), "max": self.max}
+        """``{"min": int, "median": "p/q", "max": int, "mean": "p/q"}``."""
+        return {"min": self.min, "median": exact(self.median), "max": self.max,
+                "mean": exact(self.mean)}
 
 
 @dataclass(frozen=True)
@@ -725,7 +727,7 @@ def states_ensemble(
     >>> res = states_ensemble(ring, [parse_state(ring, "[0]01110[1:1]00101"),
     ...                              parse_state(ring, "[1]11111[0]00000")])
     >>> res.speeds, res.transient
-    ({Fraction(2, 3): 2}, Spread(min=2, median=Fraction(11, 2), max=9))
+    ({Fraction(2, 3): 2}, Spread(min=2, median=Fraction(11, 2), max=9, mean=Fraction(11, 2)))
     """
     if not states:
         raise ModelError("the list of states is empty")
@@ -835,8 +837,8 @@ def format_ensemble(result: EnsembleResult, *, witnesses: int = 3) -> str:
     attractor speeds: 5/4 (5)
     <V> over the closed rows: mean 5/4, min 5/4, max 5/4, variance 0
     Theorem 1: 5/4 (regime c4); agrees on 5 of 5 closed rows
-    transient mu: min 5, median 7, max 15
-    period lambda: min 2, median 2, max 2
+    transient mu: min 5, median 7, max 15, mean 44/5
+    period lambda: min 2, median 2, max 2, mean 2
     """
     res, ring = result, result.ring
     lines = [f"ring: N = {ring.sites}, {_booth_text(ring)}, V_max = {ring.vmax}, "
@@ -857,7 +859,8 @@ def format_ensemble(result: EnsembleResult, *, witnesses: int = 3) -> str:
                      f"{res.closed - len(res.mismatches)} of {res.closed} closed rows")
     for name, spread in (("transient mu", res.transient), ("period lambda", res.period)):
         if spread is not None:
-            lines.append(f"{name}: min {spread.min}, median {spread.median}, max {spread.max}")
+            lines.append(f"{name}: min {spread.min}, median {spread.median}, max {spread.max}, "
+                         f"mean {spread.mean}")
     lines += _witness_lines(ring, "open rows", res.open_rows, witnesses)
     lines += _witness_lines(ring, "rows disagreeing with Theorem 1", res.mismatches, witnesses)
     return "\n".join(lines)
