@@ -100,6 +100,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (ModelError, UsageError) as exc:
         print(f"recurrence {args.command}: error: {exc}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # output piped into `head` and the like: stop quietly
+        sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - the interpreter closes it at exit
+        return 0
 
 
 # --- shared options ----------------------------------------------------------------------------

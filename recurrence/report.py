@@ -30,15 +30,17 @@ def verdicts_table(verdicts: dict[str, Verdict], grid: Grid, *, diagrams: bool =
     >>> print(verdicts_table(verdicts([], ["prop1"]), Grid(max_sites=3)).splitlines()[2])
     prop1              -          -          -          -          -          held
     """
-    head = f"{'claim':<18} {'all':<10} " + " ".join(f"{g:<10}" for g in GROUPS) + f" {'skipped':<10} verdict"
+    head = (f"{'claim':<18} {'all':<10} " + " ".join(f"{g:<10}" for g in GROUPS)
+            + f" {'skipped':<8} {'verdict':<7} fails up to")
     lines = [f"grid: N = {grid.min_sites}..{grid.max_sites}, every K | N, V_max {list(grid.vmax)}, "
              f"t_wait {list(grid.t_wait)}, n = 1..N, sectors above {grid.max_states:,} states skipped",
              head]
     for name, v in verdicts.items():
         cells = " ".join(f"{_cell(v.groups.get(g, Tally())):<10}" for g in GROUPS)
         skipped = str(v.total.skipped) if v.total.skipped else "-"
-        lines.append(f"{name:<18} {_cell(v.total):<10} {cells} {skipped:<10} "
-                     f"{'held' if v.held else 'FAILS'}")
+        upto = "" if v.held else f"N = {v.total.largest_failing_sites}"
+        lines.append(f"{name:<18} {_cell(v.total):<10} {cells} {skipped:<8} "
+                     f"{'held' if v.held else 'FAILS':<7} {upto}".rstrip())
     for name, v in verdicts.items():
         if v.held:
             continue
@@ -60,12 +62,14 @@ def verdicts_table(verdicts: dict[str, Verdict], grid: Grid, *, diagrams: bool =
 def verdicts_markdown(verdicts: dict[str, Verdict], grid: Grid) -> str:
     """The same verdicts as a Markdown report."""
     out = ["# recurrence verify", "", f"Grid: `{grid.as_json()}`", "",
-           "| claim | all | " + " | ".join(GROUPS) + " | skipped | verdict |",
-           "|---|---|" + "---|" * len(GROUPS) + "---|---|"]
+           "Cells: failed/checked (ring, car count) cases, or ok with the number checked.", "",
+           "| claim | all | " + " | ".join(GROUPS) + " | skipped | verdict | fails up to |",
+           "|---|---|" + "---|" * len(GROUPS) + "---|---|---|"]
     for name, v in verdicts.items():
         cells = " | ".join(_cell(v.groups.get(g, Tally())) for g in GROUPS)
+        upto = "" if v.held else f"N = {v.total.largest_failing_sites}"
         out.append(f"| `{name}` | {_cell(v.total)} | {cells} | {v.total.skipped} | "
-                   f"{'held' if v.held else '**fails**'} |")
+                   f"{'held' if v.held else '**fails**'} | {upto} |")
     for name, v in verdicts.items():
         if v.held:
             continue

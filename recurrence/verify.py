@@ -15,7 +15,7 @@ import importlib
 import multiprocessing as mp
 import uuid
 from collections.abc import Iterable, Iterator
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 from recurrence._progress import Progress
@@ -231,21 +231,24 @@ def _execute_dask(tasks: list[tuple[dict[str, Any], int]], scheduler: str) -> It
 
 @dataclass(frozen=True)
 class Tally:
-    """How many (ring, car count) cases a claim was checked on, failed on, skipped; the smallest witness."""
+    """How many (ring, car count) cases a claim was checked on, failed on, skipped; the smallest witness
+    and the largest ring it failed on (so a failure confined to tiny rings shows as such)."""
 
     checked: int = 0
     failed: int = 0
     skipped: int = 0
     witness: dict[str, Any] | None = None
+    largest_failing_sites: int | None = None
 
     def add(self, status: str, witness: dict[str, Any] | None) -> Tally:
         if status == "skipped":
-            return Tally(self.checked, self.failed, self.skipped + 1, self.witness)
+            return replace(self, skipped=self.skipped + 1)
         if status == "held":
-            return Tally(self.checked + 1, self.failed, self.skipped, self.witness)
+            return replace(self, checked=self.checked + 1)
         assert witness is not None
         best = witness if self.witness is None or _size(witness) < _size(self.witness) else self.witness
-        return Tally(self.checked + 1, self.failed + 1, self.skipped, best)
+        largest = max(self.largest_failing_sites or 0, witness["sites"])
+        return Tally(self.checked + 1, self.failed + 1, self.skipped, best, largest)
 
 
 def _size(w: dict[str, Any]) -> tuple[int, int, int, int, int]:
