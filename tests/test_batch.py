@@ -52,3 +52,9 @@ def ring_states_of(ring: Ring) -> st.SearchStrategy[State]:
         top = ring.t_wait if x in ring.booth_set else 0
         return st.one_of(st.just(EMPTY), st.integers(0, top))
     return st.tuples(*(cell(x) for x in range(ring.sites))).map(State)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("ring", [r for r in small_rings(9) if r.sites >= 8], ids=ring_id)
+def test_batched_step_equals_reference_on_larger_rings(ring: Ring) -> None:
+    test_batched_step_equals_reference_on_every_state(ring)

@@ -246,3 +246,35 @@ def test_arrangement_holds_on_a_small_dense_ring() -> None:
     ring = Ring.uniform(8, 2, vmax=2, t_wait=1)
     assert CLAIMS["arrangement"].applies(ring, 7)
     assert CLAIMS["arrangement"].check(Sector.from_exploration(explore(ring, 7))) is None
+
+
+# --- the checks can fail: the claims that held everywhere, against a deliberately wrong formula --
+
+
+def test_theorem_checks_report_a_wrong_formula(monkeypatch: pytest.MonkeyPatch) -> None:
+    ring = Ring.uniform(6, 2, vmax=2, t_wait=1)
+    sec = Sector.from_exploration(explore(ring, 3))
+    assert CLAIMS["theorem1"].check(sec) is None and CLAIMS["theorem1_ensemble"].check(sec) is None
+    monkeypatch.setattr("recurrence.claims.mean_speed", lambda *a: Fraction(7, 5))
+    for name in ("theorem1", "theorem1_ensemble"):
+        w = CLAIMS[name].check(sec)
+        assert w is not None and "Theorem 1 gives 7/5" in w.note and w.state is not None
+    dense = Ring.uniform(8, 2, vmax=2, t_wait=1)
+    w = CLAIMS["arrangement"].check(Sector.from_exploration(explore(dense, 7)))
+    assert w is not None and not w.ring.is_uniform and "uniform booths give 7/5" in w.note
+
+
+def test_continuity_reports_a_jump(monkeypatch: pytest.MonkeyPatch) -> None:
+    jump = [("rho_a", Fraction(1, 5), Fraction(5, 2), Fraction(2))]
+    monkeypatch.setattr("recurrence.claims.transition_limits", lambda *a: jump)
+    w = CLAIMS["continuity"].check(Ring.uniform(10, 1, 3, 0))
+    assert w is not None and w.cars is None and "rho_a = 1/5" in w.note
+
+
+@pytest.mark.parametrize(("cars", "holds"), [(2, True), (3, False)])
+def test_lemma2_key_step(cars: int, holds: bool) -> None:
+    ring = Ring.uniform(5 if cars == 3 else 6, 1, vmax=2, t_wait=1)
+    w = CLAIMS["lemma2_key_step"].check(Sector.from_exploration(explore(ring, cars)))
+    assert (w is None) == holds
+    if w is not None:
+        assert w.state is not None and parse_pattern("[1]01").matches(ring, w.state, 0)
