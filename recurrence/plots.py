@@ -720,6 +720,7 @@ def figure1(
     seed: int = 0,
     max_states: int = 1_000_000,
     resolution: int = 1000,
+    zoom: bool = True,
 ) -> Figure:
     """The paper's Fig. 1 reproduced: ``⟨V⟩`` against ``ρ`` in its three cases, with exact ring points.
 
@@ -739,11 +740,14 @@ def figure1(
         Passed to :func:`ring_points` / :func:`sampled_points`.
     resolution : int
         The density grid of the curves.
+    zoom : bool
+        Add an inset to panel (c) magnifying its three close transitions
+        ``ρ_c1 < ρ_c2 < ρ_c3``, where the paper's case (c) differs from (b).
 
     Returns
     -------
     Figure
-        Three Axes, one per case, and one legend below them.
+        Three Axes, one per case (panel (c)'s inset is its child), and one legend below them.
 
     Examples
     --------
@@ -769,6 +773,8 @@ def figure1(
         _note_in_axes(ax, points)
         ax.set_title(f"({letter}) " + _params_tex(vmax, t_wait, d),
                      loc="left", fontsize=10.5)
+        if zoom and letter == "c":
+            _zoom_transitions(ax, vmax, t_wait, d, points, resolution)
     handles, labels = _sorted_legend_entries(axes)
     fig.legend(handles, labels, loc="outside lower center", ncol=min(3, max(1, len(labels))),
                fontsize=9, frameon=False)
@@ -776,6 +782,33 @@ def figure1(
                  "three cases of Theorem 1, with exact points from finite uniform rings",
                  fontsize=12)
     return fig
+
+
+def _zoom_transitions(ax: Axes, vmax: int, t_wait: int, d: Fraction, points: Sequence[RingPoint],
+                      resolution: int) -> Axes:
+    """An inset of ``ax`` (upper right, where ``⟨V⟩`` is low) magnifying the named transitions."""
+    names = _transition_names(vmax, t_wait, d)
+    lo, hi = float(names[0][1]), float(names[-1][1])
+    margin = max(0.25 * (hi - lo), 0.02)
+    inset = ax.inset_axes((0.5, 0.45, 0.47, 0.4))
+    inset.set_gid("zoom")
+    _draw_curve(inset, vmax, t_wait, d, "speed", max(resolution, 4000))
+    _draw_points(inset, points, "speed", vmax, t_wait, d)
+    for name, rho in names:
+        inset.axvline(float(rho), color="0.45", ls=":", lw=1.0, zorder=1, gid=f"zoom-critical:{name}")
+    speeds = [mean_speed(Fraction(k, 1000), vmax, t_wait, d)
+              for k in range(math.floor((lo - margin) * 1000), math.ceil((hi + margin) * 1000) + 1)
+              if k > 0]
+    y0, y1 = float(min(speeds)), float(max(speeds))
+    pad = 0.15 * (y1 - y0)
+    inset.set_xlim(lo - margin, hi + margin)
+    inset.set_ylim(y0 - pad, y1 + pad)
+    inset.set_xticks([float(r) for _, r in names],
+                     labels=[f"{_tex_name(n)}\n{_frac_tex(r)}" for n, r in names], fontsize=7.5)
+    inset.tick_params(axis="y", labelsize=7.5)
+    inset.set_title("zoom on the transitions", fontsize=8)
+    ax.indicate_inset_zoom(inset, edgecolor="0.5")
+    return inset
 
 
 def _legend_order(label: str) -> tuple[int, int, str, int]:

@@ -17,6 +17,7 @@ matplotlib.use("Agg")
 
 from matplotlib.artist import Artist
 from matplotlib.axes import Axes
+from matplotlib.axes._base import _AxesBase
 from matplotlib.collections import PathCollection
 from matplotlib.figure import Figure
 
@@ -37,7 +38,7 @@ def _gid(artist: Artist) -> str:
     return artist.get_gid() or ""
 
 
-def _gids(ax: Axes) -> set[str]:
+def _gids(ax: _AxesBase) -> set[str]:
     return {_gid(a) for a in ax.get_children() if _gid(a)}
 
 
@@ -213,6 +214,11 @@ def test_figure1_has_the_three_cases_with_ring_points() -> None:
     (legend,) = fig.legends
     labels = [t.get_text() for t in legend.get_texts()]
     assert labels[0] == "Theorem 1" and "N = 10: every attractor" in labels
+    (inset,) = fig.axes[2].child_axes  # panel (c) magnifies its three transitions
+    assert _gid(inset) == "zoom"
+    assert list(inset.get_xticks()) == [0.125, 0.15, 0.2]
+    assert {"theorem-curve", "points:attractor:10", "zoom-critical:rho_c2"} <= _gids(inset)
+    assert not fig.axes[0].child_axes and not fig.axes[1].child_axes
     for ax in fig.axes:
         (note,) = [t for t in ax.texts if _gid(t) == "agreement-note"]
         assert note.get_text() == "all 40 exact ring points equal Theorem 1"  # 10 + 10 + 20
