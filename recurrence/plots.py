@@ -120,6 +120,17 @@ class RingPoint:
     kind: Kind
     weight: int = 1
 
+    def __post_init__(self) -> None:
+        if self.kind not in _KIND_MARKER:
+            raise ModelError(f"unknown point kind {self.kind!r} (use attractor, orbit or ensemble)")
+        if not 1 <= self.cars <= self.ring.sites:
+            raise ModelError(f"a point needs 1 to {self.ring.sites} cars, got {self.cars}")
+        speed: object = self.mean_speed  # callers may hand in an int, or wrongly a float
+        if isinstance(speed, int) and not isinstance(speed, bool):
+            object.__setattr__(self, "mean_speed", Fraction(speed))
+        elif not isinstance(speed, Fraction):
+            raise ModelError(f"mean_speed must be an exact Fraction, got {speed!r}")
+
     @property
     def density(self) -> Fraction:
         """``ρ = n/N``."""

@@ -456,3 +456,14 @@ def test_non_uniform_ring_points_are_named_and_flagged_at_low_density() -> None:
     assert labels.index("N = 20: every attractor") < labels.index(
         "N = 20, booths at [0, 5]: every attractor")
     assert _offsets(ax, "disagreeing") == [(0.05, float(F(20, 11)))] * 2  # attractor and ensemble
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [((4, F(1), "curve"), "unknown point kind 'curve'"),
+     ((0, F(1), "orbit"), "a point needs 1 to 10 cars, got 0"),
+     ((4, 1.25, "orbit"), "mean_speed must be an exact Fraction, got 1.25")],
+)
+def test_ring_point_rejects_what_cannot_be_drawn_exactly(args: tuple[object, ...], message: str) -> None:
+    with pytest.raises(ModelError, match=message):
+        RingPoint(Ring.uniform(10, 1, vmax=3, t_wait=0), *args)  # type: ignore[arg-type]
