@@ -467,3 +467,13 @@ def test_non_uniform_ring_points_are_named_and_flagged_at_low_density() -> None:
 def test_ring_point_rejects_what_cannot_be_drawn_exactly(args: tuple[object, ...], message: str) -> None:
     with pytest.raises(ModelError, match=message):
         RingPoint(Ring.uniform(10, 1, vmax=3, t_wait=0), *args)  # type: ignore[arg-type]
+
+
+def test_readme_figure_is_committed() -> None:
+    """docs/fig1.png, made by `recurrence plot fig1 -o docs/fig1.png`, is the README's figure."""
+    from PIL import Image
+
+    path = Path(__file__).resolve().parent.parent / "docs" / "fig1.png"
+    assert path.read_bytes().startswith(MAGIC["png"])
+    with Image.open(path) as image:
+        assert image.size == (2250, 810)  # 15 x 5.4 inches at the CLI's 150 dpi
