@@ -999,15 +999,14 @@ def spacetime(
 
 
 def _speed_colours(vmax: int) -> list[str]:
-    """Stopped red through slow orange to fast blue-green, one colour per speed ``0 … V_max``."""
-    stops = ["#b2182b", "#ef8a62", "#f6d155", "#67a9cf", "#2166ac", "#1b7837", "#5aae61"]
-    if vmax + 1 <= len(stops):
-        picks = np.linspace(0, 4 if vmax <= 4 else len(stops) - 1, vmax + 1)
-        return [stops[round(i)] for i in picks]
+    """Stopped red through slow orange and yellow to fast blue, one colour per speed ``0 … V_max``."""
+    stops = ["#b2182b", "#ef8a62", "#f6d155", "#67a9cf", "#2166ac"]
+    if vmax <= 4:
+        return [stops[round(i)] for i in np.linspace(0, 4, vmax + 1)]
     from matplotlib import colormaps
 
-    cmap = colormaps["viridis"]
-    return [_hex(cmap(i / vmax)) for i in range(vmax + 1)]
+    cmap = colormaps["RdYlBu"]  # the same red-to-blue order, finer
+    return [_hex(cmap(0.02 + 0.96 * i / vmax)) for i in range(vmax + 1)]
 
 
 def _hex(rgba: tuple[float, float, float, float]) -> str:
