@@ -27,13 +27,14 @@ def verdicts_table(verdicts: dict[str, Verdict], grid: Grid, *, diagrams: bool =
     """The terminal table: one row per claim, failures as ``failed/checked`` overall and per group.
 
     >>> from recurrence.verify import verdicts
-    >>> print(verdicts_table(verdicts([], ["prop1"]), Grid(max_sites=3)).splitlines()[2])
+    >>> print(verdicts_table(verdicts([], ["prop1"]), Grid(max_sites=3)).splitlines()[3])
     prop1              -          -          -          -          -          held
     """
     head = (f"{'claim':<18} {'all':<10} " + " ".join(f"{g:<10}" for g in GROUPS)
             + f" {'skipped':<8} {'verdict':<7} fails up to")
     lines = [f"grid: N = {grid.min_sites}..{grid.max_sites}, every K | N, V_max {list(grid.vmax)}, "
              f"t_wait {list(grid.t_wait)}, n = 1..N, sectors above {grid.max_states:,} states skipped",
+             "cases per piece of Theorem 1: " + ", ".join(f"{k} {v}" for k, v in grid.regime_counts().items()),
              head]
     for name, v in verdicts.items():
         cells = " ".join(f"{_cell(v.groups.get(g, Tally())):<10}" for g in GROUPS)

@@ -16,6 +16,7 @@ import multiprocessing as mp
 import uuid
 from collections.abc import Iterable, Iterator
 from dataclasses import asdict, dataclass, field, replace
+from fractions import Fraction
 from typing import Any
 
 from recurrence._progress import Progress
@@ -24,6 +25,7 @@ from recurrence.model import ModelError, Ring, format_state, parse_state
 from recurrence.orbits import analyze_orbit, spacetime_diagram
 from recurrence.statespace import explore, state_space_size
 from recurrence.store import ResultStore
+from recurrence.theorem import regime, regimes
 
 __all__ = [
     "ENGINE_VERSION",
@@ -90,10 +92,25 @@ class Grid:
             for t in self.t_wait
         ]
 
+    def regime_counts(self) -> dict[str, int]:
+        """How many (ring, car count) cases of the grid fall in each piece of Theorem 1.
+
+        >>> Grid(max_sites=2, vmax=(1,), t_wait=(0,)).regime_counts()
+        {'a1': 2, 'a2': 0, 'a3': 0, 'a4': 3}
+        """
+        counts: dict[str, int] = {}
+        for ring in self.rings():
+            for r in regimes(ring.vmax, ring.t_wait, ring.booth_density):
+                counts.setdefault(r.name, 0)
+            for cars in range(1, ring.sites + 1):
+                name = regime(Fraction(cars, ring.sites), ring.vmax, ring.t_wait, ring.booth_density).name
+                counts[name] += 1
+        return dict(sorted(counts.items()))
+
     def as_json(self) -> dict[str, Any]:
         return {"sites": [self.min_sites, self.max_sites], "booths": "every divisor of N",
                 "vmax": list(self.vmax), "t_wait": list(self.t_wait), "cars": "1..N",
-                "max_states": self.max_states}
+                "max_states": self.max_states, "regime_cases": self.regime_counts()}
 
 
 # --- one ring ----------------------------------------------------------------------------------
