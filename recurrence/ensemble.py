@@ -631,15 +631,23 @@ def _random_batch(
     return engine.Batch(pos, wait)
 
 
-def _booth_car_sampler(ring: Ring, cars: int) -> Callable[[np.random.Generator], int]:
-    """Exact sampler of the number ``m`` of booth cars of a uniform state of ``S(N, n)``.
-
-    ``P(m) ∝ C(B, m) C(N - B, n - m) (t_wait + 1)^m``, with integer weights and
-    an exactly uniform integer draw (rejection on random bytes).
-    """
+def _booth_car_weights(ring: Ring, cars: int) -> tuple[int, list[int]]:
+    """``(lo, w)``: ``w[k]`` is the number of states of ``S(N, n)`` with ``lo + k`` booth cars,
+    ``C(B, m) C(N - B, n - m) (t_wait + 1)^m``, by the exact ratio of consecutive terms."""
     b, free, t1 = len(ring.booths), ring.sites - len(ring.booths), ring.t_wait + 1
     lo, hi = max(0, cars - free), min(b, cars)  # m booth cars and cars - m others must fit
-    weights = [math.comb(b, m) * math.comb(free, cars - m) * t1**m for m in range(lo, hi + 1)]
+    w = math.comb(b, lo) * math.comb(free, cars - lo) * t1**lo
+    weights = [w]
+    for m in range(lo, hi):  # w(m+1)/w(m), exactly: each w(m) is an integer
+        w = w * (b - m) * (cars - m) * t1 // ((m + 1) * (free - cars + m + 1))
+        weights.append(w)
+    return lo, weights
+
+
+def _booth_car_sampler(ring: Ring, cars: int) -> Callable[[np.random.Generator], int]:
+    """Exact sampler of the number ``m`` of booth cars of a uniform state of ``S(N, n)``:
+    integer weights and an exactly uniform integer draw (rejection on random bytes)."""
+    lo, weights = _booth_car_weights(ring, cars)
     cumulative = list(accumulate(weights))
     total = cumulative[-1]
     nbytes = (total.bit_length() + 7) // 8

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import random
 from collections import Counter
 from fractions import Fraction
@@ -252,6 +253,16 @@ def test_state_weighting_is_uniform_on_a_small_state_space() -> None:
     ring = Ring(3, (0, 1), vmax=1, t_wait=2)
     draws = Counter(random_states(ring, 2, 15_000, seed=3))
     assert len(draws) == 15 and max(draws.values()) - min(draws.values()) < 200
+
+
+@pytest.mark.parametrize("ring", RINGS, ids=lambda r: f"N{r.sites}-B{len(r.booths)}")
+def test_booth_car_weights_count_the_state_space(ring: Ring) -> None:
+    free, t1 = ring.sites - len(ring.booths), ring.t_wait + 1
+    for cars in range(ring.sites + 1):
+        lo, weights = ens._booth_car_weights(ring, cars)
+        assert weights == [math.comb(len(ring.booths), m) * math.comb(free, cars - m) * t1**m
+                           for m in range(lo, lo + len(weights))]
+        assert lo == max(0, cars - free) and lo + len(weights) - 1 == min(len(ring.booths), cars)
 
 
 def test_ensemble_result_statistics() -> None:
