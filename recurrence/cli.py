@@ -533,7 +533,7 @@ def _add_verify(sub: Any) -> None:
     p.add_argument("--from-store", action="store_true", help="report stored results, compute nothing")
     p.add_argument("--report", metavar="FILE", help="also write the verdicts as Markdown")
     p.add_argument("--json", action="store_true")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_resource_arguments(p)
     p.set_defaults(handler=_run_verify)
 
 
@@ -557,7 +557,7 @@ def _run_verify(args: argparse.Namespace) -> int:
                 print(f"recurrence verify: {missing} rings of the grid are not in the store", file=sys.stderr)
         else:
             records = run_sweep(grid, store, jobs=args.jobs, scheduler=args.scheduler,
-                                progress=False if args.quiet else None)
+                                progress=False if args.quiet else None, max_memory=args.max_memory)
     result = verdicts(records, names)
     if args.report:
         _write(args.report, verdicts_markdown(result, grid))

@@ -116,7 +116,7 @@ class Grid:
 # --- one ring ----------------------------------------------------------------------------------
 
 
-def check_ring(ring: Ring, max_states: int) -> dict[str, Any]:
+def check_ring(ring: Ring, max_states: int, max_memory: int | None = None) -> dict[str, Any]:
     """Every claim on every car count of ``ring``: a JSON-ready record.
 
     ``record["results"]`` lists ``[claim, cars, status, witness]`` with status
@@ -138,7 +138,7 @@ def check_ring(ring: Ring, max_states: int) -> dict[str, Any]:
         if state_space_size(ring, cars) > max_states:
             results.extend([c.name, cars, "skipped", None] for c in todo)
             continue
-        sector = Sector.from_exploration(explore(ring, cars, max_memory=2**62))
+        sector = Sector.from_exploration(explore(ring, cars, max_memory=max_memory))
         results.extend([c.name, cars, *_outcome(c.check(sector))] for c in todo)
     return {"ring": _ring_json(ring), "results": results}
 
@@ -172,10 +172,13 @@ def witness_diagram(witness: dict[str, Any]) -> str | None:
 # --- the sweep ---------------------------------------------------------------------------------
 
 
-def _ring_task(args: tuple[dict[str, Any], int]) -> dict[str, Any]:
-    spec, max_states = args
+Task = tuple[dict[str, Any], int, int | None]
+
+
+def _ring_task(args: Task) -> dict[str, Any]:
+    spec, max_states, max_memory = args
     ring = Ring(spec["sites"], tuple(spec["booth_sites"]), spec["vmax"], spec["t_wait"])
-    return check_ring(ring, max_states)
+    return check_ring(ring, max_states, max_memory)
 
 
 def run_sweep(
@@ -185,17 +188,20 @@ def run_sweep(
     jobs: int = 1,
     scheduler: str | None = None,
     progress: bool | None = False,
+    max_memory: int | None = None,
 ) -> list[dict[str, Any]]:
     """Check every ring of the grid not already in ``store``; return every ring's record.
 
     Rings run in ``jobs`` worker processes, or on the Dask scheduler at
     ``scheduler``; each finished ring is committed to the store at once, so an
-    interrupted sweep loses at most the rings in flight.
+    interrupted sweep loses at most the rings in flight.  A sector whose memory
+    estimate exceeds ``max_memory`` (default: 80% of the memory available) stops
+    the sweep with :class:`~recurrence.statespace.MemoryLimitError`.
     """
     rings = grid.rings()
     run = uuid.uuid4().hex
     todo = [r for r in rings if store.get(r, grid.max_states) is None]
-    tasks = [(_ring_json(r), grid.max_states) for r in todo]
+    tasks: list[Task] = [(_ring_json(r), grid.max_states, max_memory) for r in todo]
     with Progress(len(rings), "rings", progress) as bar:
         bar.advance(len(rings) - len(todo))
         for record in _execute(tasks, jobs, scheduler):
@@ -213,7 +219,7 @@ def _stored(store: ResultStore, ring: Ring, max_states: int) -> dict[str, Any]:
     return record
 
 
-def _execute(tasks: list[tuple[dict[str, Any], int]], jobs: int, scheduler: str | None) -> Iterator[dict[str, Any]]:
+def _execute(tasks: list[Task], jobs: int, scheduler: str | None) -> Iterator[dict[str, Any]]:
     if not tasks:
         return
     if scheduler is not None:
@@ -226,7 +232,7 @@ def _execute(tasks: list[tuple[dict[str, Any], int]], jobs: int, scheduler: str 
             yield from pool.imap_unordered(_ring_task, tasks)
 
 
-def _execute_dask(tasks: list[tuple[dict[str, Any], int]], scheduler: str) -> Iterator[dict[str, Any]]:
+def _execute_dask(tasks: list[Task], scheduler: str) -> Iterator[dict[str, Any]]:
     try:
         distributed: Any = importlib.import_module("dask.distributed")
     except ImportError:

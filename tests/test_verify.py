@@ -131,6 +131,7 @@ def test_from_store_computes_nothing(capsys: pytest.CaptureFixture[str], tmp_pat
     (["--t-wait", "x"], "expected integers like 1-4"),
     (["--max-states", "0"], "max states must be at least 1"),
     (["--jobs", "0"], "--jobs must be at least 1"),
+    (["--max-memory", "1K"], "of memory; the limit is 0.00 GiB"),
 ])
 def test_bad_input(capsys: pytest.CaptureFixture[str], tmp_path: Path, extra: list[str], message: str) -> None:
     code, out, err = _verify(capsys, tmp_path, *extra)
