@@ -15,6 +15,7 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from fractions import Fraction
 
 __all__ = [
@@ -110,9 +111,9 @@ class Ring:
         spacing = sites // booth_count
         return cls(sites, tuple(range(0, sites, spacing)), vmax, t_wait)
 
-    @property
+    @cached_property
     def booth_set(self) -> frozenset[int]:
-        """The booth sites as a set."""
+        """The booth sites as a set (computed once per ring)."""
         return frozenset(self.booths)
 
     @property
@@ -153,10 +154,15 @@ class Ring:
         >>> Ring(10, (7,), 2, 0).booth_distance(7)
         10
         """
-        for k in range(1, self.sites + 1):
-            if (x + k) % self.sites in self.booth_set:
-                return k
-        return None
+        return self._booth_distances[x % self.sites]
+
+    @cached_property
+    def _booth_distances(self) -> tuple[int | None, ...]:
+        """``booth_distance`` of every site: the smallest ``k >= 1`` with ``x + k`` a booth."""
+        return tuple(
+            next((k for k in range(1, self.sites + 1) if (x + k) % self.sites in self.booth_set), None)
+            for x in range(self.sites)
+        )
 
 
 def _check_int(name: str, value: object, minimum: int) -> None:
