@@ -267,14 +267,18 @@ def _add_states(sub: Any) -> None:
     add_ring_arguments(p)
     p.add_argument("--cars", type=int, required=True, metavar="n")
     add_resource_arguments(p)
+    p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, metavar="J",
+                   help="processes building the successor table (default: the machine's cores)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(handler=_run_states)
 
 
 def _run_states(args: argparse.Namespace) -> int:
     ring = ring_from_args(args)
+    if args.jobs < 1:
+        raise UsageError(f"--jobs must be at least 1, got {args.jobs}")
     ss = analyze_state_space(ring, args.cars, max_memory=args.max_memory,
-                             progress=False if args.quiet else None)
+                             progress=False if args.quiet else None, jobs=args.jobs)
     if args.json:
         print_json(_states_json(ss))
         return 0

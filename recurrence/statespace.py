@@ -10,7 +10,9 @@ Garden-of-Eden and recurrent counts, the attractor table, the exact ensemble
 
 from __future__ import annotations
 
+import multiprocessing as mp
 import os
+from collections.abc import Iterator
 from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
@@ -194,9 +196,15 @@ def _moves_dtype(ring: Ring, cars: int) -> type[np.unsignedinteger[Any]]:
 
 
 def successor_table(
-    ring: Ring, cars: int, *, progress: bool | None = False
+    ring: Ring, cars: int, *, progress: bool | None = False, jobs: int = 1
 ) -> tuple[npt.NDArray[np.integer[Any]], npt.NDArray[np.integer[Any]]]:
     """``T`` on every state of ``S(N, n)``: successor indices and each state's total moves.
+
+    Parameters
+    ----------
+    jobs : int
+        Worker processes for the chunks (forked, so only where ``fork`` exists; a space of a
+        few chunks runs in this process).
 
     Examples
     --------
@@ -208,19 +216,44 @@ def successor_table(
     size = index.size
     succ = np.empty(size, dtype=np.int32 if size < 2**31 else np.int64)
     moves = np.empty(size, dtype=_moves_dtype(ring, cars))
+    starts = range(0, size, CHUNK)
     with Progress(size, f"T on S({ring.sites},{cars})", progress) as bar:
-        for start in range(0, size, CHUNK):
-            ids = np.arange(start, min(size, start + CHUNK), dtype=np.int64)
-            occ, wait = index.unrank_batch(ids)
-            new_occ, new_wait, mv = batch_step(ring, occ, wait)
-            succ[start:start + ids.size] = index.rank_batch(new_occ, new_wait)
-            moves[start:start + ids.size] = mv
-            bar.advance(ids.size)
+        for start, s_chunk, m_chunk in _chunks(index, starts, jobs):
+            succ[start:start + s_chunk.size] = s_chunk
+            moves[start:start + s_chunk.size] = m_chunk
+            bar.advance(s_chunk.size)
     return succ, moves  # type: ignore[return-value]
 
 
+_WORKER_INDEX: StateIndex | None = None
+
+
+def _chunk(start: int) -> tuple[int, npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+    index = _WORKER_INDEX
+    assert index is not None
+    ids = np.arange(start, min(index.size, start + CHUNK), dtype=np.int64)
+    occ, wait = index.unrank_batch(ids)
+    new_occ, new_wait, mv = batch_step(index.ring, occ, wait)
+    return start, index.rank_batch(new_occ, new_wait), mv
+
+
+def _chunks(
+    index: StateIndex, starts: range, jobs: int
+) -> Iterator[tuple[int, npt.NDArray[np.int64], npt.NDArray[np.int64]]]:
+    global _WORKER_INDEX
+    _WORKER_INDEX = index  # inherited by forked workers
+    try:
+        if jobs <= 1 or len(starts) < 4 or "fork" not in mp.get_all_start_methods():
+            yield from map(_chunk, starts)
+            return
+        with mp.get_context("fork").Pool(jobs) as pool:
+            yield from pool.imap_unordered(_chunk, starts)
+    finally:
+        _WORKER_INDEX = None
+
+
 def explore(
-    ring: Ring, cars: int, *, max_memory: int | None = None, progress: bool | None = False
+    ring: Ring, cars: int, *, max_memory: int | None = None, progress: bool | None = False, jobs: int = 1
 ) -> Exploration:
     """Enumerate ``S(N, n)``, apply ``T`` to all of it and analyse the functional graph.
 
@@ -231,6 +264,8 @@ def explore(
         default 80% of the memory available now.
     progress : bool or None
         Draw progress bars; ``None`` draws them only on a terminal.
+    jobs : int
+        Processes that build the successor table (see :func:`successor_table`).
 
     Raises
     ------
@@ -244,14 +279,14 @@ def explore(
     (3612, 27)
     """
     _check_memory(ring, cars, max_memory)
-    succ, moves = successor_table(ring, cars, progress=progress)
+    succ, moves = successor_table(ring, cars, progress=progress, jobs=jobs)
     with Progress(succ.size, "basins", progress) as bar:
         graph = analyze_functional_graph(succ, bar)
     return Exploration(ring, cars, StateIndex(ring, cars), succ, moves, graph)
 
 
 def analyze_state_space(
-    ring: Ring, cars: int, *, max_memory: int | None = None, progress: bool | None = False
+    ring: Ring, cars: int, *, max_memory: int | None = None, progress: bool | None = False, jobs: int = 1
 ) -> StateSpace:
     """The basin-field summary of ``T`` on ``S(N, n)``.
 
@@ -263,7 +298,7 @@ def analyze_state_space(
     >>> ss.size, ss.recurrent, len(ss.attractors), ss.ensemble_mean_speed, ss.theorem
     (3612, 27, 9, Fraction(2, 3), Fraction(2, 3))
     """
-    return explore(ring, cars, max_memory=max_memory, progress=progress).summary()
+    return explore(ring, cars, max_memory=max_memory, progress=progress, jobs=jobs).summary()
 
 
 def state_graph(ring: Ring, cars: int, part: str | int = "all") -> Any:

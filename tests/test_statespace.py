@@ -119,3 +119,14 @@ def test_states_cli_errors(capsys: pytest.CaptureFixture[str], extra: list[str],
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert message in err and len(err.strip().splitlines()) == 1
+
+
+def test_parallel_successor_table_equals_serial(monkeypatch: pytest.MonkeyPatch) -> None:
+    import recurrence.statespace as statespace
+
+    monkeypatch.setattr(statespace, "CHUNK", 997)  # many uneven chunks, so the pool is used
+    ring = Ring.uniform(12, 3, vmax=2, t_wait=2)
+    serial = statespace.successor_table(ring, 6)
+    parallel = statespace.successor_table(ring, 6, jobs=2)
+    assert (serial[0] == parallel[0]).all() and (serial[1] == parallel[1]).all()
+    assert serial[0].size > 6 * 997
