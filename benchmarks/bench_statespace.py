@@ -44,22 +44,38 @@ def _traced_peak(f: Callable[[], Any]) -> int:
 
 
 def bench_step(sites: int = 20, count: int = 20_000) -> None:
+    """Reference vs batched on the same states of one sector: the step alone, and the whole
+    successor pipeline (unrank, T, rank); then batched at its working chunk size, one process
+    and two."""
     ring = Ring.uniform(sites, 2, vmax=3, t_wait=1)
     index = StateIndex(ring, sites // 2)
     ids = np.linspace(0, index.size - 1, count).astype(np.int64)
+    states = [index.unrank(int(i)) for i in ids]
+    occ, wait = index.unrank_batch(ids)
+
+    t_ref, ref = _timed(lambda: [step(ring, s).state for s in states])
+    t_bat, (new_occ, new_wait, _) = _timed(lambda: batch_step(ring, occ, wait))
+    assert [index.rank(s) for s in ref] == index.rank_batch(new_occ, new_wait).tolist(), "step disagrees"
+    print(f"[1] N={sites}, {count:,} states of S({sites},{sites // 2}):")
+    print(f"    step alone: reference {t_ref / count * 1e6:.2f} us/state, batched {t_bat / count * 1e6:.3f} "
+          f"us/state, ratio {t_ref / t_bat:.0f}x")
 
     def reference() -> list[int]:
         return [index.rank(step(ring, index.unrank(int(i))).state) for i in ids]
 
     def batched() -> np.ndarray:
-        occ, wait = index.unrank_batch(ids)
-        return index.rank_batch(*batch_step(ring, occ, wait)[:2])
+        return index.rank_batch(*batch_step(ring, *index.unrank_batch(ids))[:2])
 
-    t_ref, ref = _timed(reference)
-    t_bat, bat = _timed(batched)
-    assert ref == bat.tolist(), "batched step disagrees with the reference step"
-    print(f"[1] step, N={sites}, {count:,} states (unrank, T, rank): reference {t_ref / count * 1e6:.2f} us/state, "
-          f"batched {t_bat / count * 1e6:.3f} us/state, ratio {t_ref / t_bat:.0f}x")
+    t_ref2, ref2 = _timed(reference)
+    t_bat2, bat2 = _timed(batched)
+    assert ref2 == bat2.tolist(), "batched pipeline disagrees with the reference"
+    print(f"    unrank + T + rank: reference {t_ref2 / count * 1e6:.2f} us/state, batched "
+          f"{t_bat2 / count * 1e6:.3f} us/state, ratio {t_ref2 / t_bat2:.0f}x")
+    for jobs in (1, 2):
+        t_tab, (succ, _) = _timed(lambda jobs=jobs: successor_table(ring, sites // 2, jobs=jobs))
+        per = t_tab / succ.size * 1e6
+        print(f"    whole successor table ({succ.size:,} states, {jobs} process{'es' if jobs > 1 else ''}): "
+              f"{per:.3f} us/state, {t_ref2 / count * 1e6 / per:.0f}x the reference pipeline")
 
 
 def _networkx_pipeline(succ: np.ndarray) -> tuple[int, int, int]:
@@ -98,7 +114,7 @@ def _ladder_case(sites: int, queue: Any) -> None:
     ring = Ring.uniform(sites, 2, vmax=3, t_wait=1)
     base = _vm_kib("VmRSS")
     t0 = time.perf_counter()
-    succ, moves = successor_table(ring, sites // 2)
+    succ, moves = successor_table(ring, sites // 2, jobs=2)
     t1 = time.perf_counter()
     graph = analyze_functional_graph(succ)
     t2 = time.perf_counter()
@@ -109,7 +125,8 @@ def _ladder_case(sites: int, queue: Any) -> None:
 
 def bench_ladder(sizes: list[int]) -> None:
     ctx = mp.get_context("spawn")
-    print("[3] scale ladder (half filled, 2 booths, V_max = 3, t_wait = 1), one fresh process each:")
+    print("[3] scale ladder (half filled, 2 booths, V_max = 3, t_wait = 1), one fresh process each, "
+          "successor table on 2 processes:")
     print(f"    {'N':>3} {'states':>12} {'step s':>8} {'graph s':>8} {'total s':>8} {'peak MiB':>9} "
           f"{'B/state':>8} {'recurrent':>10} {'cycles':>7}")
     for sites in sizes:

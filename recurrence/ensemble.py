@@ -27,7 +27,6 @@ References
 from __future__ import annotations
 
 import math
-import os
 import sys
 from bisect import bisect_right
 from collections import Counter
@@ -42,6 +41,7 @@ import numpy as np
 
 from recurrence import _ensemble_engine as engine
 from recurrence._exact import exact
+from recurrence._resources import available_memory
 from recurrence.model import EMPTY, ModelError, Ring, State, StepResult, parse_state
 from recurrence.theorem import regime, ring_theorem_speed
 
@@ -481,21 +481,6 @@ def _check_steps(max_steps: int | None) -> None:
         raise ModelError(f"max_steps must be a positive integer, got {max_steps!r}")
 
 
-def _available_memory() -> int:
-    """Bytes of memory available now (``MemAvailable``), else the physical memory."""
-    try:
-        with open("/proc/meminfo", encoding="ascii") as f:
-            for line in f:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
-    except OSError:
-        pass
-    try:
-        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
-    except (ValueError, OSError, AttributeError):  # pragma: no cover - non-POSIX
-        return 8 * 2**30
-
-
 def estimate_memory(cars: int, sites: int) -> int:
     """Bytes a batch of ``cars`` cars in all on ``sites`` sites in all needs, roughly.
 
@@ -515,7 +500,7 @@ def estimate_memory(cars: int, sites: int) -> int:
 def _check_memory(cars: int, sites: int, max_memory: int | None) -> None:
     """Refuse up front a batch whose working arrays would not fit in memory."""
     need = estimate_memory(cars, sites)
-    limit = int(0.8 * _available_memory()) if max_memory is None else max_memory
+    limit = int(0.8 * available_memory()) if max_memory is None else max_memory
     if need > limit:
         raise ModelError(f"the batch needs about {need / 2**30:.2f} GiB of memory; the limit is "
                          f"{limit / 2**30:.2f} GiB (use fewer samples or raise --max-memory)")

@@ -11,7 +11,6 @@ Garden-of-Eden and recurrent counts, the attractor table, the exact ensemble
 from __future__ import annotations
 
 import multiprocessing as mp
-import os
 from collections.abc import Iterator
 from dataclasses import dataclass
 from fractions import Fraction
@@ -22,6 +21,7 @@ import numpy as np
 import numpy.typing as npt
 
 from recurrence._progress import Progress
+from recurrence._resources import available_memory
 from recurrence.batch import batch_step
 from recurrence.graph import RECURRENT, GraphAnalysis, analyze_functional_graph
 from recurrence.indexing import StateIndex, state_space_size
@@ -162,18 +162,6 @@ def estimate_memory(ring: Ring, cars: int) -> int:
     per_state = 2 * index_bytes + _moves_dtype(ring, cars)().itemsize + 4 + 8 + 2 + 4 + 2
     chunk = min(size, CHUNK) * ring.sites * 24
     return size * per_state + chunk + 64 * 2**20
-
-
-def available_memory() -> int:
-    """Bytes of memory available now (``MemAvailable``), or the physical memory if unknown."""
-    try:
-        with open("/proc/meminfo", encoding="ascii") as f:
-            for line in f:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
-    except OSError:
-        pass
-    return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
 
 
 def _check_memory(ring: Ring, cars: int, max_memory: int | None) -> None:
