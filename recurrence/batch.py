@@ -17,7 +17,18 @@ import numpy.typing as npt
 from recurrence.indexing import SiteArrays
 from recurrence.model import Ring
 
-__all__ = ["batch_speeds", "batch_step", "booth_caps"]
+__all__ = ["batch_speeds", "batch_step", "booth_caps", "booth_mask"]
+
+
+def booth_mask(ring: Ring) -> npt.NDArray[np.bool_]:
+    """Per site, whether it is a booth.
+
+    >>> booth_mask(Ring(4, (1, 3), vmax=1, t_wait=0)).tolist()
+    [False, True, False, True]
+    """
+    mask = np.zeros(ring.sites, dtype=np.bool_)
+    mask[list(ring.booths)] = True
+    return mask
 
 
 def booth_caps(ring: Ring) -> npt.NDArray[np.int64]:

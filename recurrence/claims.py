@@ -26,7 +26,7 @@ from typing import Any, Literal
 import numpy as np
 import numpy.typing as npt
 
-from recurrence.batch import batch_speeds, booth_caps
+from recurrence.batch import batch_speeds, booth_caps, booth_mask
 from recurrence.model import EMPTY, ModelError, Ring, State
 from recurrence.patterns import LEMMA2_KEY_STEP, check_pattern
 from recurrence.statespace import Exploration, explore
@@ -172,7 +172,7 @@ class Sector:
     def cluster_on_booth(self) -> BoolArray:
         """Per site of each state, whether the car's cluster holds a booth site."""
         occ, _ = self.arrays
-        n, booth = self.ring.sites, _booth_mask(self.ring)
+        n, booth = self.ring.sites, booth_mask(self.ring)
         behind = np.broadcast_to(booth[:, None], occ.shape).copy()
         for _ in range(2):  # booth seen from the cluster's tail up to here
             for x in range(n):
@@ -198,12 +198,6 @@ class Sector:
     def witness(self, column: int, note: str) -> Witness:
         state = self.state(column)
         return Witness(self.ring, self.cars, state, note, state)
-
-
-def _booth_mask(ring: Ring) -> BoolArray:
-    mask = np.zeros(ring.sites, dtype=np.bool_)
-    mask[list(ring.booths)] = True
-    return mask
 
 
 def _first_column(mask: BoolArray) -> int | None:
@@ -374,7 +368,7 @@ def _check_lemma3(sec: Sector) -> Witness | None:
 
 def _check_prop2(sec: Sector) -> Witness | None:
     blocker = sec.blocker
-    on_booth = _booth_mask(sec.ring)[blocker]
+    on_booth = booth_mask(sec.ring)[blocker]
     now = np.take_along_axis(sec.speed, blocker, axis=0) > 0
     later = np.take_along_axis(sec.speed[:, sec.successor], blocker, axis=0) > 0
     second = _piece(sec.ring, sec.cars)[1] == 2

@@ -201,7 +201,7 @@ def _label_cycles(
     for _ in range(max(1, count.bit_length())):
         label = np.minimum(label, label[jump])
         jump = jump[jump]
-    leaders, cycle_of = np.unique(label, return_inverse=True)
+    _, cycle_of = np.unique(label, return_inverse=True)
     is_leader = label == np.arange(count)
     to_leader = np.where(is_leader, 0, 1)  # steps forward to the cycle's smallest state
     jump = np.where(is_leader, np.arange(count), local)
@@ -212,7 +212,6 @@ def _label_cycles(
     position = np.where(is_leader, 0, period[cycle_of] - to_leader)
     ordered = recurrent[np.lexsort((position, cycle_of))].astype(np.int64)
     starts = np.concatenate(([0], np.cumsum(period)[:-1])).astype(np.int64)
-    del leaders
     return ordered, starts, cycle_of.astype(np.int32)
 
 

@@ -208,17 +208,18 @@ def spacetime_diagram(orbit: Orbit, *, extra_periods: int = 0) -> str:
      6  0101010[1]01      5 <- cycle
      7  1010101[0]10      5
     """
-    states, x = [], orbit.initial
+    states, moves, x = [], [], orbit.initial
     for _ in range(orbit.transient + orbit.period * (1 + extra_periods)):
+        r = step(orbit.ring, x)
         states.append(x)
-        x = step(orbit.ring, x).state
+        moves.append(r.moves)
+        x = r.state
     rows = [format_state(orbit.ring, x, align=True) for x in states]
     width = max(len(r) for r in rows)
     tw = max(2, len(str(len(rows))))
     lines = [f"{'t':>{tw}}  {'state':<{width}}  moves"]
-    for t, (x, text) in enumerate(zip(states, rows, strict=True)):
+    for t, (text, m) in enumerate(zip(rows, moves, strict=True)):
         mark = " <- cycle" if t == orbit.transient else ""
-        moves = step(orbit.ring, x).moves
-        lines.append(f"{t:>{tw}}  {text:<{width}}  {moves:>5}{mark}".rstrip())
+        lines.append(f"{t:>{tw}}  {text:<{width}}  {m:>5}{mark}".rstrip())
     return "\n".join(lines)
 

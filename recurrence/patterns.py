@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from recurrence.batch import booth_mask
 from recurrence.graph import RECURRENT
 from recurrence.model import ModelError, Ring, State
 from recurrence.statespace import CHUNK, Exploration
@@ -145,8 +146,7 @@ def match_states(
     >>> match_states(ring, parse_pattern("[1]01"), occ, np.zeros((6, 2), dtype=np.int8)).tolist()
     [True, False]
     """
-    booth = np.zeros(ring.sites, dtype=np.bool_)
-    booth[list(ring.booths)] = True
+    booth = booth_mask(ring)
     found = np.zeros(occupied.shape[1], dtype=np.bool_)
     for at in range(ring.sites):
         ok = np.ones(occupied.shape[1], dtype=np.bool_)

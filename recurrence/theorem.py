@@ -232,6 +232,12 @@ RHO, D, C, T = sympy.symbols("rho d C t", positive=True)
 """Symbols of :func:`symbolic_mean_speed`: density, booth density, ``⌈1/(d V_max)⌉``, ``t_wait``."""
 
 
+_TRANSITIONS: dict[str, tuple[str, ...]] = {
+    "a": ("rho_a", "1/2", "1"), "b": ("rho_b", "1"), "c": ("rho_c1", "rho_c2", "rho_c3", "1"),
+}
+"""The name of each piece's upper end, in order; the last piece below the jam ends at ``1``."""
+
+
 def _symbolic_pieces(case: Case) -> list[tuple[sympy.Expr, sympy.Expr]]:
     """``(expression, upper bound)`` of each piece below ``ρ = 1``, in order."""
     if case == "a":
@@ -293,12 +299,10 @@ def check_continuity() -> tuple[ContinuityCheck, ...]:
     >>> all(c.continuous for c in check_continuity() if c.point != "1")
     True
     """
-    names = {"a": ["rho_a", "1/2", "1"], "b": ["rho_b", "1"],
-             "c": ["rho_c1", "rho_c2", "rho_c3", "1"]}
     out: list[ContinuityCheck] = []
     for case in ("a", "b", "c"):
         pieces = [*_symbolic_pieces(case), (sympy.Integer(0), sympy.Integer(1))]
-        for (left, at), (right, _), name in zip(pieces[:-1], pieces[1:], names[case], strict=True):
+        for (left, at), (right, _), name in zip(pieces[:-1], pieces[1:], _TRANSITIONS[case], strict=True):
             jump = sympy.simplify(right.subs(RHO, at) - left.subs(RHO, at))
             kink = sympy.simplify((sympy.diff(right, RHO) - sympy.diff(left, RHO)).subs(RHO, at))
             out.append(ContinuityCheck(case, name, at, jump, kink))
@@ -321,9 +325,8 @@ def transition_limits(
     _, t, d, c = _parameters(vmax, t_wait, booth_density)
     case = theorem_case(vmax, t_wait, booth_density)
     subs = {D: _rational(d), C: c, T: t}
-    names = {"a": ["rho_a", "1/2"], "b": ["rho_b"], "c": ["rho_c1", "rho_c2", "rho_c3"]}[case]
     kept: list[tuple[str, Fraction, sympy.Expr]] = []  # (name of its upper end, upper end, expression)
-    for (expr, upper), name in zip(_symbolic_pieces(case), [*names, "1"], strict=True):
+    for (expr, upper), name in zip(_symbolic_pieces(case), _TRANSITIONS[case], strict=True):
         end = min(_fraction(sympy.sympify(upper).subs(subs)), Fraction(1))
         if not kept or end > kept[-1][1]:
             kept.append((name if end < 1 else "1", end, expr.subs(subs)))

@@ -151,6 +151,11 @@ def _ring_json(ring: Ring) -> dict[str, Any]:
     return {"sites": ring.sites, "booth_sites": list(ring.booths), "vmax": ring.vmax, "t_wait": ring.t_wait}
 
 
+def _ring_from_json(spec: dict[str, Any]) -> Ring:
+    """The inverse of :func:`_ring_json` (also reads a witness, which carries the same keys)."""
+    return Ring(spec["sites"], tuple(spec["booth_sites"]), spec["vmax"], spec["t_wait"])
+
+
 def _witness_json(w: Witness) -> dict[str, Any]:
     return {
         **_ring_json(w.ring),
@@ -165,7 +170,7 @@ def witness_diagram(witness: dict[str, Any]) -> str | None:
     """The space-time diagram of a witness's orbit (from its ``start``), or ``None`` without a state."""
     if witness.get("start") is None:
         return None
-    ring = Ring(witness["sites"], tuple(witness["booth_sites"]), witness["vmax"], witness["t_wait"])
+    ring = _ring_from_json(witness)
     return spacetime_diagram(analyze_orbit(ring, parse_state(ring, witness["start"])))
 
 
@@ -177,8 +182,7 @@ Task = tuple[dict[str, Any], int, int | None]
 
 def _ring_task(args: Task) -> dict[str, Any]:
     spec, max_states, max_memory = args
-    ring = Ring(spec["sites"], tuple(spec["booth_sites"]), spec["vmax"], spec["t_wait"])
-    return check_ring(ring, max_states, max_memory)
+    return check_ring(_ring_from_json(spec), max_states, max_memory)
 
 
 def run_sweep(
@@ -205,9 +209,7 @@ def run_sweep(
     with Progress(len(rings), "rings", progress) as bar:
         bar.advance(len(rings) - len(todo))
         for record in _execute(tasks, jobs, scheduler):
-            ring = Ring(record["ring"]["sites"], tuple(record["ring"]["booth_sites"]),
-                        record["ring"]["vmax"], record["ring"]["t_wait"])
-            store.put(ring, grid.max_states, {**record, "run": run})
+            store.put(_ring_from_json(record["ring"]), grid.max_states, {**record, "run": run})
             bar.advance(1)
     return [_stored(store, r, grid.max_states) for r in rings]
 
@@ -303,9 +305,7 @@ def verdicts(records: Iterable[dict[str, Any]], names: Iterable[str] = CLAIM_NAM
     total = {n: Tally() for n in wanted}
     groups: dict[str, dict[str, Tally]] = {n: {} for n in wanted}
     for record in records:
-        spec = record["ring"]
-        ring = Ring(spec["sites"], tuple(spec["booth_sites"]), spec["vmax"], spec["t_wait"])
-        g = group_of(ring)
+        g = group_of(_ring_from_json(record["ring"]))
         for name, _cars, status, witness in record["results"]:
             if name in total:
                 total[name] = total[name].add(status, witness)
