@@ -1,47 +1,58 @@
 """recurrence: exact recurrent-state analysis of the Chau–Xu–Liu tollbooth traffic model.
 
-The public API, re-exported from the modules that define it:
+The public API, re-exported lazily from the modules that define it (importing
+``recurrence`` loads none of them, nor numpy, sympy or matplotlib, until a name is used):
 
 - :mod:`recurrence.model`: :class:`Ring`, :class:`State`, the text notation and the reference step ``T``;
 - :mod:`recurrence.orbits`: Floyd and Brent cycle detection, exact orbits, space-time diagrams;
 - :mod:`recurrence.theorem`: Theorem 1 of the paper, exactly and symbolically;
+- :mod:`recurrence.claims`, :mod:`recurrence.sector`, :mod:`recurrence.sweep`: claims as predicates on
+  recurrent states, checked over grids of rings with verdicts and witnesses (:func:`verify`);
 - :mod:`recurrence.ensemble`: batched exact orbits of many states of large rings, finite-size scans.
 """
 
-from recurrence.ensemble import (
-    EnsembleResult,
-    RowOrbit,
-    batch_orbits,
-    batch_step,
-    finite_size_scan,
-    random_ensemble,
-    random_states,
-    states_ensemble,
-)
-from recurrence.model import EMPTY, ModelError, Ring, State, StepResult, format_state, parse_state, step
-from recurrence.orbits import Orbit, analyze_orbit, brent, floyd, spacetime_diagram
-from recurrence.theorem import (
-    check_continuity,
-    critical_densities,
-    mean_speed,
-    regime,
-    regimes,
-    ring_theorem_speed,
-    symbolic_mean_speed,
-    theorem_case,
-)
+from __future__ import annotations
 
-__version__ = "0.1.0"
+import importlib
+from typing import TYPE_CHECKING, Any
+
+__version__ = "0.2.0"
+
+_EXPORTS: dict[str, str] = {
+    **dict.fromkeys(["EMPTY", "ModelError", "Ring", "State", "StepResult", "format_state", "parse_state", "step"],
+                    "recurrence.model"),
+    **dict.fromkeys(["Orbit", "analyze_orbit", "brent", "floyd", "spacetime_diagram"], "recurrence.orbits"),
+    **dict.fromkeys(["check_continuity", "critical_densities", "mean_speed", "regime", "regimes",
+                     "ring_theorem_speed", "symbolic_mean_speed", "theorem_case"], "recurrence.theorem"),
+    **dict.fromkeys(["Claim", "ClaimError", "CLAIMS", "load_claims"], "recurrence.claims"),
+    **dict.fromkeys(["Outcome", "RingResult", "Witness"], "recurrence.records"),
+    "Sector": "recurrence.sector",
+    **dict.fromkeys(["Grid", "Verdict", "Verdicts", "verify"], "recurrence.sweep"),
+    "ResultStore": "recurrence.store",
+    **dict.fromkeys(["EnsembleResult", "RowOrbit", "batch_orbits", "batch_step", "finite_size_scan",
+                     "random_ensemble", "random_states", "states_ensemble"], "recurrence.ensemble"),
+}
 
 __all__ = [
+    "CLAIMS",
     "EMPTY",
+    "Claim",
+    "ClaimError",
     "EnsembleResult",
+    "Grid",
     "ModelError",
     "Orbit",
+    "Outcome",
+    "ResultStore",
     "Ring",
+    "RingResult",
     "RowOrbit",
+    "Sector",
     "State",
     "StepResult",
+    "Verdict",
+    "Verdicts",
+    "Witness",
     "analyze_orbit",
     "batch_orbits",
     "batch_step",
@@ -51,6 +62,7 @@ __all__ = [
     "finite_size_scan",
     "floyd",
     "format_state",
+    "load_claims",
     "mean_speed",
     "parse_state",
     "random_ensemble",
@@ -63,4 +75,48 @@ __all__ = [
     "step",
     "symbolic_mean_speed",
     "theorem_case",
+    "verify",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'recurrence' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value  # later lookups skip this function
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_EXPORTS])
+
+
+if TYPE_CHECKING:
+    from recurrence.claims import CLAIMS, Claim, ClaimError, load_claims
+    from recurrence.ensemble import (
+        EnsembleResult,
+        RowOrbit,
+        batch_orbits,
+        batch_step,
+        finite_size_scan,
+        random_ensemble,
+        random_states,
+        states_ensemble,
+    )
+    from recurrence.model import EMPTY, ModelError, Ring, State, StepResult, format_state, parse_state, step
+    from recurrence.orbits import Orbit, analyze_orbit, brent, floyd, spacetime_diagram
+    from recurrence.records import Outcome, RingResult, Witness
+    from recurrence.sector import Sector
+    from recurrence.store import ResultStore
+    from recurrence.sweep import Grid, Verdict, Verdicts, verify
+    from recurrence.theorem import (
+        check_continuity,
+        critical_densities,
+        mean_speed,
+        regime,
+        regimes,
+        ring_theorem_speed,
+        symbolic_mean_speed,
+        theorem_case,
+    )

@@ -1,203 +1,130 @@
-"""The paper's claims as checkable predicates on a ring's recurrent states (MODEL.md).
+"""Claims about the model as checkable predicates, the paper's claims among them.
 
-Each claim is a :class:`Claim`: the paper's sentence, how it was made precise,
-when it applies (the ring's case and the density's regime), and a check that
-returns ``None`` when the claim holds on the ring and a :class:`Witness`
-otherwise.  Sector claims look at one ``S(N, n)`` through a :class:`Sector`;
-ring claims (the formula's continuity) at the ring's parameters only.
+A :class:`Claim` carries the paper's sentence, how it was made precise, when it
+applies (a predicate on the ring and the car count) and a check: given the
+recurrent states of one sector (a :class:`~recurrence.sector.Sector`), it
+returns ``None`` when the claim holds there and a
+:class:`~recurrence.records.Witness` otherwise.  The paper's claims
+(:data:`CLAIMS`) are instances of the same class as a user's, and a user's
+claims file is read by :func:`load_claims`.
 
-Terms (MODEL.md): a car that may move is *blocked* when ``v < min(V_max, b)``;
-its *blocker* is the first waiting car met walking forward through its own
-cluster, else the first car ahead of the cluster's leader.  On a full ring
-there is no leader: the walk then goes once round the ring, and a ring with no
-waiting car gives the car directly ahead (this case is not covered by
-MODEL.md; the whole ring is then one cluster, standing on every booth).
+A claim's hypothesis excludes the cases where its statement is degenerate: a
+claim about three consecutive cars does not apply to fewer than three cars,
+and a local pattern of ``w`` sites applies only to rings of more than ``w``
+sites, so that its window neither wraps onto itself nor closes up with the car
+behind.  The headline witnesses are then the smallest meaningful ones.
+
+Examples
+--------
+A claim written as a plain loop over the recurrent states:
+
+>>> from recurrence import Ring
+>>> def no_jam(sector):
+...     for s in sector.states():
+...         if all(s.occupied(x) for x in range(sector.ring.sites)):
+...             return sector.witness(s, "every site holds a car")
+...     return None
+>>> full = Claim("no_jam", "a ring is never jammed", "no recurrent state has every site occupied",
+...              applies=lambda ring, cars: True, check=no_jam)
+>>> from recurrence.sector import Sector
+>>> from recurrence.statespace import explore
+>>> ring = Ring.uniform(4, 1, vmax=2, t_wait=0)
+>>> full.check(Sector.from_exploration(explore(ring, 3))) is None
+True
+>>> full.check(Sector.from_exploration(explore(ring, 4))).note
+'every site holds a car'
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
+import importlib.util
+import re
+import sys
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
 from fractions import Fraction
-from functools import cached_property
+from hashlib import sha256
 from itertools import combinations
+from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
 import numpy.typing as npt
 
-from recurrence.batch import batch_speeds, booth_caps, booth_mask
-from recurrence.model import EMPTY, ModelError, Ring, State
-from recurrence.patterns import LEMMA2_KEY_STEP, check_pattern
-from recurrence.statespace import Exploration, explore
+from recurrence.batch import booth_mask
+from recurrence.model import ModelError, Ring
+from recurrence.patterns import LEMMA2_KEY_STEP, check_pattern, parse_pattern
+from recurrence.records import Witness
+from recurrence.sector import Sector
+from recurrence.statespace import explore
 from recurrence.theorem import critical_densities, mean_speed, regime, regimes, transition_limits
 
-__all__ = ["CLAIMS", "CLAIM_NAMES", "Claim", "Sector", "Witness", "claim"]
+__all__ = ["CLAIMS", "CLAIM_NAMES", "Claim", "ClaimError", "claim", "load_claims", "resolve_claims"]
 
 BoolArray = npt.NDArray[np.bool_]
+_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
 
-@dataclass(frozen=True)
-class Witness:
-    """A counterexample: the ring, the car count, the state, and what goes wrong in it.
-
-    ``start`` is where a space-time diagram should begin (the state itself, or
-    a state some steps before it for claims about ``T^k(S)``).
-    """
-
-    ring: Ring
-    cars: int | None
-    state: State | None
-    note: str
-    start: State | None = None
+class ClaimError(ModelError):
+    """A claim that cannot be loaded or run: a broken claims file, or a check that raised."""
 
 
 @dataclass(frozen=True)
 class Claim:
-    """One claim of the paper, made checkable."""
+    """A claim made checkable.
+
+    Parameters
+    ----------
+    name : str
+        An identifier (letters, digits, ``_``), unique among the claims of a run.
+    quote : str
+        The sentence of the paper (or of whoever made the claim).
+    precise : str
+        How it was made precise: what exactly is checked.
+    applies : callable ``(ring, cars) -> bool``
+        Whether the claim speaks of this ring and car count (its hypothesis).
+    check : callable ``(sector) -> Witness | None``
+        ``None`` when the claim holds on the sector's recurrent states, else a
+        witness (:meth:`recurrence.sector.Sector.witness`).  With
+        ``level="ring"`` it is given the :class:`~recurrence.model.Ring` instead,
+        and is asked once per ring (``applies(ring, 0)``).
+    level : {"sector", "ring"}
+    hypothesis : str
+        The hypothesis in words, shown when no case of a grid meets it.
+    source : str
+        Where the claim was defined (``"built-in"`` or a file).
+
+    Examples
+    --------
+    >>> c = Claim("dense", "...", "...", applies=lambda ring, cars: 2 * cars > ring.sites,
+    ...           check=lambda sector: None, hypothesis="rho > 1/2")
+    >>> c.applies(Ring.uniform(4, 1, 2, 0), 3), c.level
+    (True, 'sector')
+    >>> Claim("two words", "", "", applies=c.applies, check=c.check)
+    Traceback (most recent call last):
+    ...
+    recurrence.claims.ClaimError: a claim's name must be an identifier (letters, digits, _), got 'two words'
+    """
 
     name: str
     quote: str
     precise: str
-    level: Literal["sector", "ring"]
     applies: Callable[[Ring, int], bool]
     check: Callable[[Any], Witness | None]
+    level: Literal["sector", "ring"] = field(default="sector", kw_only=True)
+    hypothesis: str = field(default="", kw_only=True)
+    source: str = field(default="built-in", kw_only=True)
 
-
-# --- the recurrent states of one sector, as site-major arrays --------------------------------
-
-
-@dataclass(frozen=True, eq=False)
-class Sector:
-    """Recurrent states of one ``S(N, n)``, laid out for vectorized predicates.
-
-    Columns are the recurrent states cycle after cycle (each in orbit order):
-    ``occupied`` and ``wait`` are site-major ``(N, R)`` arrays, cycle ``i``
-    starts at column ``cycle_starts[i]`` and has ``periods[i]`` states, and
-    ``successor[p]`` is the column of ``T`` of column ``p``.  Built from a whole
-    exploration (:meth:`from_exploration`) or from given cycles
-    (:meth:`from_cycles`, for hand-made examples).
-    """
-
-    ring: Ring
-    cars: int
-    occupied: BoolArray
-    wait: npt.NDArray[np.int8]
-    cycle_starts: npt.NDArray[np.int64]
-    periods: npt.NDArray[np.int64]
-    exploration: Exploration | None = None
-
-    @classmethod
-    def from_exploration(cls, e: Exploration) -> Sector:
-        g = e.graph
-        occ, wait = e.index.unrank_batch(g.cycle_states)
-        return cls(e.ring, e.cars, occ, wait, np.asarray(g.cycle_starts, dtype=np.int64),
-                   np.asarray(g.periods, dtype=np.int64), e)
-
-    @classmethod
-    def from_cycles(cls, ring: Ring, cycles: list[list[State]]) -> Sector:
-        """A sector holding just the given cycles (each a list of states in orbit order).
-
-        >>> from recurrence.model import parse_state
-        >>> ring = Ring.uniform(5, 1, vmax=2, t_wait=1)
-        >>> sec = Sector.from_cycles(ring, [[parse_state(ring, "[1]0101"), parse_state(ring, "[1:1]1010")]])
-        >>> sec.blocked[:, 0].tolist()
-        [True, False, True, False, False]
-        """
-        states = [s for c in cycles for s in c]
-        occ = np.array([[c != EMPTY for c in s.cells] for s in states], dtype=np.bool_).T
-        wait = np.array([[max(c, 0) for c in s.cells] for s in states], dtype=np.int8).T
-        periods = np.array([len(c) for c in cycles], dtype=np.int64)
-        starts = np.concatenate(([0], np.cumsum(periods)[:-1])).astype(np.int64)
-        return cls(ring, states[0].n_cars, occ.reshape(ring.sites, -1), wait.reshape(ring.sites, -1),
-                   starts, periods)
-
-    @property
-    def density(self) -> Fraction:
-        return Fraction(self.cars, self.ring.sites)
-
-    @property
-    def explored(self) -> Exploration:
-        if self.exploration is None:
-            raise ModelError("this claim needs the whole state space, not just given cycles")
-        return self.exploration
-
-    @cached_property
-    def cycle_of(self) -> npt.NDArray[np.int64]:
-        return np.repeat(np.arange(self.periods.size), self.periods)
-
-    @cached_property
-    def successor(self) -> npt.NDArray[np.int64]:
-        starts, periods = self.cycle_starts[self.cycle_of], self.periods[self.cycle_of]
-        return starts + (np.arange(self.cycle_of.size) - starts + 1) % periods
-
-    @property
-    def arrays(self) -> tuple[BoolArray, npt.NDArray[np.int8]]:
-        return self.occupied, self.wait
-
-    @cached_property
-    def speed(self) -> npt.NDArray[np.int64]:
-        return batch_speeds(self.ring, *self.arrays).astype(np.int64)
-
-    @cached_property
-    def waiting(self) -> BoolArray:
-        occ, wait = self.arrays
-        return occ & (wait > 0)
-
-    @cached_property
-    def blocked(self) -> BoolArray:
-        occ, _ = self.arrays
-        return occ & ~self.waiting & (self.speed < booth_caps(self.ring)[:, None])
-
-    @cached_property
-    def blocker(self) -> npt.NDArray[np.int64]:
-        """Per site of each state, the site of that car's blocker (MODEL.md's walk)."""
-        occ, _ = self.arrays
-        n = self.ring.sites
-        ahead = np.broadcast_to(((np.arange(n) + 1) % n)[:, None], occ.shape)
-        next_car = ahead.copy()  # first car strictly ahead: x+1 if occupied, else carried back
-        for _ in range(2):
-            for x in range(n - 1, -1, -1):
-                a = (x + 1) % n
-                next_car[x] = np.where(occ[a], a, next_car[a])
-        blocker = ahead.copy()  # on a full ring without waiting cars: the car directly ahead
-        for _ in range(2):
-            for x in range(n - 1, -1, -1):
-                a = (x + 1) % n
-                inner = np.where(self.waiting[a], a, blocker[a])
-                blocker[x] = np.where(occ[a], inner, next_car[x])
-        return blocker
-
-    @cached_property
-    def cluster_on_booth(self) -> BoolArray:
-        """Per site of each state, whether the car's cluster holds a booth site."""
-        occ, _ = self.arrays
-        n, booth = self.ring.sites, booth_mask(self.ring)
-        behind = np.broadcast_to(booth[:, None], occ.shape).copy()
-        for _ in range(2):  # booth seen from the cluster's tail up to here
-            for x in range(n):
-                behind[x] = booth[x] | (occ[(x - 1) % n] & behind[(x - 1) % n])
-        out = behind.copy()
-        for _ in range(2):  # carried back from the cluster's head
-            for x in range(n - 1, -1, -1):
-                out[x] = np.where(occ[(x + 1) % n], out[(x + 1) % n], behind[x])
-        return out & occ
-
-    @cached_property
-    def departures(self) -> BoolArray:
-        """``(K, R)``: whether each booth's car leaves it in the step from each state."""
-        occ, _ = self.arrays
-        booths = list(self.ring.booths)
-        return occ[booths] & (self.speed[booths] > 0)
-
-    def state(self, column: int) -> State:
-        """The state in ``column``."""
-        occ, wait = self.arrays
-        return State(tuple(int(wait[x, column]) if occ[x, column] else EMPTY for x in range(self.ring.sites)))
-
-    def witness(self, column: int, note: str) -> Witness:
-        state = self.state(column)
-        return Witness(self.ring, self.cars, state, note, state)
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not _NAME.match(self.name):
+            raise ClaimError(f"a claim's name must be an identifier (letters, digits, _), got {self.name!r}")
+        for what in ("quote", "precise", "hypothesis", "source"):
+            if not isinstance(getattr(self, what), str):
+                raise ClaimError(f"claim {self.name}: {what} must be a string")
+        if not callable(self.applies) or not callable(self.check):
+            raise ClaimError(f"claim {self.name}: applies and check must be callables")
+        if self.level not in ("sector", "ring"):
+            raise ClaimError(f"claim {self.name}: level must be 'sector' or 'ring', got {self.level!r}")
 
 
 def _first_column(mask: BoolArray) -> int | None:
@@ -237,6 +164,11 @@ def _applies_lemma3(ring: Ring, cars: int) -> bool:
     return _theorem_applies(ring, cars) and ring.t_wait == 0 and ring.vmax > 1
 
 
+def _applies_key_step(ring: Ring, cars: int) -> bool:
+    """Lemma 2's hypothesis, on rings where the pattern's window and the site behind it are distinct."""
+    return _applies_lemma2(ring, cars) and ring.sites > len(parse_pattern(LEMMA2_KEY_STEP).sites)
+
+
 def _applies_prop2(ring: Ring, cars: int) -> bool:
     return _theorem_applies(ring, cars) and _piece(ring, cars)[:2] in (("c", 2), ("c", 3))
 
@@ -253,6 +185,11 @@ def _applies_prop4(ring: Ring, cars: int) -> bool:
         return False
     _, index, below_jam = _piece(ring, cars)
     return index == below_jam  # b2 (ρ_b < ρ < 1) or c4 (ρ_c3 < ρ < 1)
+
+
+def _applies_prop4_queue(ring: Ring, cars: int) -> bool:
+    """Prop. 4's hypothesis, with at least the three cars its queue is made of."""
+    return cars >= 3 and _applies_prop4(ring, cars)
 
 
 def _applies_arrangement(ring: Ring, cars: int) -> bool:
@@ -324,7 +261,7 @@ def _check_prop1(sec: Sector) -> Witness | None:
     if col is None:
         return None
     x = _first_site(sec.blocked, col)
-    cap = int(booth_caps(sec.ring)[x])
+    cap = int(sec.caps[x])
     return sec.witness(col, f"the car at site {x} is blocked: v = {sec.speed[x, col]} < min(V_max, b) = {cap}")
 
 
@@ -351,7 +288,7 @@ def _check_lemma2_key_step(sec: Sector) -> Witness | None:
 
 
 def _check_lemma3(sec: Sector) -> Witness | None:
-    occ, _ = sec.arrays
+    occ = sec.occupied
     ahead = np.roll(occ, -1, axis=0)
     if sec.density <= Fraction(1, 2):
         col = _first_column(occ & ahead)
@@ -394,7 +331,7 @@ def _check_prop3(sec: Sector) -> Witness | None:
 
 
 def _check_prop4_queue(sec: Sector) -> Witness | None:
-    occ, _ = sec.arrays
+    occ = sec.occupied
     n = sec.ring.sites
     queue = np.zeros(occ.shape[1], dtype=np.bool_)
     for b in sec.ring.booths:
@@ -419,73 +356,165 @@ def _check_prop4_flux(sec: Sector) -> Witness | None:
 # --- the registry ------------------------------------------------------------------------------
 
 
-def _claim(name: str, quote: str, precise: str, applies: Callable[[Ring, int], bool],
-           check: Callable[[Any], Witness | None], level: Literal["sector", "ring"] = "sector") -> Claim:
-    return Claim(name, quote, precise, level, applies, check)
-
-
+_HIGH = "the high-density piece a3, b2 or c4"
 CLAIMS: dict[str, Claim] = {c.name: c for c in [
-    _claim("theorem1", "the average car speed <V> is given by [Eqs. (2a)-(2c)]",
-           "every attractor of S(N, n) of a uniform ring has <V> equal to the formula at rho = n/N",
-           _theorem_applies, _check_theorem1),
-    _claim("theorem1_ensemble", "<V> ... averaged both over time and initial system configurations",
-           "the average of <V> over all states of S(N, n), each weighted equally, equals the formula",
-           _theorem_applies, _check_theorem1_ensemble),
-    _claim("continuity", "first order phase transitions in <V> occur only at rho = 1. All other "
-           "transition points are second order in nature",
-           "at each transition density below 1 of the ring's parameters, the formula's pieces on either "
-           "side agree exactly (evaluated from the symbolic pieces)",
-           lambda ring, cars: ring.is_uniform, _check_continuity, level="ring"),
-    _claim("arrangement", "the average car speed at high car density depends only on the car density "
-           "and is independent of the detail arrangement of tollbooths",
-           "in the high-density piece (a3, b2, c4), every attractor of up to three non-uniform booth sets "
-           "with the same booth count has the uniform ring's <V>", _applies_arrangement, _check_arrangement),
-    _claim("prop1", "The speed of cars in a recurrent state is never limited by another car provided "
-           "that rho <= rho_a, rho_b and rho_c1 for cases (a), (b) and (c)",
-           "for rho in the first piece, no car of any recurrent state is blocked", _applies_prop1,
-           _check_prop1),
-    _claim("lemma2", "Provided that t_wait > 0 and V_max > 1, a car in a recurrent state can only be "
-           "blocked by a car cluster passing through a tollbooth",
-           "every blocked car of a recurrent state has a blocker whose cluster holds a booth site",
-           _applies_lemma2, _check_lemma2),
-    _claim("lemma2_key_step", "a car C located at a tollbooth site whose motion in the next timestep is "
-           "blocked by a car D located two sites in front ... the inverse image of this configuration "
-           "under T^2 is an empty set",
-           "no state of T^2(S) has a ready car on a booth x, site x+1 empty and x+2 occupied (pattern [1]01)",
-           _applies_lemma2, _check_lemma2_key_step),
-    _claim("lemma3", "Let t_wait = 0 and V_max > 1. Then if rho <= 1/2, all car clusters in a recurrent "
-           "state consist of only one car. And if rho >= 1/2, the recurrent state contains no "
-           "consecutive empty site",
-           "rho <= 1/2: no two adjacent cars in a recurrent state; rho >= 1/2: no two adjacent empty sites",
-           _applies_lemma3, _check_lemma3),
-    _claim("prop2", "In case (c), whenever rho_c1 < rho <= rho_c2, a car in a recurrent state can only be "
-           "blocked by another car right at a tollbooth site when the car occupying that tollbooth site "
-           "is moving away [... for rho_c2 < rho <= rho_c3: ... going to move away in the next timestep]",
-           "piece c2: every blocked car's blocker is on a booth and leaves it in that step; piece c3: "
-           "in that step or the next", _applies_prop2, _check_prop2),
-    _claim("prop3", "Let t_wait = 0, V_max > 1 and rho_a <= rho < 1/2, then exactly one car passes "
-           "through a tollbooth every two timesteps",
-           "on every attractor, every booth has exactly one departure in every two consecutive steps",
-           _applies_prop3, _check_prop3),
-    _claim("prop4_queue", "we can always find a car cluster in a recurrent state making up of at least "
-           "three cars lining up in front of a tollbooth",
-           "pieces b2 and c4: every recurrent state has cars on sites x-2, x-1 and x for some booth x",
-           _applies_prop4, _check_prop4_queue),
-    _claim("prop4_flux", "the leading car in this car cluster passes through the tollbooth at a rate of "
-           "once every (t_wait + 1) timesteps",
-           "pieces b2 and c4: on every attractor, every booth has exactly lambda/(t_wait + 1) departures "
-           "per period", _applies_prop4, _check_prop4_flux),
+    Claim("theorem1", "the average car speed <V> is given by [Eqs. (2a)-(2c)]",
+          "every attractor of S(N, n) of a uniform ring has <V> equal to the formula at rho = n/N",
+          _theorem_applies, _check_theorem1, hypothesis="uniform booths, n >= 1"),
+    Claim("theorem1_ensemble", "<V> ... averaged both over time and initial system configurations",
+          "the average of <V> over all states of S(N, n), each weighted equally, equals the formula",
+          _theorem_applies, _check_theorem1_ensemble, hypothesis="uniform booths, n >= 1"),
+    Claim("continuity", "first order phase transitions in <V> occur only at rho = 1. All other "
+          "transition points are second order in nature",
+          "at each transition density below 1 of the ring's parameters, the formula's pieces on either "
+          "side agree exactly (evaluated from the symbolic pieces)",
+          lambda ring, cars: ring.is_uniform, _check_continuity, level="ring", hypothesis="uniform booths"),
+    Claim("arrangement", "the average car speed at high car density depends only on the car density "
+          "and is independent of the detail arrangement of tollbooths",
+          "in the high-density piece (a3, b2, c4), every attractor of up to three non-uniform booth sets "
+          "with the same booth count has the uniform ring's <V>", _applies_arrangement, _check_arrangement,
+          hypothesis=f"{_HIGH}, at least 2 booths and not every site a booth"),
+    Claim("prop1", "The speed of cars in a recurrent state is never limited by another car provided "
+          "that rho <= rho_a, rho_b and rho_c1 for cases (a), (b) and (c)",
+          "for rho in the first piece, no car of any recurrent state is blocked", _applies_prop1,
+          _check_prop1, hypothesis="the first piece a1, b1 or c1"),
+    Claim("lemma2", "Provided that t_wait > 0 and V_max > 1, a car in a recurrent state can only be "
+          "blocked by a car cluster passing through a tollbooth",
+          "every blocked car of a recurrent state has a blocker whose cluster holds a booth site",
+          _applies_lemma2, _check_lemma2, hypothesis="t_wait > 0 and V_max > 1"),
+    Claim("lemma2_key_step", "a car C located at a tollbooth site whose motion in the next timestep is "
+          "blocked by a car D located two sites in front ... the inverse image of this configuration "
+          "under T^2 is an empty set",
+          "on rings of N >= 4 sites (so that x, x+1, x+2 and the site behind x are distinct), no state of "
+          "T^2(S) has a ready car on a booth x, site x+1 empty and x+2 occupied (pattern [1]01)",
+          _applies_key_step, _check_lemma2_key_step, hypothesis="t_wait > 0, V_max > 1 and N >= 4"),
+    Claim("lemma3", "Let t_wait = 0 and V_max > 1. Then if rho <= 1/2, all car clusters in a recurrent "
+          "state consist of only one car. And if rho >= 1/2, the recurrent state contains no "
+          "consecutive empty site",
+          "rho <= 1/2: no two adjacent cars in a recurrent state; rho >= 1/2: no two adjacent empty sites",
+          _applies_lemma3, _check_lemma3, hypothesis="t_wait = 0 and V_max > 1"),
+    Claim("prop2", "In case (c), whenever rho_c1 < rho <= rho_c2, a car in a recurrent state can only be "
+          "blocked by another car right at a tollbooth site when the car occupying that tollbooth site "
+          "is moving away [... for rho_c2 < rho <= rho_c3: ... going to move away in the next timestep]",
+          "piece c2: every blocked car's blocker is on a booth and leaves it in that step; piece c3: "
+          "in that step or the next", _applies_prop2, _check_prop2, hypothesis="pieces c2 and c3"),
+    Claim("prop3", "Let t_wait = 0, V_max > 1 and rho_a <= rho < 1/2, then exactly one car passes "
+          "through a tollbooth every two timesteps",
+          "on every attractor, every booth has exactly one departure in every two consecutive steps",
+          _applies_prop3, _check_prop3, hypothesis="t_wait = 0, V_max > 1 and rho_a <= rho < 1/2"),
+    Claim("prop4_queue", "we can always find a car cluster in a recurrent state making up of at least "
+          "three cars lining up in front of a tollbooth",
+          "pieces b2 and c4 with n >= 3 cars: every recurrent state has cars on sites x-2, x-1 and x for "
+          "some booth x", _applies_prop4_queue, _check_prop4_queue, hypothesis="pieces b2 and c4, n >= 3"),
+    Claim("prop4_flux", "the leading car in this car cluster passes through the tollbooth at a rate of "
+          "once every (t_wait + 1) timesteps",
+          "pieces b2 and c4: on every attractor, every booth has exactly lambda/(t_wait + 1) departures "
+          "per period", _applies_prop4, _check_prop4_flux, hypothesis="pieces b2 and c4"),
 ]}
 
 CLAIM_NAMES: tuple[str, ...] = tuple(CLAIMS)
 
 
 def claim(name: str) -> Claim:
-    """The claim called ``name``.
+    """The built-in claim called ``name``.
 
     >>> claim("lemma3").applies(Ring.uniform(10, 1, vmax=2, t_wait=0), 5)
     True
     """
     if name not in CLAIMS:
-        raise ModelError(f"unknown claim {name!r}; the claims are {', '.join(CLAIMS)}")
+        raise ClaimError(f"unknown claim {name!r}; the claims are {', '.join(CLAIMS)}")
     return CLAIMS[name]
+
+
+# --- claims from a user's file -----------------------------------------------------------------
+
+
+def load_claims(path: str | Path) -> tuple[Claim, ...]:
+    """Every :class:`Claim` defined at module level in a Python file, in definition order.
+
+    The file is run as a module of its own (it may import ``recurrence`` and
+    anything installed).  Each claim's ``source`` is set to the file's path.
+
+    Raises
+    ------
+    ClaimError
+        One line naming the file: it cannot be read, does not compile, raises
+        when run, or defines no claim.
+
+    Examples
+    --------
+    >>> import tempfile, os
+    >>> path = os.path.join(tempfile.mkdtemp(), "mine.py")
+    >>> _ = open(path, "w").write('''
+    ... from recurrence import Claim
+    ... never = Claim("never", "q", "p", applies=lambda ring, cars: False, check=lambda sector: None)
+    ... ''')
+    >>> [c.name for c in load_claims(path)]
+    ['never']
+    """
+    file = Path(path)
+    try:
+        text = file.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ClaimError(f"cannot read the claims file {file}: {getattr(exc, 'strerror', None) or exc}") from None
+    try:
+        code = compile(text, str(file), "exec")
+    except SyntaxError as exc:
+        raise ClaimError(f"{file}, line {exc.lineno}: syntax error: {exc.msg}") from None
+    name = f"recurrence_claims_{sha256(str(file.resolve()).encode()).hexdigest()[:12]}"
+    spec = importlib.util.spec_from_loader(name, loader=None, origin=str(file))
+    assert spec is not None
+    module = importlib.util.module_from_spec(spec)
+    module.__file__ = str(file)
+    sys.modules[name] = module  # so that pickling by reference finds its functions
+    try:
+        exec(code, module.__dict__)
+    except Exception as exc:  # the user's code may raise anything
+        del sys.modules[name]
+        raise ClaimError(f"{file}: running it raised {type(exc).__name__}: {exc}") from None
+    builtin = {id(c) for c in CLAIMS.values()}
+    found = [v for v in vars(module).values() if isinstance(v, Claim) and id(v) not in builtin]
+    if not found:
+        raise ClaimError(f"{file} defines no Claim at module level")
+    return tuple(_from_file(c, file) for c in found)
+
+
+def _from_file(c: Claim, file: Path) -> Claim:
+    if c.source != "built-in":
+        return c
+    return Claim(c.name, c.quote, c.precise, c.applies, c.check, level=c.level, hypothesis=c.hypothesis,
+                 source=str(file))
+
+
+def resolve_claims(names: Iterable[str] | None = None, extra: Iterable[Claim] = ()) -> tuple[Claim, ...]:
+    """The claims of a run: built-in and ``extra`` claims picked by name (default: all ``extra``, or
+    every built-in claim when there is none).  ``"all"`` names every built-in claim.
+
+    >>> [c.name for c in resolve_claims(["prop1", "lemma3"])]
+    ['prop1', 'lemma3']
+    >>> resolve_claims(["prop1", "prop1x"])
+    Traceback (most recent call last):
+    ...
+    recurrence.claims.ClaimError: unknown claim 'prop1x'; the claims are theorem1, ..., prop4_flux
+    """
+    pool = dict(CLAIMS)
+    extra = tuple(extra)
+    for c in extra:
+        if c.name in pool and pool[c.name] is not c:
+            where = "a built-in claim" if c.name in CLAIMS else "another claim"
+            raise ClaimError(f"claim {c.name} from {c.source} has the name of {where}")
+        pool[c.name] = c
+    if names is None:
+        return extra or tuple(CLAIMS.values())
+    out: dict[str, Claim] = {}
+    for n in names:
+        n = n.strip()
+        if n == "all":
+            out.update(CLAIMS)
+        elif n in pool:
+            out[n] = pool[n]
+        else:
+            raise ClaimError(f"unknown claim {n!r}; the claims are {', '.join(pool)}")
+    if not out:
+        raise ClaimError("no claim named")
+    return tuple(out.values())

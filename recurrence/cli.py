@@ -13,17 +13,18 @@ import os
 import sys
 from collections.abc import Callable, Sequence
 from fractions import Fraction
+from pathlib import Path
 from typing import Any, NoReturn
 
 from recurrence import __version__
 from recurrence._exact import exact, parse_fraction
-from recurrence.claims import CLAIM_NAMES, claim
+from recurrence.claims import CLAIM_NAMES, Claim, load_claims, resolve_claims
 from recurrence.model import ModelError, Ring, format_state, parse_state
 from recurrence.orbits import analyze_orbit, spacetime_diagram
 from recurrence.patterns import PatternResult, check_pattern, parse_pattern
-from recurrence.report import verdicts_json, verdicts_markdown, verdicts_table
 from recurrence.statespace import StateSpace, analyze_state_space, explore
 from recurrence.store import ResultStore, default_store_path
+from recurrence.sweep import Grid, Verdicts, verify
 from recurrence.theorem import (
     critical_densities,
     mean_speed,
@@ -32,7 +33,6 @@ from recurrence.theorem import (
     ring_theorem_speed,
     theorem_case,
 )
-from recurrence.verify import ENGINE_VERSION, Grid, run_sweep, verdicts
 
 __all__ = [
     "UsageError",
@@ -521,8 +521,10 @@ def _range_list(text: str) -> tuple[int, ...]:
 
 def _add_verify(sub: Any) -> None:
     p = sub.add_parser("verify", help="check every claim of the paper over a grid of rings, with witnesses",
-                       description="Check Theorem 1 and every lemma and proposition of the paper on every "
-                                   "ring of a grid; exit 0 when all hold, 1 when any fails.")
+                       description="Check Theorem 1 and every lemma and proposition of the paper (or claims "
+                                   "of your own, --claims-from) on every ring of a grid. Exit 0 when every "
+                                   "claim was checked and held, 1 when any failed or could not be checked "
+                                   "(unchecked), 2 on bad input.")
     p.add_argument("--max-sites", type=int, default=None, metavar="N", help="largest ring (default 12)")
     p.add_argument("--min-sites", type=int, default=1, metavar="N")
     p.add_argument("--vmax", type=_range_list, default=(1, 2, 3, 4), metavar="LIST", help="default 1-4")
@@ -530,7 +532,13 @@ def _add_verify(sub: Any) -> None:
     p.add_argument("--max-states", type=int, default=None, metavar="M",
                    help="skip sectors S(N, n) larger than this (default 250000)")
     p.add_argument("--quick", action="store_true", help="a grid of seconds: N <= 7, sectors <= 20000 states")
-    p.add_argument("--claims", metavar="NAMES", help="comma-separated claim names (default: all)")
+    p.add_argument("--claims", metavar="NAMES",
+                   help="comma-separated claims to compute, 'all' for every built-in one (default: every "
+                        "built-in claim, or every claim of --claims-from); built-in: " + ", ".join(CLAIM_NAMES))
+    p.add_argument("--claims-from", action="append", default=[], metavar="FILE.py",
+                   help="load every Claim defined at module level in this Python file (repeatable)")
+    p.add_argument("--list-claims", action="store_true",
+                   help="print every claim's name, the sentence it checks and its precise form, then exit")
     p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, metavar="J", help="worker processes")
     p.add_argument("--scheduler", metavar="ADDRESS", help="run the rings on this Dask scheduler")
     p.add_argument("--store", metavar="FILE", help=f"results database (default {default_store_path()})")
@@ -547,29 +555,65 @@ def _grid(args: argparse.Namespace) -> Grid:
     return Grid(max_sites, args.min_sites, args.vmax, args.t_wait, max_states)
 
 
+def _chosen_claims(args: argparse.Namespace) -> tuple[Claim, ...]:
+    extra = [c for path in args.claims_from for c in load_claims(path)]
+    names = None if args.claims is None else [n for n in args.claims.split(",") if n.strip()]
+    return resolve_claims(names, extra)
+
+
 def _run_verify(args: argparse.Namespace) -> int:
-    grid = _grid(args)
-    names = CLAIM_NAMES if args.claims is None else tuple(claim(n.strip()).name for n in args.claims.split(","))
+    if args.list_claims:
+        return _list_claims(_chosen_claims(args))
+    return _emit_verdicts(args, _compute_verdicts(args))
+
+
+def _compute_verdicts(args: argparse.Namespace) -> Verdicts:
+    grid, claims = _grid(args), _chosen_claims(args)
     if args.jobs < 1:
         raise UsageError(f"--jobs must be at least 1, got {args.jobs}")
-    path = args.store or default_store_path()
-    with ResultStore(path, ENGINE_VERSION, readonly=args.from_store) as store:
-        if args.from_store:
-            records = [r for r in (store.get(ring, grid.max_states) for ring in grid.rings()) if r is not None]
-            missing = len(grid.rings()) - len(records)
-            if missing:
-                print(f"recurrence verify: {missing} rings of the grid are not in the store", file=sys.stderr)
-        else:
-            records = run_sweep(grid, store, jobs=args.jobs, scheduler=args.scheduler,
-                                progress=False if args.quiet else None, max_memory=args.max_memory)
-    result = verdicts(records, names)
+    path = Path(args.store) if args.store is not None else default_store_path()
+    _check_outputs(path, args.report)
+    with ResultStore(path, readonly=args.from_store) as store:
+        return verify(grid, claims, store=store, jobs=args.jobs, scheduler=args.scheduler,
+                      max_memory=args.max_memory, progress=False if args.quiet else None,
+                      from_store=args.from_store)
+
+
+def _check_outputs(store: Path, report: str | None) -> None:
+    """Refuse, before anything is computed or written, a report that would overwrite the store."""
+    if report is None:
+        return
+    target = Path(report)
+    if report == "" or target.is_dir():
+        raise UsageError(f"--report needs a file name, got {report!r}")
+    guarded = [Path(f"{store}{suffix}") for suffix in ("", "-wal", "-shm", "-journal")]
+    if any(_same_file(target, g) for g in guarded):
+        raise UsageError(f"--report {report} would overwrite the results store {store}")
+    if not target.resolve().parent.is_dir():
+        raise UsageError(f"cannot write the report {report}: its directory does not exist")
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    if a.exists() and b.exists():
+        return os.path.samefile(a, b)
+    return a.resolve() == b.resolve()
+
+
+def _emit_verdicts(args: argparse.Namespace, verdicts: Verdicts) -> int:
     if args.report:
-        _write(args.report, verdicts_markdown(result, grid))
-    if args.json:
-        print_json(verdicts_json(result, grid))
-    else:
-        print(verdicts_table(result, grid))
-    return 0 if all(v.held for v in result.values()) else 1
+        _write(args.report, verdicts.to_markdown())
+    print(verdicts.to_json() if args.json else verdicts.table())
+    return verdicts.exit_code
+
+
+def _list_claims(claims: Sequence[Claim]) -> int:
+    for c in claims:
+        print(f"{c.name}  ({c.source})")
+        print(f"  claim:   {c.quote}")
+        print(f"  checked: {c.precise}")
+        if c.hypothesis:
+            print(f"  when:    {c.hypothesis}")
+    return 0
 
 
 def _write(path: str, text: str) -> None:

@@ -1,10 +1,16 @@
-"""The results store: one SQLite row per checked ring, so a sweep resumes where it stopped.
+"""The results store: one SQLite row per (claim, fingerprint, ring, sector limit), so a sweep resumes.
 
-Rows are keyed by the engine version (:data:`recurrence.verify.ENGINE_VERSION`),
-the ring's parameters and the sector-size limit of the sweep.  The database
-runs in WAL mode with one commit per ring: a sweep killed at any moment loses
-at most the rings in flight.  A file that is not a results database is refused
-before anything is written to it.
+A row holds a :class:`~recurrence.records.RingResult`: one claim on every car
+count of one ring, under the fingerprint of the code that computed it
+(:mod:`recurrence.fingerprint`).  A result of other code is never read back,
+and adding or changing one claim leaves the others' rows in use.  The database
+runs in WAL mode with one commit per ring, so a sweep killed at any moment
+loses at most the rings in flight.
+
+A file is recognised *read-only* before anything is written to it: only a new
+file, an empty database or a results store of this package is ever opened for
+writing; any other file, and a damaged store, is refused with one line and left
+as it was.  Reading (``readonly=True``) works in a read-only directory.
 """
 
 from __future__ import annotations
@@ -12,23 +18,36 @@ from __future__ import annotations
 import json
 import os
 import sqlite3
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 from types import TracebackType
 from typing import Any
 
 from recurrence.model import ModelError, Ring
+from recurrence.records import RecordError, RingResult
 
 __all__ = ["ResultStore", "StoreError", "default_store_path"]
 
-SCHEMA = 1
-_TABLE = """CREATE TABLE IF NOT EXISTS results (
-    engine TEXT NOT NULL, sites INTEGER NOT NULL, booths TEXT NOT NULL, vmax INTEGER NOT NULL,
-    t_wait INTEGER NOT NULL, max_states INTEGER NOT NULL, record TEXT NOT NULL,
-    PRIMARY KEY (engine, sites, booths, vmax, t_wait, max_states))"""
+SCHEMA = "2"
+APPLICATION = "recurrence results"
+_TABLE = """CREATE TABLE IF NOT EXISTS claim_results (
+    claim TEXT NOT NULL, fingerprint TEXT NOT NULL, sites INTEGER NOT NULL, booths TEXT NOT NULL,
+    vmax INTEGER NOT NULL, t_wait INTEGER NOT NULL, max_states INTEGER NOT NULL, record TEXT NOT NULL,
+    PRIMARY KEY (claim, fingerprint, sites, booths, vmax, t_wait, max_states))"""
+_OURS = {"claim_results", "meta"}
+_EARLIER = {"results", "meta"}  # the first release's layout, keyed by a hand-set engine version
 
 
 class StoreError(ModelError):
     """A results store that cannot be opened, read or written; the message says which and why."""
+
+
+def _meta(db: sqlite3.Connection) -> dict[str, str]:
+    """The key-value pairs of a ``meta`` table; empty when it is not of that shape (someone else's)."""
+    try:
+        return {str(k): str(v) for k, v in db.execute("SELECT key, value FROM meta").fetchall()}
+    except sqlite3.OperationalError:
+        return {"foreign": "yes"}
 
 
 def default_store_path() -> Path:
@@ -38,79 +57,210 @@ def default_store_path() -> Path:
 
 
 class ResultStore:
-    """Ring records in SQLite.
+    """Claim results in SQLite, keyed by fingerprint.
+
+    Parameters
+    ----------
+    path : str or path
+        The database file (``":memory:"`` for one that lives as long as the object).
+    readonly : bool
+        Open for reading only: nothing is created or changed, and a missing
+        file is an error.
 
     Examples
     --------
     >>> import tempfile, os
+    >>> from recurrence.records import Outcome
     >>> path = os.path.join(tempfile.mkdtemp(), "r.sqlite")
     >>> ring = Ring.uniform(4, 1, vmax=1, t_wait=0)
-    >>> with ResultStore(path, engine="test") as store:
-    ...     store.put(ring, 100, {"results": []})
-    ...     store.get(ring, 100), store.get(ring, 99)
-    ({'results': []}, None)
+    >>> result = RingResult("prop1", "f1", ring, 100, (Outcome(1, "ok"),))
+    >>> with ResultStore(path) as store:
+    ...     store.put_many([result])
+    ...     found = store.load({"prop1": "f1"}, [ring], 100)
+    ...     found == {("prop1", ring): result}, store.load({"prop1": "f2"}, [ring], 100)
+    (True, {})
     """
 
-    def __init__(self, path: str | os.PathLike[str], engine: str, *, readonly: bool = False) -> None:
-        self.path, self.engine = Path(path), engine
+    def __init__(self, path: str | os.PathLike[str], *, readonly: bool = False) -> None:
+        if str(path) == "":
+            raise StoreError("the results store needs a file name, got an empty one")
+        self.memory = str(path) == ":memory:"
+        self.path, self.readonly = Path(path), readonly
+        if self.memory:
+            self._db = sqlite3.connect(":memory:")
+            self._create()
+            return
         if readonly and not self.path.exists():
             raise StoreError(f"there is no results store at {self.path}")
-        try:
-            if not readonly:
-                self.path.parent.mkdir(parents=True, exist_ok=True)
-            uri = f"file:{self.path}?mode={'ro' if readonly else 'rwc'}"
-            self._db = sqlite3.connect(uri, uri=True, timeout=30)
-        except (OSError, sqlite3.Error) as exc:
-            raise StoreError(f"cannot open the results store {self.path}: {exc}") from None
-        self._check(readonly)
+        if self.path.is_dir():
+            raise StoreError(f"the results store {self.path} is a directory")
+        kind = self._recognise()
+        self._db = self._open_readonly() if readonly else self._open_writable(kind)
 
-    def _check(self, readonly: bool) -> None:
+    def files(self) -> tuple[Path, ...]:
+        """The database and the files SQLite keeps beside it (journal, WAL, shared memory)."""
+        if self.memory:
+            return ()
+        return tuple(Path(f"{self.path}{suffix}") for suffix in ("", "-wal", "-shm", "-journal"))
+
+    # --- opening -------------------------------------------------------------------------------
+
+    def _recognise(self) -> str:
+        """``"new"``, ``"ours"`` or ``"earlier"``, read without writing; refuse anything else."""
+        if not self.path.exists() or self.path.stat().st_size == 0:
+            return "new"
         try:
-            tables = {r[0] for r in self._db.execute("SELECT name FROM sqlite_master WHERE type='table'")}
-            if tables - {"results", "meta"}:
-                raise StoreError(f"{self.path} is an SQLite database of something else (tables "
-                                 f"{', '.join(sorted(tables))}); choose another --store")
-            if "results" in tables and self._db.execute("PRAGMA quick_check").fetchone()[0] != "ok":
+            tables, meta = self._read_header(immutable=True)
+        except StoreError:
+            # the main file alone may be mid-checkpoint by a concurrent sweep: ask again through SQLite's locks
+            tables, meta = self._read_header(immutable=False)
+        if not tables:
+            return "new"
+        if meta.get("application") == APPLICATION and tables <= _OURS | _EARLIER:
+            if meta.get("schema") != SCHEMA:
+                raise StoreError(f"the results store {self.path} has schema {meta.get('schema')}, "
+                                 f"this version reads {SCHEMA}")
+            return "ours"
+        if tables <= _EARLIER and meta.get("schema") == "1" and "application" not in meta:
+            return "earlier"
+        raise StoreError(f"{self.path} is an SQLite database of something else (tables "
+                         f"{', '.join(sorted(tables))}); choose another --store")
+
+    def _read_header(self, *, immutable: bool) -> tuple[set[str], dict[str, str]]:
+        """The tables and the ``meta`` pairs, after an integrity check; lock files SQLite leaves are removed."""
+        extra = [f for f in self.files()[1:] if not f.exists()]
+        db = self._connect_readonly(immutable=immutable)
+        try:
+            tables = {r[0] for r in db.execute("SELECT name FROM sqlite_master WHERE type='table'")}
+            meta = _meta(db) if "meta" in tables else {}
+            if tables and db.execute("PRAGMA quick_check").fetchone()[0] != "ok":
                 raise StoreError(f"the results store {self.path} is damaged (integrity check failed)")
-            if not readonly:
-                self._db.execute("PRAGMA journal_mode=WAL")
-                self._db.execute(_TABLE)
-                self._db.execute("CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT)")
-                self._db.execute("INSERT OR IGNORE INTO meta VALUES ('schema', ?)", (str(SCHEMA),))
-                self._db.commit()
+        except sqlite3.Error as exc:
+            raise StoreError(f"{self.path} is not a usable results store: {exc}") from None
+        finally:
+            db.close()
+            for f in extra:  # created by this read only: no other connection was open before it
+                if f.exists() and (f.name.endswith("-shm") or f.stat().st_size == 0):
+                    f.unlink()
+        return tables, meta
+
+    def _connect_readonly(self, *, immutable: bool = False) -> sqlite3.Connection:
+        """A read-only connection; ``immutable`` (no lock files, the main file only) when asked, or where
+        SQLite cannot create its lock files (a read-only directory)."""
+        if immutable:
+            return self._connect_immutable()
+        try:
+            db = sqlite3.connect(f"{self.path.resolve().as_uri()}?mode=ro", uri=True, timeout=30)
+            db.execute("SELECT name FROM sqlite_master LIMIT 1").fetchall()
+            return db
+        except sqlite3.OperationalError as exc:
+            if "unable to open" not in str(exc) and "readonly" not in str(exc):
+                raise StoreError(f"{self.path} is not a usable results store: {exc}") from None
+        except sqlite3.DatabaseError as exc:
+            raise StoreError(f"{self.path} is not a usable results store: {exc}") from None
+        return self._connect_immutable()
+
+    def _connect_immutable(self) -> sqlite3.Connection:
+        try:
+            return sqlite3.connect(f"{self.path.resolve().as_uri()}?mode=ro&immutable=1", uri=True)
+        except sqlite3.Error as exc:
+            raise StoreError(f"cannot open the results store {self.path}: {exc}") from None
+
+    def _open_readonly(self) -> sqlite3.Connection:
+        if self.path.stat().st_size == 0:
+            return sqlite3.connect(":memory:")  # an empty file: an empty store
+        return self._connect_readonly()
+
+    def _open_writable(self, kind: str) -> sqlite3.Connection:
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self._db = sqlite3.connect(self.path, timeout=30)
+        except (OSError, sqlite3.Error) as exc:
+            raise StoreError(f"cannot open the results store {self.path}: "
+                             f"{getattr(exc, 'strerror', None) or exc}") from None
+        try:
+            self._db.execute("PRAGMA journal_mode=WAL")
+            if kind != "ours":  # a recognised store is not written until there is a result to store
+                self._create()
         except sqlite3.Error as exc:
             self._db.close()
-            raise StoreError(f"{self.path} is not a usable results store: {exc}") from None
+            raise StoreError(f"cannot write to the results store {self.path}: {exc}") from None
+        return self._db
 
-    def _key(self, ring: Ring, max_states: int) -> tuple[Any, ...]:
-        return (self.engine, ring.sites, ",".join(map(str, ring.booths)), ring.vmax, ring.t_wait, max_states)
+    def _create(self) -> None:
+        self._db.execute(_TABLE)
+        self._db.execute("CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT)")
+        self._db.executemany("INSERT OR REPLACE INTO meta VALUES (?, ?)",
+                             [("application", APPLICATION), ("schema", SCHEMA)])
+        self._db.commit()
 
-    def get(self, ring: Ring, max_states: int) -> dict[str, Any] | None:
-        """The stored record of ``ring``, or ``None``."""
+    # --- reading and writing -------------------------------------------------------------------
+
+    def load(self, fingerprints: Mapping[str, str], rings: Iterable[Ring],
+             max_states: int) -> dict[tuple[str, Ring], RingResult]:
+        """The stored results of these claims (name -> fingerprint) on these rings.
+
+        Raises
+        ------
+        StoreError
+            If a stored record is not valid JSON of a ring result.
+        """
+        wanted = {(r.sites, ",".join(map(str, r.booths)), r.vmax, r.t_wait): r for r in rings}
+        out: dict[tuple[str, Ring], RingResult] = {}
+        for name, fingerprint in fingerprints.items():
+            for key, record in self._rows(name, fingerprint, max_states):
+                if key in wanted:
+                    out[(name, wanted[key])] = self._decode(record, name, wanted[key])
+        return out
+
+    def _rows(self, name: str, fingerprint: str, max_states: int) -> list[tuple[tuple[Any, ...], str]]:
         try:
-            row = self._db.execute(
-                "SELECT record FROM results WHERE engine=? AND sites=? AND booths=? AND vmax=? "
-                "AND t_wait=? AND max_states=?", self._key(ring, max_states)).fetchone()
+            rows = self._db.execute(
+                "SELECT sites, booths, vmax, t_wait, record FROM claim_results "
+                "WHERE claim=? AND fingerprint=? AND max_states=?", (name, fingerprint, max_states)).fetchall()
         except sqlite3.OperationalError as exc:
             if "no such table" in str(exc):
-                return None
+                return []
             raise StoreError(f"cannot read the results store {self.path}: {exc}") from None
-        return None if row is None else dict(json.loads(row[0]))
+        except sqlite3.DatabaseError as exc:
+            raise StoreError(f"the results store {self.path} is damaged: {exc}") from None
+        return [(tuple(r[:4]), r[4]) for r in rows]
 
-    def put(self, ring: Ring, max_states: int, record: dict[str, Any]) -> None:
-        """Store ``record`` for ``ring`` and commit."""
+    def _decode(self, record: str, name: str, ring: Ring) -> RingResult:
         try:
-            self._db.execute("INSERT OR REPLACE INTO results VALUES (?, ?, ?, ?, ?, ?, ?)",
-                             (*self._key(ring, max_states), json.dumps(record)))
-            self._db.commit()
+            result = RingResult.from_json(json.loads(record))
+        except (ValueError, TypeError, RecordError) as exc:
+            raise StoreError(f"the results store {self.path} is damaged: the record of claim {name} on "
+                             f"N = {ring.sites}, booths {list(ring.booths)}: {exc}") from None
+        if result.claim != name or result.ring != ring:
+            raise StoreError(f"the results store {self.path} is damaged: a record filed under claim {name} "
+                             f"holds claim {result.claim} on another ring")
+        return result
+
+    def put_many(self, results: Iterable[RingResult]) -> None:
+        """Store results (replacing any under the same key) in one transaction."""
+        if self.readonly:
+            raise StoreError(f"the results store {self.path} is open read-only")
+        rows = [(r.claim, r.fingerprint, r.ring.sites, ",".join(map(str, r.ring.booths)), r.ring.vmax,
+                 r.ring.t_wait, r.max_states, json.dumps(r.to_json())) for r in results]
+        try:
+            with self._db:
+                self._db.executemany("INSERT OR REPLACE INTO claim_results VALUES (?, ?, ?, ?, ?, ?, ?, ?)", rows)
+        except sqlite3.Error as exc:
+            raise StoreError(f"cannot write to the results store {self.path}: {exc}") from None
+
+    def discard(self, claim: str, fingerprint: str) -> None:
+        """Remove every result of one claim under one fingerprint (a claim found broken)."""
+        try:
+            with self._db:
+                self._db.execute("DELETE FROM claim_results WHERE claim=? AND fingerprint=?", (claim, fingerprint))
         except sqlite3.Error as exc:
             raise StoreError(f"cannot write to the results store {self.path}: {exc}") from None
 
     def count(self) -> int:
-        """Records stored for this engine version."""
+        """Rows stored, over every claim and fingerprint."""
         try:
-            return int(self._db.execute("SELECT COUNT(*) FROM results WHERE engine=?",
-                                        (self.engine,)).fetchone()[0])
+            return int(self._db.execute("SELECT COUNT(*) FROM claim_results").fetchone()[0])
         except sqlite3.OperationalError:
             return 0
 

@@ -18,11 +18,13 @@ from __future__ import annotations
 import itertools
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Literal
-
-import sympy
+from functools import cache
+from typing import TYPE_CHECKING, Any, Literal
 
 from recurrence.model import ModelError, Ring
+
+if TYPE_CHECKING:
+    import sympy
 
 __all__ = [
     "ContinuityCheck",
@@ -228,8 +230,23 @@ def ring_theorem_speed(ring: Ring, cars: int) -> Fraction | None:
 
 # --- the symbolic formula --------------------------------------------------------------------
 
-RHO, D, C, T = sympy.symbols("rho d C t", positive=True)
-"""Symbols of :func:`symbolic_mean_speed`: density, booth density, ``⌈1/(d V_max)⌉``, ``t_wait``."""
+_SYMBOLS = ("RHO", "D", "C", "T")
+"""Symbols of :func:`symbolic_mean_speed` (module attributes, made on first use so that importing this
+module does not load sympy): density, booth density, ``⌈1/(d V_max)⌉``, ``t_wait``."""
+
+
+@cache
+def _symbols() -> tuple[Any, Any, Any, Any]:
+    import sympy
+
+    rho, d, c, t = sympy.symbols("rho d C t", positive=True)
+    return rho, d, c, t
+
+
+def __getattr__(name: str) -> Any:
+    if name in _SYMBOLS:
+        return _symbols()[_SYMBOLS.index(name)]
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 _TRANSITIONS: dict[str, tuple[str, ...]] = {
@@ -240,6 +257,9 @@ _TRANSITIONS: dict[str, tuple[str, ...]] = {
 
 def _symbolic_pieces(case: Case) -> list[tuple[sympy.Expr, sympy.Expr]]:
     """``(expression, upper bound)`` of each piece below ``ρ = 1``, in order."""
+    import sympy
+
+    RHO, D, C, T = _symbols()
     if case == "a":
         return [(1 / (D * C), D * C / 2), (1 / (2 * RHO), sympy.Rational(1, 2)),
                 (sympy.Integer(1), sympy.Integer(1))]
@@ -262,6 +282,9 @@ def symbolic_mean_speed(case: Case) -> sympy.Piecewise:
     >>> symbolic_mean_speed("b")
     Piecewise((1/(d*(C + t)), rho <= d*(C + t)/(t + 1)), (1/(rho*(t + 1)), rho < 1), (0, True))
     """
+    import sympy
+
+    RHO = _symbols()[0]
     if case not in ("a", "b", "c"):
         raise ModelError(f"unknown case {case!r} (use a, b or c)")
     pieces = _symbolic_pieces(case)
@@ -299,6 +322,9 @@ def check_continuity() -> tuple[ContinuityCheck, ...]:
     >>> all(c.continuous for c in check_continuity() if c.point != "1")
     True
     """
+    import sympy
+
+    RHO = _symbols()[0]
     out: list[ContinuityCheck] = []
     for case in ("a", "b", "c"):
         pieces = [*_symbolic_pieces(case), (sympy.Integer(0), sympy.Integer(1))]
@@ -322,6 +348,9 @@ def transition_limits(
     >>> [(name, str(at), str(left), str(right)) for name, at, left, right in transition_limits(3, 0, F(1, 10))]
     [('rho_a', '1/5', '5/2', '5/2'), ('1/2', '1/2', '1', '1'), ('1', '1', '1', '0')]
     """
+    import sympy
+
+    RHO, D, C, T = _symbols()
     _, t, d, c = _parameters(vmax, t_wait, booth_density)
     case = theorem_case(vmax, t_wait, booth_density)
     subs = {D: _rational(d), C: c, T: t}
@@ -338,9 +367,13 @@ def transition_limits(
 
 
 def _rational(x: Fraction) -> sympy.Rational:
+    import sympy
+
     return sympy.Rational(x.numerator, x.denominator)
 
 
 def _fraction(x: sympy.Expr) -> Fraction:
+    import sympy
+
     r = sympy.Rational(x)
     return Fraction(int(r.p), int(r.q))

@@ -7,11 +7,12 @@ from fractions import Fraction
 import pytest
 
 from recurrence.batch import booth_caps
-from recurrence.claims import CLAIMS, Sector, claim
+from recurrence.claims import CLAIMS, claim
 from recurrence.indexing import StateIndex
 from recurrence.model import ModelError, Ring, State, parse_state, step
 from recurrence.orbits import analyze_orbit
 from recurrence.patterns import parse_pattern
+from recurrence.sector import Sector
 from recurrence.statespace import explore
 from recurrence.theorem import mean_speed, regime
 

@@ -1,0 +1,222 @@
+"""Typed result records of the claim checker, and their one JSON codec.
+
+A :class:`Witness` is a counterexample a user can replay by hand; an
+:class:`Outcome` is one claim on one case (a ring and a car count); a
+:class:`RingResult` is one claim on every car count of one ring, keyed by the
+fingerprint of the code that computed it (:mod:`recurrence.fingerprint`).
+Every record has ``to_json()`` and ``from_json()``; a ring is always spelled
+``{"sites", "booth_sites", "vmax", "t_wait"}`` (:func:`ring_to_json`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any, Literal, cast
+
+from recurrence.model import ModelError, Ring, State, format_state, parse_state
+
+__all__ = ["Outcome", "RecordError", "RingResult", "Witness", "ring_from_json", "ring_to_json"]
+
+Status = Literal["ok", "failed", "skipped"]
+STATUSES: tuple[Status, ...] = ("ok", "failed", "skipped")
+
+
+class RecordError(ModelError):
+    """A record whose JSON is not of the expected shape; the message names the field."""
+
+
+def ring_to_json(ring: Ring) -> dict[str, Any]:
+    """The one JSON spelling of a ring.
+
+    >>> ring_to_json(Ring.uniform(12, 2, vmax=3, t_wait=2))
+    {'sites': 12, 'booth_sites': [0, 6], 'vmax': 3, 't_wait': 2}
+    """
+    return {"sites": ring.sites, "booth_sites": list(ring.booths), "vmax": ring.vmax, "t_wait": ring.t_wait}
+
+
+def ring_from_json(data: object) -> Ring:
+    """The inverse of :func:`ring_to_json`.
+
+    >>> ring_from_json({"sites": 10, "booth_sites": [7], "vmax": 2, "t_wait": 0}).booths
+    (7,)
+    >>> ring_from_json({"sites": 10})
+    Traceback (most recent call last):
+    ...
+    recurrence.records.RecordError: a ring record needs 'sites', 'booth_sites', 'vmax' and 't_wait'
+    """
+    d = _mapping(data, "a ring record")
+    try:
+        booths = d["booth_sites"]
+        if not isinstance(booths, list):
+            raise RecordError("a ring record's 'booth_sites' must be a list")
+        return Ring(d["sites"], tuple(booths), d["vmax"], d["t_wait"])
+    except KeyError:
+        raise RecordError("a ring record needs 'sites', 'booth_sites', 'vmax' and 't_wait'") from None
+
+
+def _mapping(data: object, what: str) -> Mapping[str, Any]:
+    if not isinstance(data, Mapping):
+        raise RecordError(f"{what} must be a JSON object, got {type(data).__name__}")
+    return cast(Mapping[str, Any], data)
+
+
+def _state(ring: Ring, text: object, what: str) -> State | None:
+    if text is None:
+        return None
+    if not isinstance(text, str):
+        raise RecordError(f"{what} must be a state in text notation or null")
+    return parse_state(ring, text)
+
+
+@dataclass(frozen=True)
+class Witness:
+    """A counterexample: the ring, the car count, the state, and what goes wrong in it.
+
+    Attributes
+    ----------
+    ring : Ring
+    cars : int or None
+        ``None`` for a claim about the ring's parameters only.
+    state : State or None
+        The state in which the claim fails (``None`` for a ring claim).
+    note : str
+        What goes wrong, in words a user can check by hand.
+    start : State or None
+        Where a space-time diagram should begin: the state itself, or a state
+        some steps before it for claims about ``T^k(S)``.
+
+    Examples
+    --------
+    >>> ring = Ring.uniform(5, 1, vmax=2, t_wait=1)
+    >>> w = Witness(ring, 3, parse_state(ring, "[1]0101"), "the car at 0 is blocked")
+    >>> Witness.from_json(w.to_json()) == w
+    True
+    >>> w.to_json()["state"]
+    '[1]0101'
+    """
+
+    ring: Ring
+    cars: int | None
+    state: State | None
+    note: str
+    start: State | None = None
+
+    def __post_init__(self) -> None:
+        if self.start is None and self.state is not None:
+            object.__setattr__(self, "start", self.state)
+
+    @property
+    def size(self) -> tuple[int, int, int, int, int]:
+        """The order of "smallest": fewest sites, then cars, then booths, ``V_max``, ``t_wait``."""
+        r = self.ring
+        return (r.sites, self.cars or 0, len(r.booths), r.vmax, r.t_wait)
+
+    def to_json(self) -> dict[str, Any]:
+        """``{"ring", "cars", "state", "start", "note"}`` with states in text notation."""
+        return {
+            "ring": ring_to_json(self.ring),
+            "cars": self.cars,
+            "state": None if self.state is None else format_state(self.ring, self.state),
+            "start": None if self.start is None else format_state(self.ring, self.start),
+            "note": self.note,
+        }
+
+    @classmethod
+    def from_json(cls, data: object) -> Witness:
+        """The inverse of :meth:`to_json`."""
+        d = _mapping(data, "a witness record")
+        ring = ring_from_json(d.get("ring"))
+        cars, note = d.get("cars"), d.get("note")
+        if cars is not None and (isinstance(cars, bool) or not isinstance(cars, int)):
+            raise RecordError("a witness's 'cars' must be an integer or null")
+        if not isinstance(note, str):
+            raise RecordError("a witness's 'note' must be a string")
+        return cls(ring, cars, _state(ring, d.get("state"), "a witness's 'state'"), note,
+                   _state(ring, d.get("start"), "a witness's 'start'"))
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """One claim on one case: ``"ok"`` (checked, held), ``"failed"`` (with its witness) or ``"skipped"``.
+
+    >>> Outcome.from_json(Outcome(4, "skipped").to_json())
+    Outcome(cars=4, status='skipped', witness=None)
+    """
+
+    cars: int | None
+    status: Status
+    witness: Witness | None = None
+
+    def __post_init__(self) -> None:
+        if self.status not in STATUSES:
+            raise RecordError(f"an outcome's status must be one of {', '.join(STATUSES)}, got {self.status!r}")
+        if (self.status == "failed") != (self.witness is not None):
+            raise RecordError("an outcome has a witness exactly when it failed")
+
+    def to_json(self) -> dict[str, Any]:
+        return {"cars": self.cars, "status": self.status,
+                "witness": None if self.witness is None else self.witness.to_json()}
+
+    @classmethod
+    def from_json(cls, data: object) -> Outcome:
+        d = _mapping(data, "an outcome record")
+        cars = d.get("cars")
+        if cars is not None and (isinstance(cars, bool) or not isinstance(cars, int)):
+            raise RecordError("an outcome's 'cars' must be an integer or null")
+        w = d.get("witness")
+        return cls(cars, d.get("status"), None if w is None else Witness.from_json(w))  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True)
+class RingResult:
+    """One claim on every car count of one ring, and what computed it.
+
+    Attributes
+    ----------
+    claim : str
+        The claim's name.
+    fingerprint : str
+        The fingerprint of the code that produced the outcomes
+        (:func:`recurrence.fingerprint.claim_fingerprint`).
+    ring : Ring
+    max_states : int
+        Sectors above this many states were skipped.
+    outcomes : tuple of Outcome
+        One per car count the claim applies to (one with ``cars=None`` for a ring claim).
+    run : str
+        An identifier of the sweep that computed it.
+
+    Examples
+    --------
+    >>> r = RingResult("prop1", "f00d", Ring.uniform(4, 1, 2, 0), 100, (Outcome(1, "ok"),), "run")
+    >>> RingResult.from_json(r.to_json()) == r
+    True
+    """
+
+    claim: str
+    fingerprint: str
+    ring: Ring
+    max_states: int
+    outcomes: tuple[Outcome, ...]
+    run: str = ""
+
+    def to_json(self) -> dict[str, Any]:
+        return {"claim": self.claim, "fingerprint": self.fingerprint, "ring": ring_to_json(self.ring),
+                "max_states": self.max_states, "outcomes": [o.to_json() for o in self.outcomes],
+                "run": self.run}
+
+    @classmethod
+    def from_json(cls, data: object) -> RingResult:
+        d = _mapping(data, "a ring result")
+        claim, fingerprint, run, max_states = d.get("claim"), d.get("fingerprint"), d.get("run", ""), \
+            d.get("max_states")
+        if not (isinstance(claim, str) and isinstance(fingerprint, str) and isinstance(run, str)):
+            raise RecordError("a ring result needs string 'claim', 'fingerprint' and 'run'")
+        if isinstance(max_states, bool) or not isinstance(max_states, int):
+            raise RecordError("a ring result's 'max_states' must be an integer")
+        outcomes = d.get("outcomes")
+        if not isinstance(outcomes, list):
+            raise RecordError("a ring result's 'outcomes' must be a list")
+        return cls(claim, fingerprint, ring_from_json(d.get("ring")), max_states,
+                   tuple(Outcome.from_json(o) for o in outcomes), run)

@@ -1,0 +1,559 @@
+"""The exhaustive sweep: claims over a grid of rings, with verdicts and smallest witnesses.
+
+:func:`verify` checks claims (:mod:`recurrence.claims`) on every car count of
+every ring of a :class:`Grid`, in worker processes or on a Dask cluster, and
+returns :class:`Verdicts`.  Each (claim, ring) result is stored under the
+claim's fingerprint (:mod:`recurrence.fingerprint`) in a
+:class:`~recurrence.store.ResultStore`, so a rerun recomputes only what changed
+and a result of other code is never reported.  A claim's verdict is ``held``
+(checked on at least one case, never failed), ``failed`` or ``unchecked``.
+
+Examples
+--------
+>>> v = verify(Grid(max_sites=5, vmax=(2,), t_wait=(1,)), ["lemma2", "prop3"])
+>>> v["lemma2"].status, v["lemma2"].total.failed, v["lemma2"].witness.ring.sites
+('failed', 1, 5)
+>>> v["prop3"].status, v["prop3"].reason
+('unchecked', 'no case of the grid meets its hypothesis (t_wait = 0, V_max > 1 and rho_a <= rho < 1/2)')
+>>> v.exit_code
+1
+"""
+
+from __future__ import annotations
+
+import importlib
+import multiprocessing as mp
+import os
+import sys
+import uuid
+from collections.abc import Iterable, Iterator, Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from fractions import Fraction
+from pathlib import Path
+from typing import Any, Literal
+
+from recurrence._progress import Progress
+from recurrence._resources import available_memory
+from recurrence.claims import Claim, ClaimError, resolve_claims
+from recurrence.fingerprint import claim_fingerprint
+from recurrence.model import ModelError, Ring
+from recurrence.orbits import analyze_orbit, spacetime_diagram
+from recurrence.records import Outcome, RingResult, Witness, ring_from_json, ring_to_json
+from recurrence.sector import Sector
+from recurrence.statespace import MemoryLimitError, estimate_memory, explore, state_space_size
+from recurrence.store import ResultStore
+from recurrence.theorem import regime, regimes
+
+__all__ = [
+    "GROUPS",
+    "Grid",
+    "Tally",
+    "Verdict",
+    "Verdicts",
+    "check_ring",
+    "group_of",
+    "verify",
+    "witness_diagram",
+]
+
+GROUPS = ("L=1", "L<=Vmax", "L>Vmax")
+
+VerdictStatus = Literal["held", "failed", "unchecked"]
+
+
+def group_of(ring: Ring) -> str:
+    """The spacing group of a uniform ring: ``L = 1``, ``2 <= L <= V_max`` or ``L > V_max``.
+
+    >>> group_of(Ring.uniform(12, 3, vmax=4, t_wait=1)), group_of(Ring.uniform(12, 2, vmax=4, t_wait=1))
+    ('L<=Vmax', 'L>Vmax')
+    """
+    spacing = ring.sites // max(len(ring.booths), 1)
+    return "L=1" if spacing == 1 else ("L<=Vmax" if spacing <= ring.vmax else "L>Vmax")
+
+
+@dataclass(frozen=True)
+class Grid:
+    """The rings of a sweep: uniform rings with ``min_sites <= N <= max_sites`` and every booth
+    count dividing ``N``, for each ``V_max`` and ``t_wait`` given, every car count ``1 … N``.
+
+    Sectors ``S(N, n)`` with more than ``max_states`` states are skipped and counted as such.
+
+    >>> len(Grid(max_sites=4, vmax=(2,), t_wait=(0, 1)).rings())
+    16
+    """
+
+    max_sites: int = 12
+    min_sites: int = 1
+    vmax: tuple[int, ...] = (1, 2, 3, 4)
+    t_wait: tuple[int, ...] = (0, 1, 2, 3)
+    max_states: int = 250_000
+
+    def __post_init__(self) -> None:
+        for what in ("max_sites", "min_sites", "max_states"):
+            value = getattr(self, what)
+            if isinstance(value, bool) or not isinstance(value, int):
+                raise ModelError(f"the grid's {what} must be an integer, got {value!r}")
+        if self.min_sites < 1 or self.max_sites < self.min_sites:
+            raise ModelError(f"the grid needs 1 <= min sites <= max sites, got {self.min_sites}..{self.max_sites}")
+        object.__setattr__(self, "vmax", tuple(self.vmax))
+        object.__setattr__(self, "t_wait", tuple(self.t_wait))
+        if not self.vmax or min(self.vmax) < 1:
+            raise ModelError(f"every V_max of the grid must be at least 1, got {list(self.vmax)}")
+        if not self.t_wait or min(self.t_wait) < 0:
+            raise ModelError(f"every t_wait of the grid must be at least 0, got {list(self.t_wait)}")
+        if self.max_states < 1:
+            raise ModelError(f"max states must be at least 1, got {self.max_states}")
+
+    def rings(self) -> list[Ring]:
+        """The grid's rings, smallest first."""
+        return [
+            Ring.uniform(n, k, v, t)
+            for n in range(self.min_sites, self.max_sites + 1)
+            for k in range(1, n + 1) if n % k == 0
+            for v in self.vmax
+            for t in self.t_wait
+        ]
+
+    def regime_counts(self) -> dict[str, int]:
+        """How many (ring, car count) cases of the grid fall in each piece of Theorem 1.
+
+        >>> Grid(max_sites=2, vmax=(1,), t_wait=(0,)).regime_counts()
+        {'a1': 2, 'a2': 0, 'a3': 0, 'a4': 3}
+        """
+        counts: dict[str, int] = {}
+        for ring in self.rings():
+            for r in regimes(ring.vmax, ring.t_wait, ring.booth_density):
+                counts.setdefault(r.name, 0)
+            for cars in range(1, ring.sites + 1):
+                name = regime(Fraction(cars, ring.sites), ring.vmax, ring.t_wait, ring.booth_density).name
+                counts[name] += 1
+        return dict(sorted(counts.items()))
+
+    def as_json(self) -> dict[str, Any]:
+        return {"sites": [self.min_sites, self.max_sites], "booths": "every divisor of N",
+                "vmax": list(self.vmax), "t_wait": list(self.t_wait), "cars": "1..N",
+                "max_states": self.max_states, "regime_cases": self.regime_counts()}
+
+
+# --- one ring ----------------------------------------------------------------------------------
+
+
+class _ClaimRunError(ClaimError):
+    """A claim's code raised (or returned something other than a witness) on a ring; carries the
+    results of the ring's other claims so that they can still be stored."""
+
+    def __init__(self, claim: str, message: str, results: list[RingResult]) -> None:
+        super().__init__(message)
+        self.claim, self.results = claim, results
+
+
+def check_ring(
+    ring: Ring,
+    claims: Iterable[Claim | str] | None = None,
+    *,
+    max_states: int = 250_000,
+    max_memory: int | None = None,
+    run: str = "",
+) -> list[RingResult]:
+    """Claims on every car count of ``ring``: one :class:`~recurrence.records.RingResult` per claim.
+
+    A sector is explored once for all the claims that apply to it; one above
+    ``max_states`` states is ``"skipped"``.
+
+    Raises
+    ------
+    ClaimError
+        If a claim's ``applies`` or ``check`` raised or returned something
+        other than a witness or ``None``; the message names the claim, its
+        source and the case.
+
+    Examples
+    --------
+    >>> [(r.claim, [o.status for o in r.outcomes]) for r in check_ring(Ring.uniform(4, 2, 2, 0), ["lemma3"])]
+    [('lemma3', ['ok', 'ok', 'ok', 'ok'])]
+    """
+    todo = [c if isinstance(c, Claim) else resolve_claims([c])[0] for c in (claims or resolve_claims())]
+    outcomes: dict[str, list[Outcome]] = {c.name: [] for c in todo}
+    broken: dict[str, str] = {}  # claim name -> what went wrong; such a claim is dropped from the ring
+    for c in todo:
+        if c.level == "ring":
+            _run(c, ring, None, lambda c=c: c.check(ring), outcomes, broken)
+    for cars in range(1, ring.sites + 1):
+        here = [c for c in todo if c.level == "sector" and _applies(c, ring, cars, broken)]
+        if not here:
+            continue
+        if state_space_size(ring, cars) > max_states:
+            for c in here:
+                outcomes[c.name].append(Outcome(cars, "skipped"))
+            continue
+        sector = Sector.from_exploration(explore(ring, cars, max_memory=max_memory))
+        for c in here:
+            _run(c, ring, cars, lambda c=c, sector=sector: c.check(sector), outcomes, broken)
+    results = [RingResult(c.name, claim_fingerprint(c), ring, max_states, tuple(outcomes[c.name]), run)
+               for c in todo if c.name not in broken]
+    if broken:
+        name, message = next(iter(broken.items()))
+        raise _ClaimRunError(name, message, results)
+    return results
+
+
+def _where(c: Claim, ring: Ring, cars: int | None) -> str:
+    case = f"N = {ring.sites}, booths {list(ring.booths)}, V_max = {ring.vmax}, t_wait = {ring.t_wait}"
+    return f"claim {c.name} ({c.source}) on {case}" + ("" if cars is None else f", n = {cars}")
+
+
+def _applies(c: Claim, ring: Ring, cars: int, broken: dict[str, str]) -> bool:
+    if c.name in broken:
+        return False
+    try:
+        return bool(c.applies(ring, cars))
+    except Exception as exc:  # a user's predicate may raise anything
+        broken[c.name] = f"{_where(c, ring, cars)}: applies raised {type(exc).__name__}: {exc}"
+        return False
+
+
+def _run(c: Claim, ring: Ring, cars: int | None, check: Any, outcomes: dict[str, list[Outcome]],
+         broken: dict[str, str]) -> None:
+    try:
+        w = check()
+    except Exception as exc:  # a user's check may raise anything
+        broken[c.name] = f"{_where(c, ring, cars)}: check raised {type(exc).__name__}: {exc}"
+        return
+    if w is not None and not isinstance(w, Witness):
+        broken[c.name] = f"{_where(c, ring, cars)}: check returned {type(w).__name__}, not a Witness or None"
+        return
+    outcomes[c.name].append(Outcome(cars, "ok") if w is None else Outcome(cars, "failed", w))
+
+
+def witness_diagram(witness: Witness) -> str | None:
+    """The space-time diagram of a witness's orbit (from its ``start``), or ``None`` without a state."""
+    if witness.start is None:
+        return None
+    return spacetime_diagram(analyze_orbit(witness.ring, witness.start))
+
+
+# --- verdicts ----------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Tally:
+    """Cases checked, failed and skipped; the smallest witness; the largest ring that failed."""
+
+    checked: int = 0
+    failed: int = 0
+    skipped: int = 0
+    witness: Witness | None = None
+    largest_failing_sites: int | None = None
+
+    def add(self, o: Outcome) -> Tally:
+        if o.status == "skipped":
+            return replace(self, skipped=self.skipped + 1)
+        if o.status == "ok":
+            return replace(self, checked=self.checked + 1)
+        w = o.witness
+        assert w is not None
+        best = w if self.witness is None or w.size < self.witness.size else self.witness
+        largest = max(self.largest_failing_sites or 0, w.ring.sites)
+        return Tally(self.checked + 1, self.failed + 1, self.skipped, best, largest)
+
+    def to_json(self) -> dict[str, Any]:
+        return {"checked": self.checked, "failed": self.failed, "skipped": self.skipped,
+                "witness": None if self.witness is None else _witness_json(self.witness),
+                "largest_failing_sites": self.largest_failing_sites}
+
+
+def _witness_json(w: Witness) -> dict[str, Any]:
+    diagram = witness_diagram(w)
+    return {**w.to_json(), "diagram": None if diagram is None else diagram.splitlines()}
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """One claim's result over a grid, overall and per spacing group.
+
+    Attributes
+    ----------
+    claim : Claim
+    status : {"held", "failed", "unchecked"}
+        ``held`` only when checked on at least one case, never failed, and no
+        ring of the grid is missing.
+    reason : str or None
+        Why the claim is ``unchecked``, or what is missing.
+    total : Tally
+    groups : mapping of str to Tally
+        Per spacing group (:data:`GROUPS`).
+    missing : int
+        Rings of the grid whose result was not available (``from_store``).
+    """
+
+    claim: Claim
+    status: VerdictStatus
+    reason: str | None
+    total: Tally
+    groups: Mapping[str, Tally] = field(default_factory=dict)
+    missing: int = 0
+
+    @property
+    def name(self) -> str:
+        return self.claim.name
+
+    @property
+    def witness(self) -> Witness | None:
+        """The smallest witness (fewest sites, then cars), or ``None``."""
+        return self.total.witness
+
+    def to_json(self) -> dict[str, Any]:
+        return {"status": self.status, "reason": self.reason, **self.total.to_json(), "missing_rings": self.missing,
+                "groups": {g: self.groups.get(g, Tally()).to_json() for g in GROUPS},
+                "source": self.claim.source, "fingerprint": claim_fingerprint(self.claim)}
+
+
+def _verdict(c: Claim, results: Sequence[RingResult], grid: Grid, missing: int) -> Verdict:
+    total, groups = Tally(), dict[str, Tally]()
+    for r in results:
+        g = group_of(r.ring)
+        for o in r.outcomes:
+            total, groups[g] = total.add(o), groups.get(g, Tally()).add(o)
+    status: VerdictStatus
+    reason = None
+    if total.failed:
+        status = "failed"
+    elif missing:
+        status, reason = "unchecked", f"{missing} of the grid's {len(grid.rings())} rings are not in the store"
+    elif total.checked == 0:
+        status = "unchecked"
+        reason = (f"every one of its {total.skipped} cases was skipped (sectors above {grid.max_states:,} states)"
+                  if total.skipped else "no case of the grid meets its hypothesis"
+                  + (f" ({c.hypothesis})" if c.hypothesis else ""))
+    else:
+        status = "held"
+    return Verdict(c, status, reason, total, groups, missing)
+
+
+class Verdicts(Mapping[str, Verdict]):
+    """The verdicts of a sweep, by claim name, with the grid; renders as a table, JSON or Markdown."""
+
+    def __init__(self, verdicts: Iterable[Verdict], grid: Grid) -> None:
+        self._by_name = {v.name: v for v in verdicts}
+        self.grid = grid
+
+    def __getitem__(self, name: str) -> Verdict:
+        return self._by_name[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._by_name)
+
+    def __len__(self) -> int:
+        return len(self._by_name)
+
+    def __repr__(self) -> str:
+        return "Verdicts(" + ", ".join(f"{k}={v.status}" for k, v in self.items()) + ")"
+
+    @property
+    def exit_code(self) -> int:
+        """``0`` when every claim was checked and held, else ``1``."""
+        return 0 if self and all(v.status == "held" for v in self.values()) else 1
+
+    def to_dict(self) -> dict[str, Any]:
+        """``{"claims": {name: {"status", "checked", "failed", "skipped", "witness", "groups", …}}, "grid"}``."""
+        return {"claims": {k: v.to_json() for k, v in self.items()}, "grid": self.grid.as_json()}
+
+    def to_json(self) -> str:
+        """:meth:`to_dict` as indented JSON text."""
+        import json
+
+        return json.dumps(self.to_dict(), indent=2)
+
+    def table(self, *, diagrams: bool = True) -> str:
+        """The terminal table (:func:`recurrence.report.verdicts_table`)."""
+        from recurrence.report import verdicts_table
+
+        return verdicts_table(self, diagrams=diagrams)
+
+    def to_markdown(self) -> str:
+        """The Markdown report (:func:`recurrence.report.verdicts_markdown`)."""
+        from recurrence.report import verdicts_markdown
+
+        return verdicts_markdown(self)
+
+
+# --- the sweep ---------------------------------------------------------------------------------
+
+
+def verify(
+    grid: Grid | None = None,
+    claims: Iterable[Claim | str] | None = None,
+    *,
+    store: ResultStore | str | os.PathLike[str] | None = None,
+    jobs: int = 1,
+    scheduler: str | None = None,
+    max_memory: int | None = None,
+    progress: bool | None = False,
+    from_store: bool = False,
+) -> Verdicts:
+    """Check claims over every ring of a grid; return their :class:`Verdicts`.
+
+    Parameters
+    ----------
+    grid : Grid, optional
+        Default: ``Grid()`` (``N <= 12``, ``V_max`` 1–4, ``t_wait`` 0–3).
+    claims : iterable of Claim or str, optional
+        Claim objects or built-in names; default every built-in claim.  Only
+        these are computed.
+    store : ResultStore or path, optional
+        Where results are kept, keyed by each claim's fingerprint; a rerun
+        computes only what is not there.  Default: nothing is kept.
+    jobs : int
+        Worker processes (forked) for the rings.
+    scheduler : str, optional
+        Address of a ``dask.distributed`` scheduler to run the rings on.
+    max_memory : int, optional
+        Refuse, before computing anything, a grid whose largest sector's
+        estimate exceeds this many bytes (default 80% of the memory available).
+    from_store : bool
+        Report only what ``store`` holds; compute nothing.
+
+    Raises
+    ------
+    MemoryLimitError
+        If a sector of the grid would not fit (nothing is computed).
+    ClaimError
+        If a claim's code raised; the other results are kept in the store.
+    """
+    grid = Grid() if grid is None else grid
+    chosen = tuple(c if isinstance(c, Claim) else resolve_claims([c])[0] for c in (claims or resolve_claims()))
+    if len({c.name for c in chosen}) != len(chosen):
+        raise ClaimError("two claims of the run have the same name")
+    if isinstance(store, ResultStore):
+        return _verify(grid, chosen, store, jobs, scheduler, max_memory, progress, from_store)
+    with ResultStore(":memory:" if store is None else store, readonly=from_store) as opened:
+        return _verify(grid, chosen, opened, jobs, scheduler, max_memory, progress, from_store)
+
+
+def _verify(grid: Grid, claims: tuple[Claim, ...], store: ResultStore, jobs: int, scheduler: str | None,
+            max_memory: int | None, progress: bool | None, from_store: bool) -> Verdicts:
+    rings = grid.rings()
+    keys = {c.name: claim_fingerprint(c) for c in claims}
+    have = store.load(keys, rings, grid.max_states)
+    if not from_store:
+        todo = [(r, [c for c in claims if (c.name, r) not in have]) for r in rings]
+        todo = [(r, cs) for r, cs in todo if cs]
+        _check_grid_memory(todo, grid.max_states, max_memory)
+        run = uuid.uuid4().hex
+        with Progress(len(rings), "rings", progress) as bar:
+            bar.advance(len(rings) - len(todo))
+            for results in _execute(todo, grid.max_states, max_memory, run, jobs, scheduler, store):
+                store.put_many(results)
+                have.update({(r.claim, r.ring): r for r in results})
+                bar.advance(1)
+    out = []
+    for c in claims:
+        results = [have[(c.name, r)] for r in rings if (c.name, r) in have]
+        out.append(_verdict(c, results, grid, len(rings) - len(results)))
+    return Verdicts(out, grid)
+
+
+def _check_grid_memory(todo: list[tuple[Ring, list[Claim]]], max_states: int, max_memory: int | None) -> None:
+    """Refuse up front when the largest sector to be explored would not fit."""
+    limit = int(0.8 * available_memory()) if max_memory is None else max_memory
+    worst: tuple[int, Ring, int] | None = None
+    for ring, claims in todo:
+        for cars in range(1, ring.sites + 1):
+            if state_space_size(ring, cars) > max_states:
+                continue
+            if any(c.level == "sector" and c.applies(ring, cars) for c in claims):
+                need = estimate_memory(ring, cars)
+                if worst is None or need > worst[0]:
+                    worst = (need, ring, cars)
+    if worst is not None and worst[0] > limit:
+        need, ring, cars = worst
+        raise MemoryLimitError(
+            f"the grid's largest sector S({ring.sites}, {cars}) (booths {list(ring.booths)}, V_max = {ring.vmax}, "
+            f"t_wait = {ring.t_wait}) has {state_space_size(ring, cars):,} states and needs about "
+            f"{need / 2**30:.2f} GiB of memory; the limit is {limit / 2**30:.2f} GiB (lower --max-states or "
+            "raise --max-memory)")
+
+
+Task = tuple[dict[str, Any], tuple[str, ...], int, int | None, str]
+
+_REGISTRY: dict[str, Claim] = {}
+"""The claims of the sweep in progress, inherited by forked workers (claims need not pickle)."""
+
+
+Done = tuple[list[RingResult], tuple[str, str] | None]
+"""A ring's results, and the claim that broke on it with what went wrong (or ``None``)."""
+
+
+def _ring_task(task: Task) -> Done:
+    spec, names, max_states, max_memory, run = task
+    return _guarded(ring_from_json(spec), [_REGISTRY[n] for n in names], max_states, max_memory, run)
+
+
+def _dask_task(spec: dict[str, Any], claims: list[Claim], max_states: int, max_memory: int | None,
+               run: str) -> Done:
+    return _guarded(ring_from_json(spec), claims, max_states, max_memory, run)
+
+
+def _guarded(ring: Ring, claims: list[Claim], max_states: int, max_memory: int | None, run: str) -> Done:
+    try:
+        return check_ring(ring, claims, max_states=max_states, max_memory=max_memory, run=run), None
+    except _ClaimRunError as exc:
+        return exc.results, (exc.claim, str(exc))
+
+
+def _execute(todo: list[tuple[Ring, list[Claim]]], max_states: int, max_memory: int | None, run: str, jobs: int,
+             scheduler: str | None, store: ResultStore) -> Iterator[list[RingResult]]:
+    """Each ring's results as it finishes.  A claim that raised stops the sweep: the ring's other results
+    are stored, and every result of the broken claim is taken out of the store."""
+    if not todo:
+        return
+    if scheduler is not None:
+        stream = _execute_dask(todo, max_states, max_memory, run, scheduler)
+    else:
+        stream = _execute_local(todo, max_states, max_memory, run, jobs)
+    for results, error in stream:
+        if error is not None:
+            store.put_many(results)
+            broken = next(c for _, cs in todo for c in cs if c.name == error[0])
+            store.discard(broken.name, claim_fingerprint(broken))
+            raise ClaimError(error[1])
+        yield results
+
+
+def _execute_local(todo: list[tuple[Ring, list[Claim]]], max_states: int, max_memory: int | None, run: str,
+                   jobs: int) -> Iterator[Done]:
+    _REGISTRY.clear()
+    _REGISTRY.update({c.name: c for _, cs in todo for c in cs})
+    tasks: list[Task] = [(ring_to_json(r), tuple(c.name for c in cs), max_states, max_memory, run) for r, cs in todo]
+    try:
+        if jobs <= 1 or len(tasks) == 1 or "fork" not in mp.get_all_start_methods():
+            yield from map(_ring_task, tasks)
+        else:
+            with mp.get_context("fork").Pool(jobs) as pool:
+                yield from pool.imap_unordered(_ring_task, tasks)
+    finally:
+        _REGISTRY.clear()
+
+
+def _execute_dask(todo: list[tuple[Ring, list[Claim]]], max_states: int, max_memory: int | None, run: str,
+                  scheduler: str) -> Iterator[Done]:
+    try:
+        distributed: Any = importlib.import_module("dask.distributed")
+        cloudpickle: Any = importlib.import_module("cloudpickle")
+    except ImportError:
+        raise ModelError("--scheduler needs Dask: pip install 'recurrence[distributed]'") from None
+    for c in {c.name: c for _, cs in todo for c in cs}.values():  # user claims travel by value
+        module = sys.modules.get(getattr(c.check, "__module__", "") or "")
+        if c.source != "built-in" and module is not None and Path(getattr(module, "__file__", "") or "").exists():
+            cloudpickle.register_pickle_by_value(module)
+    try:
+        client = distributed.Client(scheduler, timeout=10)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise ModelError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
+    try:
+        futures = [client.submit(_dask_task, ring_to_json(r), cs, max_states, max_memory, run, pure=False)
+                   for r, cs in todo]
+        for future in distributed.as_completed(futures):
+            yield future.result()
+    finally:
+        client.close()

@@ -1,0 +1,54 @@
+"""Tests of recurrence.records: JSON round trips and refusal of records of the wrong shape."""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from recurrence.model import Ring, State
+from recurrence.records import Outcome, RecordError, RingResult, Witness, ring_from_json, ring_to_json
+from tests.strategies import ring_states
+
+
+@given(ring_states())
+def test_witness_round_trip(case: tuple[Ring, State]) -> None:
+    ring, state = case
+    w = Witness(ring, state.n_cars, state, "a note", state)
+    assert Witness.from_json(json.loads(json.dumps(w.to_json()))) == w
+    assert ring_from_json(ring_to_json(ring)) == ring
+
+
+@given(ring_states(), st.sampled_from(["ok", "failed", "skipped"]))
+def test_ring_result_round_trip(case: tuple[Ring, State], status: str) -> None:
+    ring, state = case
+    w = Witness(ring, state.n_cars, state, "n") if status == "failed" else None
+    r = RingResult("claim", "fp", ring, 99, (Outcome(state.n_cars, status, w), Outcome(None, "ok")), "run")  # type: ignore[arg-type]
+    assert RingResult.from_json(json.loads(json.dumps(r.to_json()))) == r
+
+
+RING = {"sites": 4, "booth_sites": [0], "vmax": 2, "t_wait": 1}
+
+
+@pytest.mark.parametrize(("data", "message"), [
+    ([], "must be a JSON object"),
+    ({**RING, "booth_sites": 0}, "must be a list"),
+    ({"sites": 4}, "needs 'sites'"),
+    ({"ring": RING, "cars": "3", "note": ""}, "'cars' must be an integer"),
+    ({"ring": RING, "cars": 1, "note": 5}, "'note' must be a string"),
+    ({"ring": RING, "cars": 1, "note": "", "state": 12}, "state in text notation"),
+])
+def test_bad_records_are_refused(data: Any, message: str) -> None:
+    parse = ring_from_json if "ring" not in data and data != [] else Witness.from_json
+    with pytest.raises(RecordError, match=message):
+        parse(data)
+
+
+def test_outcome_needs_a_witness_exactly_when_failed() -> None:
+    with pytest.raises(RecordError, match="exactly when it failed"):
+        Outcome(1, "failed")
+    with pytest.raises(RecordError, match="status must be one of"):
+        Outcome(1, "held")  # type: ignore[arg-type]

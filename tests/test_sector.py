@@ -1,0 +1,64 @@
+"""Tests of recurrence.sector: the recurrent states as objects and arrays, read-only, against orbits."""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import numpy as np
+import pytest
+
+from recurrence.indexing import StateIndex
+from recurrence.model import ModelError, Ring, parse_state, step
+from recurrence.orbits import analyze_orbit
+from recurrence.sector import Sector
+from recurrence.statespace import explore
+
+RINGS = [Ring.uniform(6, 2, vmax=2, t_wait=1), Ring.uniform(5, 1, vmax=3, t_wait=0), Ring(6, (0, 1), 2, 2)]
+
+
+@pytest.mark.parametrize("ring", RINGS, ids=str)
+@pytest.mark.parametrize("cars", [1, 3, 5])
+def test_states_and_cycles_equal_the_cycles_of_every_orbit(ring: Ring, cars: int) -> None:
+    index = StateIndex(ring, cars)
+    cycles = {frozenset(analyze_orbit(ring, index.unrank(i)).cycle) for i in range(index.size)}
+    sec = Sector.from_exploration(explore(ring, cars))
+    assert {frozenset(c) for c in sec.cycles()} == cycles
+    assert sorted(sec.states(), key=str) == sorted((s for c in cycles for s in c), key=str)
+    for cycle in sec.cycles():  # each in orbit order
+        assert all(step(ring, a).state == b for a, b in zip(cycle, cycle[1:] + cycle[:1], strict=True))
+    states = list(sec.states())
+    assert all(states[int(sec.successor[p])] == step(ring, s).state for p, s in enumerate(states))
+    speeds = [sum(step(ring, s).speeds) for s in states]
+    assert sec.speed.sum(axis=0).tolist() == speeds
+    want = {frozenset(c): analyze_orbit(ring, next(iter(c))).mean_speed for c in cycles}
+    assert [want[frozenset(c)] for c in sec.cycles()] == list(sec.mean_speeds)
+
+
+def test_arrays_are_read_only() -> None:
+    sec = Sector.from_exploration(explore(RINGS[0], 3))
+    for name in ("occupied", "wait", "speed", "blocked", "blocker", "cluster_on_booth", "departures", "successor"):
+        with pytest.raises(ValueError, match="read-only"):
+            getattr(sec, name)[..., 0] = 0
+
+
+def test_witness_from_a_column_or_a_state() -> None:
+    ring = Ring.uniform(5, 1, vmax=2, t_wait=1)
+    a, b = parse_state(ring, "[1]0101"), parse_state(ring, "[1:1]1010")
+    sec = Sector.from_cycles(ring, [[a, b]])
+    assert sec.witness(1, "x").state == b and sec.witness(a, "y").start == a
+    assert sec.density == Fraction(3, 5) and sec.size == 2
+    with pytest.raises(ModelError, match=r"a witness needs a State or a column 0\.\.1"):
+        sec.witness(2, "z")
+    with pytest.raises(ModelError, match="whole state space"):
+        sec.attractors()
+
+
+def test_from_cycles_refuses_nothing() -> None:
+    with pytest.raises(ModelError, match="at least one cycle"):
+        Sector.from_cycles(RINGS[0], [])
+
+
+def test_blocked_equals_speed_below_cap() -> None:
+    sec = Sector.from_exploration(explore(RINGS[0], 4))
+    free = sec.occupied & ~sec.waiting
+    assert np.array_equal(sec.blocked, free & (sec.speed < sec.caps[:, None]))

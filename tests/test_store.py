@@ -1,0 +1,172 @@
+"""Tests of recurrence.store: recognition before writing, damaged and foreign files, read-only use."""
+
+from __future__ import annotations
+
+import json
+import os
+import sqlite3
+import stat
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+from recurrence.cli import main
+from recurrence.model import Ring
+from recurrence.records import Outcome, RingResult
+from recurrence.store import ResultStore, StoreError
+from recurrence.sweep import Grid, verify
+
+RING = Ring.uniform(4, 1, vmax=2, t_wait=0)
+TINY = Grid(max_sites=4, vmax=(2,), t_wait=(0, 1))
+
+
+def _verify(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+    code = main(["verify", "--quiet", "--jobs", "1", "--max-sites", "4", "--vmax", "2", "--t-wait", "0,1", *argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def _files(directory: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in directory.iterdir() if p.is_file()}
+
+
+def _one_line_refusal(capsys: pytest.CaptureFixture[str], store: Path, message: str, *argv: str) -> None:
+    before = _files(store.parent)
+    code, out, err = _verify(capsys, "--store", str(store), *argv)
+    assert code == 2 and out == "" and message in err and len(err.strip().splitlines()) == 1
+    assert _files(store.parent) == before  # nothing created or changed
+
+
+def test_round_trip(tmp_path: Path) -> None:
+    result = RingResult("prop1", "f", RING, 10, (Outcome(1, "ok"), Outcome(2, "skipped")), "r")
+    with ResultStore(tmp_path / "s.sqlite") as store:
+        store.put_many([result])
+    with ResultStore(tmp_path / "s.sqlite", readonly=True) as store:
+        assert store.load({"prop1": "f"}, [RING], 10) == {("prop1", RING): result}
+        assert store.load({"prop1": "f"}, [RING], 11) == {} and store.count() == 1
+        with pytest.raises(StoreError, match="read-only"):
+            store.put_many([result])
+
+
+@pytest.mark.parametrize("output", ["--report", "--report-wal"])
+def test_a_report_never_overwrites_the_store(capsys: pytest.CaptureFixture[str], tmp_path: Path,
+                                             output: str) -> None:
+    store = tmp_path / "r.sqlite"
+    verify(TINY, store=store)
+    target = str(store) + ("-wal" if output.endswith("wal") else "")
+    _one_line_refusal(capsys, store, "would overwrite the results store", "--report", target)
+
+
+def test_a_report_into_a_missing_directory_is_refused_before_computing(capsys: pytest.CaptureFixture[str],
+                                                                       tmp_path: Path) -> None:
+    code, _, err = _verify(capsys, "--store", str(tmp_path / "s.sqlite"), "--report", str(tmp_path / "no" / "r.md"))
+    assert code == 2 and "directory does not exist" in err and not (tmp_path / "s.sqlite").exists()
+
+
+@pytest.mark.parametrize("table", ["results", "meta", "customers"])
+def test_a_foreign_database_is_refused_untouched(capsys: pytest.CaptureFixture[str], tmp_path: Path,
+                                                 table: str) -> None:
+    path = tmp_path / "other.sqlite"
+    with sqlite3.connect(path) as db:
+        db.execute(f"CREATE TABLE {table} (name TEXT)")
+        db.execute(f"INSERT INTO {table} VALUES ('x')")
+    db.close()
+    _one_line_refusal(capsys, path, "database of something else")
+    with sqlite3.connect(path) as db:
+        assert db.execute("PRAGMA journal_mode").fetchone()[0] == "delete"  # not switched to WAL
+    db.close()
+
+
+@pytest.mark.parametrize("content", [b"this is not a database\n" * 50, b"SQLite format 3\x00" + b"\x07" * 400])
+def test_a_file_that_is_not_a_store_is_refused_untouched(capsys: pytest.CaptureFixture[str], tmp_path: Path,
+                                                         content: bytes) -> None:
+    path = tmp_path / "bad.sqlite"
+    path.write_bytes(content)
+    _one_line_refusal(capsys, path, "not a usable results store")
+
+
+@pytest.fixture
+def real_store(tmp_path: Path) -> Iterator[Path]:
+    path = tmp_path / "real.sqlite"
+    verify(TINY, store=path)
+    yield path
+
+
+def test_a_truncated_store_is_refused_untouched(capsys: pytest.CaptureFixture[str], real_store: Path) -> None:
+    data = real_store.read_bytes()
+    real_store.write_bytes(data[: len(data) - 1500])
+    _one_line_refusal(capsys, real_store, "results store")
+
+
+@pytest.mark.parametrize("record", ["{not json", json.dumps({"claim": "theorem1"}), json.dumps([1, 2]),
+                                    json.dumps({"claim": "theorem1", "fingerprint": "x", "run": "",
+                                                "max_states": 250000, "ring": {"sites": 1}, "outcomes": []})])
+def test_a_damaged_record_is_refused_untouched(capsys: pytest.CaptureFixture[str], real_store: Path,
+                                               record: str) -> None:
+    with sqlite3.connect(real_store) as db:
+        db.execute("UPDATE claim_results SET record = ? WHERE claim = 'theorem1'", (record,))
+    db.close()
+    _one_line_refusal(capsys, real_store, "is damaged", "--claims", "theorem1")
+
+
+def test_from_store_works_in_a_read_only_directory(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    store = folder / "s.sqlite"
+    code, out, _ = _verify(capsys, "--store", str(store), "--json")
+    os.chmod(folder, stat.S_IRUSR | stat.S_IXUSR)
+    try:
+        if os.access(folder, os.W_OK):  # running as a user whom permissions do not stop
+            pytest.skip("the directory stays writable for this user")
+        code2, out2, err = _verify(capsys, "--store", str(store), "--json", "--from-store")
+        assert (code2, json.loads(out2)) == (code, json.loads(out)), err
+    finally:
+        os.chmod(folder, stat.S_IRWXU)
+
+
+def test_from_store_falls_back_to_immutable_reads(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Where SQLite cannot create its lock files (a read-only directory), the store is read as immutable."""
+    store = tmp_path / "s.sqlite"
+    want = verify(TINY, ["prop1"], store=store).to_dict()
+    real, uris = sqlite3.connect, []
+
+    def connect(database: str, *args: object, **kwargs: object) -> sqlite3.Connection:
+        uris.append(str(database))
+        if "mode=ro" in str(database) and "immutable=1" not in str(database):
+            raise sqlite3.OperationalError("unable to open database file")
+        return real(database, *args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr("recurrence.store.sqlite3.connect", connect)
+    assert verify(TINY, ["prop1"], store=store, from_store=True).to_dict() == want
+    assert any("mode=ro&immutable=1" in u for u in uris[1:])  # the first is the recognition
+
+
+def test_an_earlier_store_is_upgraded_and_its_rows_ignored(tmp_path: Path) -> None:
+    path = tmp_path / "old.sqlite"
+    with sqlite3.connect(path) as db:
+        db.execute("CREATE TABLE results (engine TEXT, sites INTEGER, booths TEXT, vmax INTEGER, t_wait INTEGER, "
+                   "max_states INTEGER, record TEXT)")
+        db.execute("CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT)")
+        db.execute("INSERT INTO meta VALUES ('schema', '1')")
+        db.execute("INSERT INTO results VALUES ('1', 4, '0', 2, 0, 250000, '{}')")
+    db.close()
+    v = verify(TINY, ["theorem1"], store=path, from_store=True)
+    assert v["theorem1"].status == "unchecked"
+    assert verify(TINY, ["theorem1"], store=path)["theorem1"].status == "held"
+
+
+def test_an_unwritable_store_path(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    blocker = tmp_path / "file"
+    blocker.write_text("not a directory")
+    code, _, err = _verify(capsys, "--store", str(blocker / "s.sqlite"))
+    assert code == 2 and "cannot open the results store" in err
+
+
+def test_a_missing_store_with_from_store(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    _one_line_refusal(capsys, tmp_path / "none.sqlite", "there is no results store", "--from-store")
+
+
+def test_an_empty_store_name_is_refused() -> None:
+    with pytest.raises(StoreError, match="empty"):
+        ResultStore("")
