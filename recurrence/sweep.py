@@ -154,11 +154,13 @@ def check_ring(
     max_states: int = 250_000,
     max_memory: int | None = None,
     run: str = "",
+    fingerprints: Mapping[str, str] | None = None,
 ) -> list[RingResult]:
     """Claims on every car count of ``ring``: one :class:`~recurrence.records.RingResult` per claim.
 
     A sector is explored once for all the claims that apply to it; one above
-    ``max_states`` states is ``"skipped"``.
+    ``max_states`` states is ``"skipped"``.  ``fingerprints`` (claim name to
+    fingerprint) saves recomputing them ring after ring in a sweep.
 
     Raises
     ------
@@ -189,7 +191,8 @@ def check_ring(
         sector = Sector.from_exploration(explore(ring, cars, max_memory=max_memory))
         for c in here:
             _run(c, ring, cars, lambda c=c, sector=sector: c.check(sector), outcomes, broken)
-    results = [RingResult(c.name, claim_fingerprint(c), ring, max_states, tuple(outcomes[c.name]), run)
+    keys = fingerprints or {c.name: claim_fingerprint(c) for c in todo}
+    results = [RingResult(c.name, keys[c.name], ring, max_states, tuple(outcomes[c.name]), run)
                for c in todo if c.name not in broken]
     if broken:
         name, message = next(iter(broken.items()))
@@ -292,6 +295,7 @@ class Verdict:
     total: Tally
     groups: Mapping[str, Tally] = field(default_factory=dict)
     missing: int = 0
+    fingerprint: str = ""
 
     @property
     def name(self) -> str:
@@ -305,10 +309,10 @@ class Verdict:
     def to_json(self) -> dict[str, Any]:
         return {"status": self.status, "reason": self.reason, **self.total.to_json(), "missing_rings": self.missing,
                 "groups": {g: self.groups.get(g, Tally()).to_json() for g in GROUPS},
-                "source": self.claim.source, "fingerprint": claim_fingerprint(self.claim)}
+                "source": self.claim.source, "fingerprint": self.fingerprint}
 
 
-def _verdict(c: Claim, results: Sequence[RingResult], grid: Grid, missing: int) -> Verdict:
+def _verdict(c: Claim, results: Sequence[RingResult], grid: Grid, missing: int, fingerprint: str) -> Verdict:
     total, groups = Tally(), dict[str, Tally]()
     for r in results:
         g = group_of(r.ring)
@@ -327,7 +331,7 @@ def _verdict(c: Claim, results: Sequence[RingResult], grid: Grid, missing: int) 
                   + (f" ({c.hypothesis})" if c.hypothesis else ""))
     else:
         status = "held"
-    return Verdict(c, status, reason, total, groups, missing)
+    return Verdict(c, status, reason, total, groups, missing, fingerprint)
 
 
 class Verdicts(Mapping[str, Verdict]):
@@ -442,14 +446,14 @@ def _verify(grid: Grid, claims: tuple[Claim, ...], store: ResultStore, jobs: int
         run = uuid.uuid4().hex
         with Progress(len(rings), "rings", progress) as bar:
             bar.advance(len(rings) - len(todo))
-            for results in _execute(todo, grid.max_states, max_memory, run, jobs, scheduler, store):
+            for results in _execute(todo, keys, grid.max_states, max_memory, run, jobs, scheduler, store):
                 store.put_many(results)
                 have.update({(r.claim, r.ring): r for r in results})
                 bar.advance(1)
     out = []
     for c in claims:
         results = [have[(c.name, r)] for r in rings if (c.name, r) in have]
-        out.append(_verdict(c, results, grid, len(rings) - len(results)))
+        out.append(_verdict(c, results, grid, len(rings) - len(results), keys[c.name]))
     return Verdicts(out, grid)
 
 
@@ -474,7 +478,7 @@ def _check_grid_memory(todo: list[tuple[Ring, list[Claim]]], max_states: int, ma
             "raise --max-memory)")
 
 
-Task = tuple[dict[str, Any], tuple[str, ...], int, int | None, str]
+Task = tuple[dict[str, Any], tuple[str, ...], dict[str, str], int, int | None, str]
 
 _REGISTRY: dict[str, Claim] = {}
 """The claims of the sweep in progress, inherited by forked workers (claims need not pickle)."""
@@ -485,46 +489,49 @@ Done = tuple[list[RingResult], tuple[str, str] | None]
 
 
 def _ring_task(task: Task) -> Done:
-    spec, names, max_states, max_memory, run = task
-    return _guarded(ring_from_json(spec), [_REGISTRY[n] for n in names], max_states, max_memory, run)
+    spec, names, keys, max_states, max_memory, run = task
+    return _guarded(ring_from_json(spec), [_REGISTRY[n] for n in names], keys, max_states, max_memory, run)
 
 
-def _dask_task(spec: dict[str, Any], claims: list[Claim], max_states: int, max_memory: int | None,
-               run: str) -> Done:
-    return _guarded(ring_from_json(spec), claims, max_states, max_memory, run)
+def _dask_task(spec: dict[str, Any], claims: list[Claim], keys: dict[str, str], max_states: int,
+               max_memory: int | None, run: str) -> Done:
+    return _guarded(ring_from_json(spec), claims, keys, max_states, max_memory, run)
 
 
-def _guarded(ring: Ring, claims: list[Claim], max_states: int, max_memory: int | None, run: str) -> Done:
+def _guarded(ring: Ring, claims: list[Claim], keys: dict[str, str], max_states: int, max_memory: int | None,
+             run: str) -> Done:
     try:
-        return check_ring(ring, claims, max_states=max_states, max_memory=max_memory, run=run), None
+        return check_ring(ring, claims, max_states=max_states, max_memory=max_memory, run=run,
+                          fingerprints=keys), None
     except _ClaimRunError as exc:
         return exc.results, (exc.claim, str(exc))
 
 
-def _execute(todo: list[tuple[Ring, list[Claim]]], max_states: int, max_memory: int | None, run: str, jobs: int,
-             scheduler: str | None, store: ResultStore) -> Iterator[list[RingResult]]:
+def _execute(todo: list[tuple[Ring, list[Claim]]], keys: dict[str, str], max_states: int, max_memory: int | None,
+             run: str, jobs: int, scheduler: str | None, store: ResultStore) -> Iterator[list[RingResult]]:
     """Each ring's results as it finishes.  A claim that raised stops the sweep: the ring's other results
     are stored, and every result of the broken claim is taken out of the store."""
     if not todo:
         return
     if scheduler is not None:
-        stream = _execute_dask(todo, max_states, max_memory, run, scheduler)
+        stream = _execute_dask(todo, keys, max_states, max_memory, run, scheduler)
     else:
-        stream = _execute_local(todo, max_states, max_memory, run, jobs)
+        stream = _execute_local(todo, keys, max_states, max_memory, run, jobs)
     for results, error in stream:
         if error is not None:
             store.put_many(results)
             broken = next(c for _, cs in todo for c in cs if c.name == error[0])
-            store.discard(broken.name, claim_fingerprint(broken))
+            store.discard(broken.name, keys[broken.name])
             raise ClaimError(error[1])
         yield results
 
 
-def _execute_local(todo: list[tuple[Ring, list[Claim]]], max_states: int, max_memory: int | None, run: str,
-                   jobs: int) -> Iterator[Done]:
+def _execute_local(todo: list[tuple[Ring, list[Claim]]], keys: dict[str, str], max_states: int,
+                   max_memory: int | None, run: str, jobs: int) -> Iterator[Done]:
     _REGISTRY.clear()
     _REGISTRY.update({c.name: c for _, cs in todo for c in cs})
-    tasks: list[Task] = [(ring_to_json(r), tuple(c.name for c in cs), max_states, max_memory, run) for r, cs in todo]
+    tasks: list[Task] = [(ring_to_json(r), tuple(c.name for c in cs), {c.name: keys[c.name] for c in cs},
+                          max_states, max_memory, run) for r, cs in todo]
     try:
         if jobs <= 1 or len(tasks) == 1 or "fork" not in mp.get_all_start_methods():
             yield from map(_ring_task, tasks)
@@ -535,8 +542,8 @@ def _execute_local(todo: list[tuple[Ring, list[Claim]]], max_states: int, max_me
         _REGISTRY.clear()
 
 
-def _execute_dask(todo: list[tuple[Ring, list[Claim]]], max_states: int, max_memory: int | None, run: str,
-                  scheduler: str) -> Iterator[Done]:
+def _execute_dask(todo: list[tuple[Ring, list[Claim]]], keys: dict[str, str], max_states: int,
+                  max_memory: int | None, run: str, scheduler: str) -> Iterator[Done]:
     try:
         distributed: Any = importlib.import_module("dask.distributed")
         cloudpickle: Any = importlib.import_module("cloudpickle")
@@ -551,8 +558,8 @@ def _execute_dask(todo: list[tuple[Ring, list[Claim]]], max_states: int, max_mem
     except (OSError, TimeoutError, ValueError) as exc:
         raise ModelError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
     try:
-        futures = [client.submit(_dask_task, ring_to_json(r), cs, max_states, max_memory, run, pure=False)
-                   for r, cs in todo]
+        futures = [client.submit(_dask_task, ring_to_json(r), cs, {c.name: keys[c.name] for c in cs}, max_states,
+                                 max_memory, run, pure=False) for r, cs in todo]
         for future in distributed.as_completed(futures):
             yield future.result()
     finally:

@@ -55,8 +55,8 @@ def test_a_helper_reached_by_name_enters_the_digest(monkeypatch: pytest.MonkeyPa
 LIMIT = Fraction(1, 2)
 
 
-def _uses_constant(sector: object) -> None:
-    return None if LIMIT > 0 else None
+def _uses_constant(sector: object) -> bool:
+    return LIMIT > 0
 
 
 def test_a_constant_reached_by_name_enters_the_digest(monkeypatch: pytest.MonkeyPatch) -> None:
