@@ -25,3 +25,12 @@ def test_every_export_resolves_to_its_defining_module(name: str) -> None:
 def test_an_unknown_name_is_an_attribute_error() -> None:
     with pytest.raises(AttributeError, match="no attribute 'nope'"):
         recurrence.nope  # noqa: B018 - the lookup is the test
+
+
+def test_one_version_string() -> None:
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    citation = (root / "CITATION.cff").read_text()
+    assert f'\nversion: "{recurrence.__version__}"\n' in citation
+    assert 'dynamic = ["version"]' in (root / "pyproject.toml").read_text()
