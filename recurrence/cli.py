@@ -624,6 +624,46 @@ def _write(path: str, text: str) -> None:
         raise UsageError(f"cannot write the report {path}: {exc.strerror}") from None
 
 
+# --- scan ------------------------------------------------------------------------------------
+
+
+def _add_scan(sub: Any) -> None:
+    p = sub.add_parser("scan", help="a tidy table: one row per (ring, car count, attractor), CSV or JSON",
+                       description="Explore S(N, n) for every ring and car count given and print one row per "
+                                   "attractor: the ring, n, rho, the period, exact <V>, flux, basin size, the "
+                                   "ensemble <V> and Theorem 1's prediction.")
+    p.add_argument("--sites", type=_range_list, required=True, metavar="LIST", help="ring sizes, e.g. 10,12 or 8-12")
+    p.add_argument("--booths", type=int, required=True, metavar="K", help="K uniform booths on each ring")
+    p.add_argument("--vmax", type=_range_list, required=True, metavar="LIST")
+    p.add_argument("--t-wait", type=_range_list, required=True, metavar="LIST")
+    p.add_argument("--cars", type=_range_list, metavar="LIST", help="car counts (default 1..N of each ring)")
+    p.add_argument("--csv", metavar="FILE", help="write the table as CSV to FILE ('-' for standard output)")
+    p.add_argument("--json", action="store_true", help="print the table as JSON")
+    add_resource_arguments(p)
+    p.set_defaults(handler=_run_scan)
+
+
+def _run_scan(args: argparse.Namespace) -> int:
+    from recurrence.scan import scan
+
+    rings = [Ring.uniform(n, args.booths, v, t) for n in args.sites for v in args.vmax for t in args.t_wait]
+    return _emit_scan(args, scan(rings, args.cars, max_memory=args.max_memory,
+                                 progress=False if args.quiet else None))
+
+
+def _emit_scan(args: argparse.Namespace, table: Any) -> int:
+    if args.csv == "-":
+        sys.stdout.write(table.to_csv())
+    elif args.csv is not None:
+        _write(args.csv, table.to_csv())
+        print(f"wrote {len(table)} rows to {args.csv}")
+    if args.json:
+        print(table.to_json())
+    elif args.csv is None:
+        print(table.to_csv().replace(",", "\t"), end="")
+    return 0
+
+
 # --- pattern -----------------------------------------------------------------------------------
 
 
@@ -673,5 +713,5 @@ def _pattern_json(ring: Ring, n: int, r: PatternResult) -> dict[str, Any]:
 
 
 _SUBCOMMANDS: list[Callable[[Any], None]] = [
-    _add_verify, _add_pattern, _add_orbit, _add_theorem, _add_states, _add_ensemble, _add_plot,
+    _add_verify, _add_pattern, _add_orbit, _add_theorem, _add_states, _add_ensemble, _add_scan, _add_plot,
 ]

@@ -1,0 +1,216 @@
+"""Tidy tables of exact results: one row per (ring, car count, attractor), for analysis and plotting.
+
+:func:`scan` explores ``S(N, n)`` for every ring and car count asked and returns
+a :class:`Scan`: rows with the ring's parameters, the attractor's period, exact
+``⟨V⟩``, flux and basin size, the sector's ensemble ``⟨V⟩`` and the prediction
+of Theorem 1 where it applies.  Exact values are ``Fraction`` in Python and
+``"p/q"`` strings in CSV and JSON; :meth:`Scan.to_pandas` adds a float column
+beside each exact one for plotting.
+
+Examples
+--------
+>>> from recurrence.model import Ring
+>>> table = scan([Ring.uniform(6, 2, vmax=2, t_wait=1)], cars=[2, 3])
+>>> [(r.cars, r.period, str(r.mean_speed), r.basin_size, str(r.prediction)) for r in table]
+[(2, 6, '1', 18, '1'), (2, 3, '1', 8, '1'), (3, 2, '1', 44, '1')]
+>>> print(table.to_csv().splitlines()[1])
+6,0 3,2,1,tollbooth,2,1/3,6,1,1/3,18,1,1,[0]00[1:1]01
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+from collections.abc import Iterable, Iterator, Sequence
+from dataclasses import asdict, dataclass, fields
+from fractions import Fraction
+from typing import Any
+
+from recurrence._exact import exact
+from recurrence._progress import Progress
+from recurrence.model import ModelError, Ring, format_state
+from recurrence.statespace import MemoryLimitError, estimate_memory, explore, state_space_size
+from recurrence.theorem import ring_theorem_speed
+
+__all__ = ["COLUMNS", "Scan", "ScanRow", "scan"]
+
+RULE = "tollbooth"
+"""The name of the paper's rule (the only one implemented so far)."""
+
+
+@dataclass(frozen=True)
+class ScanRow:
+    """One attractor of one sector ``S(N, n)``, with the ring's parameters.
+
+    Attributes
+    ----------
+    sites, booth_sites, vmax, t_wait, rule
+        The ring.
+    cars : int
+    density : Fraction
+    period : int
+    mean_speed : Fraction or None
+        ``⟨V⟩`` on the attractor (``None`` without cars).
+    flux : Fraction
+    basin_size : int
+        States of ``S(N, n)`` whose orbit ends on it.
+    ensemble_mean_speed : Fraction or None
+        ``⟨V⟩`` averaged over all of ``S(N, n)`` (the same on every row of the sector).
+    prediction : Fraction or None
+        Theorem 1 at ``ρ = n/N`` for uniform booths, else ``None``.
+    state : str
+        A state of the attractor in text notation (its smallest index).
+    """
+
+    sites: int
+    booth_sites: tuple[int, ...]
+    vmax: int
+    t_wait: int
+    rule: str
+    cars: int
+    density: Fraction
+    period: int
+    mean_speed: Fraction | None
+    flux: Fraction
+    basin_size: int
+    ensemble_mean_speed: Fraction | None
+    prediction: Fraction | None
+    state: str
+
+    def to_dict(self) -> dict[str, Any]:
+        """The row with exact values as ``Fraction`` (``booth_sites`` as a list)."""
+        d = asdict(self)
+        d["booth_sites"] = list(self.booth_sites)
+        return d
+
+    def to_json(self) -> dict[str, Any]:
+        """The row with exact values as ``"p/q"`` strings."""
+        return {k: exact(v) if isinstance(v, Fraction) else v for k, v in self.to_dict().items()}
+
+
+COLUMNS: tuple[str, ...] = tuple(f.name for f in fields(ScanRow))
+"""The columns of a scan, in order."""
+
+_EXACT = ("density", "mean_speed", "flux", "ensemble_mean_speed", "prediction")
+
+
+class Scan(Sequence[ScanRow]):
+    """The rows of a scan; renders as CSV, JSON or a pandas ``DataFrame``."""
+
+    def __init__(self, rows: Iterable[ScanRow]) -> None:
+        self.rows = tuple(rows)
+
+    def __getitem__(self, i: int) -> ScanRow:  # type: ignore[override]
+        return self.rows[i]
+
+    def __len__(self) -> int:
+        return len(self.rows)
+
+    def __iter__(self) -> Iterator[ScanRow]:
+        return iter(self.rows)
+
+    def to_dicts(self) -> list[dict[str, Any]]:
+        """Every row as a dict of exact Python values."""
+        return [r.to_dict() for r in self.rows]
+
+    def to_json(self) -> str:
+        """``{"columns": [...], "rows": [{...}, ...]}`` with exact values as ``"p/q"``."""
+        return json.dumps({"columns": list(COLUMNS), "rows": [r.to_json() for r in self.rows]}, indent=2)
+
+    def to_csv(self) -> str:
+        """CSV text with a header; exact values as ``p/q``, booth sites space-separated."""
+        out = io.StringIO()
+        writer = csv.writer(out, lineterminator="\n")
+        writer.writerow(COLUMNS)
+        for r in self.rows:
+            d = r.to_json()
+            d["booth_sites"] = " ".join(map(str, r.booth_sites))
+            writer.writerow(["" if d[c] is None else d[c] for c in COLUMNS])
+        return out.getvalue()
+
+    def to_pandas(self) -> Any:
+        """A ``pandas.DataFrame``: exact columns of ``Fraction`` objects, and ``<name>_float`` beside each.
+
+        Needs pandas (``pip install "recurrence[pandas]"``).
+        """
+        try:
+            import pandas as pd
+        except ImportError:
+            raise ModelError("to_pandas needs pandas: pip install 'recurrence[pandas]'") from None
+        frame = pd.DataFrame(self.to_dicts(), columns=list(COLUMNS))
+        for name in _EXACT:
+            frame.insert(frame.columns.get_loc(name) + 1, f"{name}_float",
+                         [None if v is None else float(v) for v in frame[name]])
+        return frame
+
+
+def scan(
+    rings: Ring | Iterable[Ring],
+    cars: Iterable[int] | None = None,
+    *,
+    max_memory: int | None = None,
+    progress: bool | None = False,
+) -> Scan:
+    """Every attractor of every ``S(N, n)`` asked: one :class:`ScanRow` each.
+
+    Parameters
+    ----------
+    rings : Ring or iterable of Ring
+    cars : iterable of int, optional
+        Car counts (those above a ring's sites are left out); default ``1 … N`` of each ring.
+    max_memory : int, optional
+        Refuse, before exploring anything, when the largest sector's estimate exceeds this many
+        bytes (default: 80% of the memory available).
+    progress : bool or None
+        A progress bar over the sectors (``None``: only on a terminal).
+
+    Raises
+    ------
+    MemoryLimitError
+        If a sector would not fit (nothing is computed).
+    """
+    todo = _sectors(rings, cars)
+    _check_sectors(todo, max_memory)
+    rows: list[ScanRow] = []
+    with Progress(len(todo), "sectors", progress) as bar:
+        for ring, n in todo:
+            rows.extend(_rows(ring, n, max_memory))
+            bar.advance(1)
+    return Scan(rows)
+
+
+def _sectors(rings: Ring | Iterable[Ring], cars: Iterable[int] | None) -> list[tuple[Ring, int]]:
+    ring_list = [rings] if isinstance(rings, Ring) else list(rings)
+    if not ring_list or not all(isinstance(r, Ring) for r in ring_list):
+        raise ModelError("scan needs at least one Ring")
+    counts = None if cars is None else sorted(set(cars))
+    if counts is not None and (not counts or any(isinstance(n, bool) or not isinstance(n, int) or n < 0
+                                                 for n in counts)):
+        raise ModelError(f"car counts must be integers of at least 0, got {counts}")
+    return [(r, n) for r in ring_list for n in (counts if counts is not None else range(1, r.sites + 1))
+            if n <= r.sites]
+
+
+def _check_sectors(todo: list[tuple[Ring, int]], max_memory: int | None) -> None:
+    from recurrence._resources import available_memory
+
+    if not todo:
+        return
+    limit = int(0.8 * available_memory()) if max_memory is None else max_memory
+    ring, n = max(todo, key=lambda case: estimate_memory(*case))
+    need = estimate_memory(ring, n)
+    if need > limit:
+        raise MemoryLimitError(
+            f"the scan's largest sector S({ring.sites}, {n}) has {state_space_size(ring, n):,} states and needs "
+            f"about {need / 2**30:.2f} GiB of memory; the limit is {limit / 2**30:.2f} GiB (raise it with "
+            "--max-memory); nothing was computed")
+
+
+def _rows(ring: Ring, n: int, max_memory: int | None) -> list[ScanRow]:
+    summary = explore(ring, n, max_memory=max_memory).summary()
+    prediction = ring_theorem_speed(ring, n)
+    return [ScanRow(ring.sites, ring.booths, ring.vmax, ring.t_wait, RULE, n, Fraction(n, ring.sites), a.period,
+                    a.mean_speed, a.flux, a.basin_size, summary.ensemble_mean_speed, prediction,
+                    format_state(ring, a.state))
+            for a in summary.attractors]
