@@ -29,6 +29,7 @@ _EXPORTS: dict[str, str] = {
     "Sector": "recurrence.sector",
     **dict.fromkeys(["Grid", "Verdict", "Verdicts", "verify"], "recurrence.sweep"),
     "ResultStore": "recurrence.store",
+    **dict.fromkeys(["Scan", "ScanRow", "scan"], "recurrence.tables"),
     **dict.fromkeys(["EnsembleResult", "RowOrbit", "batch_orbits", "batch_step", "finite_size_scan",
                      "random_ensemble", "random_states", "states_ensemble"], "recurrence.ensemble"),
 }
@@ -47,6 +48,8 @@ __all__ = [
     "Ring",
     "RingResult",
     "RowOrbit",
+    "Scan",
+    "ScanRow",
     "Sector",
     "State",
     "StepResult",
@@ -70,6 +73,7 @@ __all__ = [
     "regime",
     "regimes",
     "ring_theorem_speed",
+    "scan",
     "spacetime_diagram",
     "states_ensemble",
     "step",
@@ -110,6 +114,7 @@ if TYPE_CHECKING:
     from recurrence.sector import Sector
     from recurrence.store import ResultStore
     from recurrence.sweep import Grid, Verdict, Verdicts, verify
+    from recurrence.tables import Scan, ScanRow, scan
     from recurrence.theorem import (
         check_continuity,
         critical_densities,

@@ -644,7 +644,7 @@ def _add_scan(sub: Any) -> None:
 
 
 def _run_scan(args: argparse.Namespace) -> int:
-    from recurrence.scan import scan
+    from recurrence.tables import scan
 
     rings = [Ring.uniform(n, args.booths, v, t) for n in args.sites for v in args.vmax for t in args.t_wait]
     return _emit_scan(args, scan(rings, args.cars, max_memory=args.max_memory,

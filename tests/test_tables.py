@@ -1,4 +1,4 @@
-"""Tests of recurrence.scan and ``recurrence scan``: rows against orbits of every state, CSV, JSON, pandas."""
+"""Tests of recurrence.tables and ``recurrence scan``: rows against orbits of every state, CSV, JSON, pandas."""
 
 from __future__ import annotations
 
@@ -15,8 +15,8 @@ from recurrence.cli import main
 from recurrence.indexing import StateIndex
 from recurrence.model import Ring
 from recurrence.orbits import analyze_orbit
-from recurrence.scan import COLUMNS, scan
 from recurrence.statespace import MemoryLimitError
+from recurrence.tables import COLUMNS, scan
 from recurrence.theorem import ring_theorem_speed
 
 RINGS = [Ring.uniform(6, 2, vmax=2, t_wait=1), Ring.uniform(5, 1, vmax=3, t_wait=0), Ring(6, (0, 1), 2, 2)]
