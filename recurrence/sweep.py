@@ -484,22 +484,22 @@ _REGISTRY: dict[str, Claim] = {}
 """The claims of the sweep in progress, inherited by forked workers (claims need not pickle)."""
 
 
-Done = tuple[list[RingResult], tuple[str, str] | None]
+_Done = tuple[list[RingResult], tuple[str, str] | None]
 """A ring's results, and the claim that broke on it with what went wrong (or ``None``)."""
 
 
-def _ring_task(task: Task) -> Done:
+def _ring_task(task: Task) -> _Done:
     spec, names, keys, max_states, max_memory, run = task
     return _guarded(ring_from_json(spec), [_REGISTRY[n] for n in names], keys, max_states, max_memory, run)
 
 
 def _dask_task(spec: dict[str, Any], claims: list[Claim], keys: dict[str, str], max_states: int,
-               max_memory: int | None, run: str) -> Done:
+               max_memory: int | None, run: str) -> _Done:
     return _guarded(ring_from_json(spec), claims, keys, max_states, max_memory, run)
 
 
 def _guarded(ring: Ring, claims: list[Claim], keys: dict[str, str], max_states: int, max_memory: int | None,
-             run: str) -> Done:
+             run: str) -> _Done:
     try:
         return check_ring(ring, claims, max_states=max_states, max_memory=max_memory, run=run,
                           fingerprints=keys), None
@@ -527,7 +527,7 @@ def _execute(todo: list[tuple[Ring, list[Claim]]], keys: dict[str, str], max_sta
 
 
 def _execute_local(todo: list[tuple[Ring, list[Claim]]], keys: dict[str, str], max_states: int,
-                   max_memory: int | None, run: str, jobs: int) -> Iterator[Done]:
+                   max_memory: int | None, run: str, jobs: int) -> Iterator[_Done]:
     _REGISTRY.clear()
     _REGISTRY.update({c.name: c for _, cs in todo for c in cs})
     tasks: list[Task] = [(ring_to_json(r), tuple(c.name for c in cs), {c.name: keys[c.name] for c in cs},
@@ -543,7 +543,7 @@ def _execute_local(todo: list[tuple[Ring, list[Claim]]], keys: dict[str, str], m
 
 
 def _execute_dask(todo: list[tuple[Ring, list[Claim]]], keys: dict[str, str], max_states: int,
-                  max_memory: int | None, run: str, scheduler: str) -> Iterator[Done]:
+                  max_memory: int | None, run: str, scheduler: str) -> Iterator[_Done]:
     try:
         distributed: Any = importlib.import_module("dask.distributed")
         cloudpickle: Any = importlib.import_module("cloudpickle")
