@@ -29,7 +29,6 @@ import uuid
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from fractions import Fraction
-from pathlib import Path
 from typing import Any, Literal
 
 from recurrence._progress import Progress
@@ -493,9 +492,10 @@ def _ring_task(task: Task) -> _Done:
     return _guarded(ring_from_json(spec), [_REGISTRY[n] for n in names], keys, max_states, max_memory, run)
 
 
-def _dask_task(spec: dict[str, Any], claims: list[Claim], keys: dict[str, str], max_states: int,
+def _dask_task(spec: dict[str, Any], claims: bytes, keys: dict[str, str], max_states: int,
                max_memory: int | None, run: str) -> _Done:
-    return _guarded(ring_from_json(spec), claims, keys, max_states, max_memory, run)
+    cloudpickle: Any = importlib.import_module("cloudpickle")
+    return _guarded(ring_from_json(spec), cloudpickle.loads(claims), keys, max_states, max_memory, run)
 
 
 def _guarded(ring: Ring, claims: list[Claim], keys: dict[str, str], max_states: int, max_memory: int | None,
@@ -549,18 +549,26 @@ def _execute_dask(todo: list[tuple[Ring, list[Claim]]], keys: dict[str, str], ma
         cloudpickle: Any = importlib.import_module("cloudpickle")
     except ImportError:
         raise ModelError("--scheduler needs Dask: pip install 'recurrence[distributed]'") from None
-    for c in {c.name: c for _, cs in todo for c in cs}.values():  # user claims travel by value
-        module = sys.modules.get(getattr(c.check, "__module__", "") or "")
-        if c.source != "built-in" and module is not None and Path(getattr(module, "__file__", "") or "").exists():
-            cloudpickle.register_pickle_by_value(module)
+    payloads = {id(cs): _pickled(cloudpickle, cs) for _, cs in todo}  # user claims travel by value
     try:
         client = distributed.Client(scheduler, timeout=10)
     except (OSError, TimeoutError, ValueError) as exc:
         raise ModelError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
     try:
-        futures = [client.submit(_dask_task, ring_to_json(r), cs, {c.name: keys[c.name] for c in cs}, max_states,
-                                 max_memory, run, pure=False) for r, cs in todo]
+        futures = [client.submit(_dask_task, ring_to_json(r), payloads[id(cs)], {c.name: keys[c.name] for c in cs},
+                                 max_states, max_memory, run, pure=False) for r, cs in todo]
         for future in distributed.as_completed(futures):
             yield future.result()
     finally:
         client.close()
+
+
+def _pickled(cloudpickle: Any, claims: list[Claim]) -> bytes:
+    """The claims as bytes a worker can load without their files: a user's module goes by value."""
+    for c in claims:
+        for fn in (c.applies, c.check):
+            module = sys.modules.get(getattr(fn, "__module__", None) or "")
+            if c.source != "built-in" and module is not None and not module.__name__.startswith("recurrence."):
+                cloudpickle.register_pickle_by_value(module)
+    data: bytes = cloudpickle.dumps(claims)
+    return data

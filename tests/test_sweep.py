@@ -350,3 +350,19 @@ def test_from_store_without_results_is_unchecked(capsys: pytest.CaptureFixture[s
 def test_bad_input(capsys: pytest.CaptureFixture[str], tmp_path: Path, extra: list[str], message: str) -> None:
     code, out, err = _verify(capsys, tmp_path, *extra)
     assert code == 2 and message in err and len(err.strip().splitlines()) == 1 and out == ""
+
+
+def test_user_claims_run_on_a_dask_cluster(tmp_path: Path) -> None:
+    """Claims from a file travel to the workers by value: the workers need not have the file."""
+    from recurrence.claims import load_claims
+
+    distributed = pytest.importorskip("dask.distributed")
+    path = tmp_path / "mine.py"
+    path.write_text(CLAIM_FILE)
+    claims = load_claims(path)
+    grid = Grid(max_sites=5, vmax=(1, 2), t_wait=(0, 1))
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        remote = verify(grid, claims, scheduler=cluster.scheduler_address).to_dict()
+    assert remote == verify(grid, claims, jobs=2).to_dict()
+    assert remote["claims"]["no_adjacent_cars"]["status"] == "failed"
