@@ -173,7 +173,7 @@ def check_ring(
     >>> [(r.claim, [o.status for o in r.outcomes]) for r in check_ring(Ring.uniform(4, 2, 2, 0), ["lemma3"])]
     [('lemma3', ['ok', 'ok', 'ok', 'ok'])]
     """
-    todo = [c if isinstance(c, Claim) else resolve_claims([c])[0] for c in (claims or resolve_claims())]
+    todo = list(_claims(claims))
     outcomes: dict[str, list[Outcome]] = {c.name: [] for c in todo}
     broken: dict[str, str] = {}  # claim name -> what went wrong; such a claim is dropped from the ring
     for c in todo:
@@ -197,6 +197,20 @@ def check_ring(
         name, message = next(iter(broken.items()))
         raise _ClaimRunError(name, message, results)
     return results
+
+
+def _claims(claims: Iterable[Claim | str] | None) -> tuple[Claim, ...]:
+    """Claim objects from claims or built-in names; ``None`` is every built-in claim."""
+    if claims is None:
+        return resolve_claims()
+    claims = [claims] if isinstance(claims, (str, Claim)) else list(claims)
+    wrong = [c for c in claims if not isinstance(c, (str, Claim))]
+    if wrong:
+        raise TypeError(f"claims must be Claim objects or claim names, got {wrong[0]!r}")
+    out = tuple(c if isinstance(c, Claim) else resolve_claims([c])[0] for c in claims)
+    if not out:
+        raise ClaimError("no claim to check (claims=None checks every built-in claim)")
+    return out
 
 
 def _where(c: Claim, ring: Ring, cars: int | None) -> str:
@@ -424,7 +438,7 @@ def verify(
         If a claim's code raised; the other results are kept in the store.
     """
     grid = Grid() if grid is None else grid
-    chosen = tuple(c if isinstance(c, Claim) else resolve_claims([c])[0] for c in (claims or resolve_claims()))
+    chosen = _claims(claims)
     if len({c.name for c in chosen}) != len(chosen):
         raise ClaimError("two claims of the run have the same name")
     if isinstance(store, ResultStore):

@@ -366,3 +366,13 @@ def test_user_claims_run_on_a_dask_cluster(tmp_path: Path) -> None:
         remote = verify(grid, claims, scheduler=cluster.scheduler_address).to_dict()
     assert remote == verify(grid, claims, jobs=2).to_dict()
     assert remote["claims"]["no_adjacent_cars"]["status"] == "failed"
+
+
+@pytest.mark.parametrize(("claims", "error", "message"), [
+    ([], ValueError, "no claim to check"),
+    ([3], TypeError, "claims must be Claim objects or claim names, got 3"),
+    (["prop1", "prop9"], ValueError, "unknown claim 'prop9'"),
+])
+def test_bad_claims_arguments(claims: list[Any], error: type[Exception], message: str) -> None:
+    with pytest.raises(error, match=message):
+        verify(Grid(max_sites=2), claims)
