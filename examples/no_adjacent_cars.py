@@ -5,7 +5,8 @@ Check it over the default grid of rings, with witnesses:
 
     recurrence verify --claims-from examples/no_adjacent_cars.py
 
-or run this file (``python examples/no_adjacent_cars.py``) for the same verdict from Python.
+or run this file (``python examples/no_adjacent_cars.py``) for its verdict from Python, on the rings with
+t_wait = 0 and N <= 10.
 """
 
 from fractions import Fraction

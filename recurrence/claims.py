@@ -467,11 +467,14 @@ def load_claims(path: str | Path) -> tuple[Claim, ...]:
     module = importlib.util.module_from_spec(spec)
     module.__file__ = str(file)
     sys.modules[name] = module  # so that pickling by reference finds its functions
+    sys.path.insert(0, str(file.resolve().parent))  # it may import helper modules beside it
     try:
         exec(code, module.__dict__)
-    except Exception as exc:  # the user's code may raise anything
+    except (Exception, SystemExit) as exc:  # the user's code may raise anything, exit included
         del sys.modules[name]
         raise ClaimError(f"{file}: running it raised {type(exc).__name__}: {exc}") from None
+    finally:
+        sys.path.remove(str(file.resolve().parent))
     builtin = {id(c) for c in CLAIMS.values()}
     found = [v for v in vars(module).values() if isinstance(v, Claim) and id(v) not in builtin]
     if not found:
@@ -501,7 +504,7 @@ def resolve_claims(names: Iterable[str] | None = None, extra: Iterable[Claim] = 
     extra = tuple(extra)
     for c in extra:
         if c.name in pool and pool[c.name] is not c:
-            where = "a built-in claim" if c.name in CLAIMS else "another claim"
+            where = "a built-in claim" if c.name in CLAIMS else f"a claim from {pool[c.name].source}"
             raise ClaimError(f"claim {c.name} from {c.source} has the name of {where}")
         pool[c.name] = c
     if names is None:

@@ -23,7 +23,7 @@ from recurrence.model import ModelError, Ring, format_state, parse_state
 from recurrence.orbits import analyze_orbit, spacetime_diagram
 from recurrence.patterns import PatternResult, check_pattern, parse_pattern
 from recurrence.statespace import StateSpace, analyze_state_space, explore
-from recurrence.store import ResultStore, default_store_path
+from recurrence.store import ResultStore, default_store_path, store_files
 from recurrence.sweep import Grid, Verdicts, verify
 from recurrence.theorem import (
     critical_densities,
@@ -556,7 +556,8 @@ def _grid(args: argparse.Namespace) -> Grid:
 
 
 def _chosen_claims(args: argparse.Namespace) -> tuple[Claim, ...]:
-    extra = [c for path in args.claims_from for c in load_claims(path)]
+    files = list({str(Path(p).resolve()): p for p in args.claims_from}.values())  # each file once
+    extra = [c for path in files for c in load_claims(path)]
     names = None if args.claims is None else [n for n in args.claims.split(",") if n.strip()]
     return resolve_claims(names, extra)
 
@@ -572,23 +573,24 @@ def _compute_verdicts(args: argparse.Namespace) -> Verdicts:
     if args.jobs < 1:
         raise UsageError(f"--jobs must be at least 1, got {args.jobs}")
     path = Path(args.store) if args.store is not None else default_store_path()
-    _check_outputs(path, args.report)
+    _check_outputs(path, args.report, args.claims_from)
     with ResultStore(path, readonly=args.from_store) as store:
         return verify(grid, claims, store=store, jobs=args.jobs, scheduler=args.scheduler,
                       max_memory=args.max_memory, progress=False if args.quiet else None,
                       from_store=args.from_store)
 
 
-def _check_outputs(store: Path, report: str | None) -> None:
-    """Refuse, before anything is computed or written, a report that would overwrite the store."""
+def _check_outputs(store: Path, report: str | None, inputs: Sequence[str]) -> None:
+    """Refuse, before anything is computed or written, a report that would overwrite the store or an input."""
     if report is None:
         return
     target = Path(report)
     if report == "" or target.is_dir():
         raise UsageError(f"--report needs a file name, got {report!r}")
-    guarded = [Path(f"{store}{suffix}") for suffix in ("", "-wal", "-shm", "-journal")]
-    if any(_same_file(target, g) for g in guarded):
+    if any(_same_file(target, g) for g in store_files(store)):
         raise UsageError(f"--report {report} would overwrite the results store {store}")
+    if any(_same_file(target, Path(i)) for i in inputs):
+        raise UsageError(f"--report {report} would overwrite the claims file it reads")
     if not target.resolve().parent.is_dir():
         raise UsageError(f"cannot write the report {report}: its directory does not exist")
 

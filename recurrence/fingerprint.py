@@ -26,6 +26,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import importlib
+import importlib.metadata
 import re
 import sys
 import sysconfig
@@ -41,9 +42,10 @@ __all__ = ["ENGINE_MODULES", "claim_fingerprint", "code_digest", "engine_digest"
 
 ENGINE_MODULES = (
     "recurrence.model", "recurrence.indexing", "recurrence.batch", "recurrence.graph", "recurrence.statespace",
-    "recurrence.patterns", "recurrence.theorem", "recurrence.sector", "recurrence.records",
+    "recurrence.patterns", "recurrence.theorem", "recurrence.sector", "recurrence.records", "recurrence.sweep",
 )
-"""The modules whose source every fingerprint covers: the rule, the engine, the sector view, the records."""
+"""The modules whose source every fingerprint covers: the rule, the engine, the sector view, the records and
+the sweep that turns checks into outcomes."""
 
 _ADDRESS = re.compile(r" at 0x[0-9a-fA-F]+")
 
@@ -90,12 +92,20 @@ def _library_dirs() -> tuple[str, ...]:
     return tuple(str(Path(d).resolve()) for d in dirs)
 
 
+@cache
+def _distributions() -> frozenset[str]:
+    """Top-level names of every installed distribution but this package (numpy wherever it lives)."""
+    return frozenset(importlib.metadata.packages_distributions()) - {"recurrence"}
+
+
 def _in_scope(module_name: str | None) -> bool:
     """Whether code of this module is hashed: the package's non-engine modules and user code."""
     if not module_name or module_name in ENGINE_MODULES:
         return False
     if module_name == "recurrence" or module_name.startswith("recurrence."):
         return True
+    if module_name.split(".")[0] in _distributions() or module_name in sys.builtin_module_names:
+        return False
     module = sys.modules.get(module_name)
     path = getattr(module, "__file__", None)
     if path is None:
@@ -107,7 +117,7 @@ class _Digest:
     """One transitive walk; ``seen`` stops cycles and repeats."""
 
     def __init__(self, h: Any) -> None:
-        self.h, self.seen = h, set[int]()
+        self.h, self.seen, self.alive = h, set[int](), list[object]()  # alive: no id is reused mid-walk
 
     def put(self, *parts: object) -> None:
         for p in parts:
@@ -121,6 +131,7 @@ class _Digest:
             self.put("seen", getattr(obj, "__qualname__", type(obj).__name__))
             return
         self.seen.add(id(obj))
+        self.alive.append(obj)
         if isinstance(obj, (tuple, list, frozenset, set)):
             self.put(type(obj).__name__, len(obj))
             for item in sorted(obj, key=repr) if isinstance(obj, (set, frozenset)) else obj:
@@ -149,6 +160,12 @@ class _Digest:
             self.value(obj.__self__)
         elif isinstance(obj, types.FunctionType):
             self.function(obj)
+        elif callable(obj) and hasattr(obj, "__wrapped__"):  # functools.cache, lru_cache, wraps
+            self.put("wrapper", type(obj).__qualname__)
+            self.value(obj.__wrapped__)
+        elif type(obj).__module__ == "numpy" and hasattr(obj, "tobytes") and hasattr(obj, "dtype"):
+            self.put("array", obj.dtype, getattr(obj, "shape", ()))
+            self.h.update(obj.tobytes())
         elif isinstance(obj, type):
             self.klass(obj)
         else:
@@ -162,6 +179,7 @@ class _Digest:
         self.code(fn.__code__, fn.__doc__)
         self.value(fn.__defaults__)
         self.value(fn.__kwdefaults__)
+        self.value(dict(vars(fn)))
         for cell in fn.__closure__ or ():
             try:
                 self.value(cell.cell_contents)
@@ -175,11 +193,11 @@ class _Digest:
     def global_value(self, obj: object, code: types.CodeType) -> None:
         if isinstance(obj, types.ModuleType):
             self.put("module", obj.__name__)
-            if _in_scope(obj.__name__):  # a user module used as `helpers.f`: follow its attributes by name
+            if _in_scope(obj.__name__):  # a user module used as `helpers.f` or `pkg.rules.f`: follow by name
                 for name in sorted(_names(code)):
-                    if hasattr(obj, name) and not isinstance(getattr(obj, name), types.ModuleType):
+                    if hasattr(obj, name):
                         self.put("attribute", name)
-                        self.value(getattr(obj, name))
+                        self.global_value(getattr(obj, name), code)
         else:
             self.value(obj)
 
@@ -200,14 +218,20 @@ class _Digest:
         for base in cls.__bases__:
             self.value(base)
         for name, attr in sorted(vars(cls).items()):
-            if not name.startswith("__") or name in ("__init__", "__call__", "__post_init__"):
+            if name not in _CLASS_NOISE:
                 self.put("attr", name)
                 self.value(attr)
 
     def instance(self, obj: object) -> None:
+        """An object: its class and its state (``vars``, slots) for a user's class or a library class
+        without a repr of its own; else its repr (a ``Fraction``, a ``Ring``)."""
         cls = type(obj)
         self.value(cls)
-        self.put("instance", _ADDRESS.sub("", repr(obj)))
+        if _in_scope(cls.__module__) or cls.__repr__ is object.__repr__:
+            self.put("state")
+            self.value(_state(obj))
+        else:
+            self.put("instance", _ADDRESS.sub("", repr(obj)))
 
 
 def _names(code: types.CodeType) -> set[str]:
@@ -218,3 +242,20 @@ def _names(code: types.CodeType) -> set[str]:
             out |= _names(const)
     return out
 
+
+_CLASS_NOISE = frozenset({"__dict__", "__weakref__", "__doc__", "__module__", "__qualname__", "__annotations__",
+                          "__dataclass_fields__", "__dataclass_params__", "__match_args__", "__slots__",
+                          "__firstlineno__", "__static_attributes__", "__hash__"})
+"""Class attributes that are bookkeeping, not behaviour (the dataclass fields reach the hash as methods)."""
+
+
+def _state(obj: object) -> dict[str, object]:
+    """An object's attributes, from ``__dict__`` and ``__slots__``."""
+    state: dict[str, object] = {}
+    if hasattr(obj, "__dict__"):
+        state.update(vars(obj))
+    for cls in type(obj).__mro__:
+        for name in getattr(cls, "__slots__", ()):
+            if isinstance(name, str) and hasattr(obj, name) and name not in ("__dict__", "__weakref__"):
+                state[name] = getattr(obj, name)
+    return state

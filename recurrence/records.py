@@ -10,6 +10,7 @@ Every record has ``to_json()`` and ``from_json()``; a ring is always spelled
 
 from __future__ import annotations
 
+import operator
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Literal, cast
@@ -61,6 +62,16 @@ def _mapping(data: object, what: str) -> Mapping[str, Any]:
     return cast(Mapping[str, Any], data)
 
 
+def _count(value: object, what: str) -> int:
+    """An integer count (numpy integers accepted), else a one-line error."""
+    if isinstance(value, bool):
+        raise RecordError(f"{what} must be an integer, got {value!r}")
+    try:
+        return operator.index(value)  # type: ignore[arg-type]
+    except TypeError:
+        raise RecordError(f"{what} must be an integer, got {value!r}") from None
+
+
 def _state(ring: Ring, text: object, what: str) -> State | None:
     if text is None:
         return None
@@ -103,6 +114,20 @@ class Witness:
     start: State | None = None
 
     def __post_init__(self) -> None:
+        if not isinstance(self.ring, Ring):
+            raise RecordError(f"a witness's ring must be a Ring, got {type(self.ring).__name__}")
+        if self.cars is not None:
+            object.__setattr__(self, "cars", _count(self.cars, "a witness's cars"))
+        if not isinstance(self.note, str):
+            raise RecordError(f"a witness's note must be a string, got {type(self.note).__name__}")
+        for what in ("state", "start"):
+            value = getattr(self, what)
+            if value is not None:
+                if not isinstance(value, State):
+                    raise RecordError(f"a witness's {what} must be a State, got {type(value).__name__}")
+                format_state(self.ring, value)  # the ring's checks: its sites and the waits on its booths
+        if self.state is not None and self.cars != self.state.n_cars:
+            raise RecordError(f"a witness of {self.cars} cars holds a state of {self.state.n_cars}")
         if self.start is None and self.state is not None:
             object.__setattr__(self, "start", self.state)
 
@@ -127,12 +152,10 @@ class Witness:
         """The inverse of :meth:`to_json`."""
         d = _mapping(data, "a witness record")
         ring = ring_from_json(d.get("ring"))
-        cars, note = d.get("cars"), d.get("note")
-        if cars is not None and (isinstance(cars, bool) or not isinstance(cars, int)):
-            raise RecordError("a witness's 'cars' must be an integer or null")
-        if not isinstance(note, str):
-            raise RecordError("a witness's 'note' must be a string")
-        return cls(ring, cars, _state(ring, d.get("state"), "a witness's 'state'"), note,
+        cars = d.get("cars")
+        if isinstance(cars, float):
+            raise RecordError("a witness's cars must be an integer or null")
+        return cls(ring, cars, _state(ring, d.get("state"), "a witness's 'state'"), d.get("note"),  # type: ignore[arg-type]
                    _state(ring, d.get("start"), "a witness's 'start'"))
 
 
@@ -161,11 +184,9 @@ class Outcome:
     @classmethod
     def from_json(cls, data: object) -> Outcome:
         d = _mapping(data, "an outcome record")
-        cars = d.get("cars")
-        if cars is not None and (isinstance(cars, bool) or not isinstance(cars, int)):
-            raise RecordError("an outcome's 'cars' must be an integer or null")
-        w = d.get("witness")
-        return cls(cars, d.get("status"), None if w is None else Witness.from_json(w))  # type: ignore[arg-type]
+        cars, w = d.get("cars"), d.get("witness")
+        return cls(None if cars is None else _count(cars, "an outcome's cars"), d.get("status"),  # type: ignore[arg-type]
+                   None if w is None else Witness.from_json(w))
 
 
 @dataclass(frozen=True)

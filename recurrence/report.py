@@ -46,13 +46,15 @@ def verdicts_table(verdicts: Verdicts, *, diagrams: bool = True) -> str:
     <BLANKLINE>
     prop2 unchecked: no case of the grid meets its hypothesis (pieces c2 and c3)
     """
-    head = (f"{'claim':<18} {'all':<10} " + " ".join(f"{g:<10}" for g in GROUPS)
+    width = max([18, *(len(n) + 1 for n in verdicts)])
+    head = (f"{'claim':<{width}} {'all':<10} " + " ".join(f"{g:<10}" for g in GROUPS)
             + f" {'skipped':<8} {'verdict':<9} fails up to")
     lines = [*_grid_lines(verdicts.grid), head]
     for name, v in verdicts.items():
         cells = " ".join(f"{_cell(v.groups.get(g, Tally())):<10}" for g in GROUPS)
         skipped = str(v.total.skipped) if v.total.skipped else "-"
-        lines.append(f"{name:<18} {_cell(v.total):<10} {cells} {skipped:<8} {_WORD[v.status]:<9} {_upto(v)}".rstrip())
+        lines.append(f"{name:<{width}} {_cell(v.total):<10} {cells} {skipped:<8} {_WORD[v.status]:<9} "
+                     f"{_upto(v)}".rstrip())
     for name, v in verdicts.items():
         if v.status == "unchecked":
             lines += ["", f"{name} unchecked: {v.reason}"]

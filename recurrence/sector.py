@@ -6,8 +6,8 @@ after cycle, both as :class:`~recurrence.model.State` objects
 (``occupied``, ``wait``, ``speed``, ``blocked``, ``blocker``, …: shape
 ``(N, R)``, one column per recurrent state).  A claim may be a plain loop over
 the states or a vectorized predicate over the arrays; either way it reports a
-failure with :meth:`Sector.witness`.  Every array is read-only, so one claim
-cannot disturb the next.
+failure with :meth:`Sector.witness`.  Every array, the exploration's included,
+is read-only, so one claim cannot disturb the next.
 
 Terms (docs/model.md, "The paper's other claims"): a car that may move is
 *blocked* when ``v < min(V_max, b)``; its *blocker* is the first waiting car met
@@ -92,6 +92,10 @@ class Sector:
         """The recurrent states of a whole exploration (:func:`recurrence.statespace.explore`)."""
         g = e.graph
         occ, wait = e.index.unrank_batch(g.cycle_states)
+        for part in (e, g, e.index):  # shared by every claim of the sector: none may change it
+            for value in vars(part).values():
+                if isinstance(value, np.ndarray):
+                    _frozen(value)
         return cls(e.ring, e.cars, occ, wait, np.array(g.cycle_starts, dtype=np.int64),
                    np.array(g.periods, dtype=np.int64), e)
 

@@ -26,7 +26,7 @@ from typing import Any
 from recurrence.model import ModelError, Ring
 from recurrence.records import RecordError, RingResult
 
-__all__ = ["ResultStore", "StoreError", "default_store_path"]
+__all__ = ["ResultStore", "StoreError", "default_store_path", "store_files"]
 
 SCHEMA = "2"
 APPLICATION = "recurrence results"
@@ -36,6 +36,7 @@ _TABLE = """CREATE TABLE IF NOT EXISTS claim_results (
     PRIMARY KEY (claim, fingerprint, sites, booths, vmax, t_wait, max_states))"""
 _OURS = {"claim_results", "meta"}
 _EARLIER = {"results", "meta"}  # the first release's layout, keyed by a hand-set engine version
+_EARLIER_COLUMNS = ("engine", "sites", "booths", "vmax", "t_wait", "max_states", "record")
 
 
 class StoreError(ModelError):
@@ -48,6 +49,16 @@ def _meta(db: sqlite3.Connection) -> dict[str, str]:
         return {str(k): str(v) for k, v in db.execute("SELECT key, value FROM meta").fetchall()}
     except sqlite3.OperationalError:
         return {"foreign": "yes"}
+
+
+def store_files(path: str | os.PathLike[str]) -> tuple[Path, ...]:
+    """A store's database file and the files SQLite keeps beside it, symbolic links resolved.
+
+    >>> [p.name for p in store_files("/tmp/r.sqlite")]
+    ['r.sqlite', 'r.sqlite-wal', 'r.sqlite-shm', 'r.sqlite-journal']
+    """
+    real = Path(path).resolve()
+    return tuple(Path(f"{real}{suffix}") for suffix in ("", "-wal", "-shm", "-journal"))
 
 
 def default_store_path() -> Path:
@@ -95,13 +106,12 @@ class ResultStore:
         if self.path.is_dir():
             raise StoreError(f"the results store {self.path} is a directory")
         kind = self._recognise()
+        self._created = [f for f in self.files()[1:] if not f.exists()]  # lock files a reader must not leave
         self._db = self._open_readonly() if readonly else self._open_writable(kind)
 
     def files(self) -> tuple[Path, ...]:
         """The database and the files SQLite keeps beside it (journal, WAL, shared memory)."""
-        if self.memory:
-            return ()
-        return tuple(Path(f"{self.path}{suffix}") for suffix in ("", "-wal", "-shm", "-journal"))
+        return () if self.memory else store_files(self.path)
 
     # --- opening -------------------------------------------------------------------------------
 
@@ -110,39 +120,48 @@ class ResultStore:
         if not self.path.exists() or self.path.stat().st_size == 0:
             return "new"
         try:
-            tables, meta = self._read_header(immutable=True)
+            header = self._read_header(immutable=True)
         except StoreError:
             # the main file alone may be mid-checkpoint by a concurrent sweep: ask again through SQLite's locks
-            tables, meta = self._read_header(immutable=False)
-        if not tables:
+            header = self._read_header(immutable=False)
+        entries, meta, columns = header
+        tables = {name for kind, name in entries if kind == "table"}
+        if not entries:
             return "new"
-        if meta.get("application") == APPLICATION and tables <= _OURS | _EARLIER:
+        if meta.get("application") == APPLICATION and entries == {("table", t) for t in tables} \
+                and tables <= _OURS | _EARLIER:
             if meta.get("schema") != SCHEMA:
                 raise StoreError(f"the results store {self.path} has schema {meta.get('schema')}, "
                                  f"this version reads {SCHEMA}")
             return "ours"
-        if tables <= _EARLIER and meta.get("schema") == "1" and "application" not in meta:
+        if entries == {("table", "results"), ("table", "meta")} and meta == {"schema": "1"} \
+                and columns == _EARLIER_COLUMNS:
             return "earlier"
-        raise StoreError(f"{self.path} is an SQLite database of something else (tables "
-                         f"{', '.join(sorted(tables))}); choose another --store")
+        raise StoreError(f"{self.path} is an SQLite database of something else ("
+                         f"{', '.join(f'{k} {n}' for k, n in sorted(entries))}); choose another --store")
 
-    def _read_header(self, *, immutable: bool) -> tuple[set[str], dict[str, str]]:
-        """The tables and the ``meta`` pairs, after an integrity check; lock files SQLite leaves are removed."""
+    def _read_header(self, *, immutable: bool) -> tuple[set[tuple[str, str]], dict[str, str], tuple[str, ...]]:
+        """Every schema entry, the ``meta`` pairs and the columns of ``results``, after an integrity check;
+        lock files that SQLite leaves behind are removed."""
         extra = [f for f in self.files()[1:] if not f.exists()]
-        db = self._connect_readonly(immutable=immutable)
         try:
-            tables = {r[0] for r in db.execute("SELECT name FROM sqlite_master WHERE type='table'")}
-            meta = _meta(db) if "meta" in tables else {}
-            if tables and db.execute("PRAGMA quick_check").fetchone()[0] != "ok":
-                raise StoreError(f"the results store {self.path} is damaged (integrity check failed)")
+            db = self._connect_readonly(immutable=immutable)
+            try:
+                entries = {(str(k), str(n)) for k, n in db.execute("SELECT type, name FROM sqlite_master")
+                           if not str(n).startswith("sqlite_autoindex_")}
+                meta = _meta(db) if ("table", "meta") in entries else {}
+                columns = tuple(str(r[1]) for r in db.execute("PRAGMA table_info(results)"))
+                if entries and db.execute("PRAGMA quick_check").fetchone()[0] != "ok":
+                    raise StoreError(f"the results store {self.path} is damaged (integrity check failed)")
+            finally:
+                db.close()
         except sqlite3.Error as exc:
             raise StoreError(f"{self.path} is not a usable results store: {exc}") from None
         finally:
-            db.close()
             for f in extra:  # created by this read only: no other connection was open before it
                 if f.exists() and (f.name.endswith("-shm") or f.stat().st_size == 0):
                     f.unlink()
-        return tables, meta
+        return entries, meta, columns
 
     def _connect_readonly(self, *, immutable: bool = False) -> sqlite3.Connection:
         """A read-only connection; ``immutable`` (no lock files, the main file only) when asked, or where
@@ -210,7 +229,7 @@ class ResultStore:
         for name, fingerprint in fingerprints.items():
             for key, record in self._rows(name, fingerprint, max_states):
                 if key in wanted:
-                    out[(name, wanted[key])] = self._decode(record, name, wanted[key])
+                    out[(name, wanted[key])] = self._decode(record, name, wanted[key], fingerprint, max_states)
         return out
 
     def _rows(self, name: str, fingerprint: str, max_states: int) -> list[tuple[tuple[Any, ...], str]]:
@@ -226,15 +245,16 @@ class ResultStore:
             raise StoreError(f"the results store {self.path} is damaged: {exc}") from None
         return [(tuple(r[:4]), r[4]) for r in rows]
 
-    def _decode(self, record: str, name: str, ring: Ring) -> RingResult:
+    def _decode(self, record: str, name: str, ring: Ring, fingerprint: str, max_states: int) -> RingResult:
         try:
             result = RingResult.from_json(json.loads(record))
         except (ValueError, TypeError, RecordError) as exc:
             raise StoreError(f"the results store {self.path} is damaged: the record of claim {name} on "
                              f"N = {ring.sites}, booths {list(ring.booths)}: {exc}") from None
-        if result.claim != name or result.ring != ring:
-            raise StoreError(f"the results store {self.path} is damaged: a record filed under claim {name} "
-                             f"holds claim {result.claim} on another ring")
+        if (result.claim, result.ring, result.fingerprint, result.max_states) != (name, ring, fingerprint,
+                                                                                   max_states):
+            raise StoreError(f"the results store {self.path} is damaged: a record filed under claim {name} on "
+                             f"N = {ring.sites}, booths {list(ring.booths)} holds another key")
         return result
 
     def put_many(self, results: Iterable[RingResult]) -> None:
@@ -266,6 +286,10 @@ class ResultStore:
 
     def close(self) -> None:
         self._db.close()
+        if self.readonly and not self.memory:
+            for f in self._created:  # made by this reader's connection, which was the only one
+                if f.exists() and (f.name.endswith("-shm") or f.stat().st_size == 0):
+                    f.unlink()
 
     def __enter__(self) -> ResultStore:
         return self

@@ -27,8 +27,11 @@ import os
 import sys
 import uuid
 from collections.abc import Iterable, Iterator, Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field, replace
 from fractions import Fraction
+from pathlib import Path
 from typing import Any, Literal
 
 from recurrence._progress import Progress
@@ -58,6 +61,9 @@ __all__ = [
 GROUPS = ("L=1", "L<=Vmax", "L>Vmax")
 
 VerdictStatus = Literal["held", "failed", "unchecked"]
+
+MAX_CASES = 1_000_000
+"""The most (ring, car count) cases a grid may have: beyond it, listing the cases alone takes minutes."""
 
 
 def group_of(ring: Ring) -> str:
@@ -94,14 +100,37 @@ class Grid:
                 raise ModelError(f"the grid's {what} must be an integer, got {value!r}")
         if self.min_sites < 1 or self.max_sites < self.min_sites:
             raise ModelError(f"the grid needs 1 <= min sites <= max sites, got {self.min_sites}..{self.max_sites}")
-        object.__setattr__(self, "vmax", tuple(self.vmax))
-        object.__setattr__(self, "t_wait", tuple(self.t_wait))
+        for what in ("vmax", "t_wait"):  # one value or several; each case once, in order
+            value = getattr(self, what)
+            values = (value,) if isinstance(value, int) else tuple(value)
+            if not all(isinstance(v, int) and not isinstance(v, bool) for v in values):
+                raise ModelError(f"every {what} of the grid must be an integer, got {list(values)}")
+            object.__setattr__(self, what, tuple(sorted(set(values))))
         if not self.vmax or min(self.vmax) < 1:
             raise ModelError(f"every V_max of the grid must be at least 1, got {list(self.vmax)}")
         if not self.t_wait or min(self.t_wait) < 0:
             raise ModelError(f"every t_wait of the grid must be at least 0, got {list(self.t_wait)}")
         if self.max_states < 1:
             raise ModelError(f"max states must be at least 1, got {self.max_states}")
+        if self.case_count() > MAX_CASES:
+            raise ModelError(f"the grid has more than {MAX_CASES:,} (ring, car count) cases; narrow --max-sites, "
+                             "--vmax or --t-wait")
+
+    def case_count(self) -> int:
+        """The number of (ring, car count) cases, counted without listing them (the count stops as soon
+        as it passes :data:`MAX_CASES`).
+
+        >>> Grid().case_count()
+        4224
+        """
+        per_ring, total = len(self.vmax) * len(self.t_wait), 0
+        if self.min_sites > MAX_CASES:  # a ring of N sites alone has N cases
+            return self.min_sites * per_ring
+        for n in range(self.min_sites, self.max_sites + 1):
+            total += per_ring * n * sum(1 for k in range(1, n + 1) if n % k == 0)
+            if total > MAX_CASES:
+                break
+        return total
 
     def rings(self) -> list[Ring]:
         """The grid's rings, smallest first."""
@@ -177,7 +206,7 @@ def check_ring(
     outcomes: dict[str, list[Outcome]] = {c.name: [] for c in todo}
     broken: dict[str, str] = {}  # claim name -> what went wrong; such a claim is dropped from the ring
     for c in todo:
-        if c.level == "ring":
+        if c.level == "ring" and _applies(c, ring, 0, broken):
             _run(c, ring, None, lambda c=c: c.check(ring), outcomes, broken)
     for cars in range(1, ring.sites + 1):
         here = [c for c in todo if c.level == "sector" and _applies(c, ring, cars, broken)]
@@ -223,7 +252,7 @@ def _applies(c: Claim, ring: Ring, cars: int, broken: dict[str, str]) -> bool:
         return False
     try:
         return bool(c.applies(ring, cars))
-    except Exception as exc:  # a user's predicate may raise anything
+    except (Exception, SystemExit) as exc:  # a user's predicate may raise anything, exit included
         broken[c.name] = f"{_where(c, ring, cars)}: applies raised {type(exc).__name__}: {exc}"
         return False
 
@@ -232,7 +261,7 @@ def _run(c: Claim, ring: Ring, cars: int | None, check: Any, outcomes: dict[str,
          broken: dict[str, str]) -> None:
     try:
         w = check()
-    except Exception as exc:  # a user's check may raise anything
+    except (Exception, SystemExit) as exc:  # a user's check may raise anything, exit included
         broken[c.name] = f"{_where(c, ring, cars)}: check raised {type(exc).__name__}: {exc}"
         return
     if w is not None and not isinstance(w, Witness):
@@ -439,8 +468,11 @@ def verify(
     """
     grid = Grid() if grid is None else grid
     chosen = _claims(claims)
-    if len({c.name for c in chosen}) != len(chosen):
-        raise ClaimError("two claims of the run have the same name")
+    names = [c.name for c in chosen]
+    twice = next((n for n in names if names.count(n) > 1), None)
+    if twice is not None:
+        sources = " and ".join(sorted({c.source for c in chosen if c.name == twice}))
+        raise ClaimError(f"two claims of the run are named {twice} (from {sources})")
     if isinstance(store, ResultStore):
         return _verify(grid, chosen, store, jobs, scheduler, max_memory, progress, from_store)
     with ResultStore(":memory:" if store is None else store, readonly=from_store) as opened:
@@ -474,14 +506,17 @@ def _check_grid_memory(todo: list[tuple[Ring, list[Claim]]], max_states: int, ma
     """Refuse up front when the largest sector to be explored would not fit."""
     limit = int(0.8 * available_memory()) if max_memory is None else max_memory
     worst: tuple[int, Ring, int] | None = None
+    broken: dict[str, str] = {}
     for ring, claims in todo:
         for cars in range(1, ring.sites + 1):
             if state_space_size(ring, cars) > max_states:
                 continue
-            if any(c.level == "sector" and c.applies(ring, cars) for c in claims):
+            if any([c.level == "sector" and _applies(c, ring, cars, broken) for c in claims]):
                 need = estimate_memory(ring, cars)
                 if worst is None or need > worst[0]:
                     worst = (need, ring, cars)
+    if broken:
+        raise ClaimError(next(iter(broken.values())))
     if worst is not None and worst[0] > limit:
         need, ring, cars = worst
         raise MemoryLimitError(
@@ -550,10 +585,27 @@ def _execute_local(todo: list[tuple[Ring, list[Claim]]], keys: dict[str, str], m
         if jobs <= 1 or len(tasks) == 1 or "fork" not in mp.get_all_start_methods():
             yield from map(_ring_task, tasks)
         else:
-            with mp.get_context("fork").Pool(jobs) as pool:
-                yield from pool.imap_unordered(_ring_task, tasks)
+            yield from _in_processes(tasks, jobs)
     finally:
         _REGISTRY.clear()
+
+
+def _in_processes(tasks: list[Task], jobs: int) -> Iterator[_Done]:
+    """The tasks in forked worker processes, as they finish; a worker that dies is one line, not a hang."""
+    pool = ProcessPoolExecutor(jobs, mp_context=mp.get_context("fork"))
+    try:
+        futures = {pool.submit(_ring_task, t): t for t in tasks}
+        for future in as_completed(futures):
+            try:
+                yield future.result()
+            except BrokenProcessPool:
+                ring = ring_from_json(futures[future][0])
+                raise ModelError(f"a worker process died while checking N = {ring.sites}, booths "
+                                 f"{list(ring.booths)}, V_max = {ring.vmax}, t_wait = {ring.t_wait} (killed, "
+                                 "out of memory, or a claim that exits the process); finished rings are "
+                                 "stored") from None
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def _execute_dask(todo: list[tuple[Ring, list[Claim]]], keys: dict[str, str], max_states: int,
@@ -572,17 +624,28 @@ def _execute_dask(todo: list[tuple[Ring, list[Claim]]], keys: dict[str, str], ma
         futures = [client.submit(_dask_task, ring_to_json(r), payloads[id(cs)], {c.name: keys[c.name] for c in cs},
                                  max_states, max_memory, run, pure=False) for r, cs in todo]
         for future in distributed.as_completed(futures):
-            yield future.result()
+            try:
+                done = future.result()
+            except Exception as exc:  # a worker that died (KilledWorker) or a scheduler that went away
+                raise ModelError(f"the Dask cluster failed a ring: {type(exc).__name__}: {exc}; finished "
+                                 "rings are stored") from None
+            yield done
     finally:
         client.close()
 
 
 def _pickled(cloudpickle: Any, claims: list[Claim]) -> bytes:
-    """The claims as bytes a worker can load without their files: a user's module goes by value."""
+    """The claims as bytes a worker can load without their files: a user's claims file and the helper
+    modules beside it go by value."""
+    folders = {Path(c.source).resolve().parent for c in claims if c.source != "built-in"}
+    for module in list(sys.modules.values()):
+        path = getattr(module, "__file__", None)
+        if path and not module.__name__.startswith("recurrence") and Path(path).resolve().parent in folders:
+            cloudpickle.register_pickle_by_value(module)
     for c in claims:
         for fn in (c.applies, c.check):
-            module = sys.modules.get(getattr(fn, "__module__", None) or "")
-            if c.source != "built-in" and module is not None and not module.__name__.startswith("recurrence."):
-                cloudpickle.register_pickle_by_value(module)
+            own = sys.modules.get(getattr(fn, "__module__", None) or "")
+            if c.source != "built-in" and own is not None and not own.__name__.startswith("recurrence."):
+                cloudpickle.register_pickle_by_value(own)
     data: bytes = cloudpickle.dumps(claims)
     return data

@@ -88,3 +88,66 @@ def test_library_functions_count_by_name_only() -> None:
 
     assert code_digest(_claim(math.sqrt).check) == code_digest(math.sqrt)
     assert code_digest(math.sqrt) != code_digest(math.floor)
+
+
+HEAD = "import functools\nimport numpy as np\nfrom dataclasses import dataclass\nfrom recurrence import Claim\n"
+TAIL = '\nc = Claim("c", "q", "p", lambda ring, cars: True, _check)\n'
+EDITS = {
+    "a cached helper": ("@functools.cache\ndef f(n):\n    return 2 * n\n\ndef _check(sector):\n    f(1)\n",
+                        "2 * n", "3 * n"),
+    "a dunder of a user class": ("class K:\n    def __contains__(self, x):\n        return x > 1\n\nK_ = K()\n\n"
+                                 "def _check(sector):\n    1 in K_\n", "x > 1", "x > 2"),
+    "a callable object": ("class C:\n    def __init__(self, k):\n        self.k = k\n    def __call__(self, s):\n"
+                          "        return None\n\n_check = C(3)\n", "C(3)", "C(4)"),
+    "a config instance": ("@dataclass(frozen=True)\nclass Cfg:\n    k: int\n\nCFG = Cfg(3)\n\ndef _check(sector):\n"
+                          "    CFG.k\n", "Cfg(3)", "Cfg(4)"),
+    "a large array": ("T = np.zeros(5000)\nT[4321] = 1\n\ndef _check(sector):\n    T[0]\n",
+                      "T[4321] = 1", "T[4321] = 2"),
+    "a vectorized helper": ("def g(x):\n    return x + 1\n\nG = np.vectorize(g)\n\ndef _check(sector):\n    G(1)\n",
+                            "x + 1", "x + 2"),
+    "a function attribute": ("def h():\n    pass\nh.k = 1\n\ndef _check(sector):\n    h.k\n", "h.k = 1", "h.k = 2"),
+    "a built-in claim reused": ("from recurrence.claims import claim\nBASE = claim('lemma3')\n\ndef _check(sector):\n"
+                                "    return BASE.check(sector)\n", "'lemma3'", "'prop1'"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(EDITS))
+def test_an_edit_changes_the_fingerprint(tmp_path: Path, case: str) -> None:
+    body, old, new = EDITS[case]
+    (tmp_path / "a.py").write_text(HEAD + body + TAIL)
+    (tmp_path / "b.py").write_text(HEAD + body.replace(old, new) + TAIL)
+    (tmp_path / "c.py").write_text(HEAD + body + TAIL)
+    a, b, c = (claim_fingerprint(load_claims(tmp_path / f"{x}.py")[0]) for x in "abc")
+    assert a != b and a == c
+
+
+def test_a_submodule_helper_enters_the_digest(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    pkg = tmp_path / "mypkg"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "rules.py").write_text("def ok(x):\n    return x > 1\n")
+    (tmp_path / "claims.py").write_text(HEAD + "import mypkg.rules\n\ndef _check(sector):\n    mypkg.rules.ok(1)\n"
+                                        + TAIL)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    before = claim_fingerprint(load_claims(tmp_path / "claims.py")[0])
+    import mypkg.rules  # type: ignore[import-not-found]
+
+    monkeypatch.setattr(mypkg.rules, "ok", lambda x: x > 2)
+    assert claim_fingerprint(load_claims(tmp_path / "claims.py")[0]) != before
+
+
+STABLE = HEAD + ('@dataclass(frozen=True)\nclass Cfg:\n    names: frozenset\n\nCFG = Cfg(frozenset({"alpha", "beta", '
+                 '"gamma", "delta"}))\nPLAIN = object.__new__(Cfg)\n\ndef _check(sector):\n    CFG.names\n') + TAIL
+
+
+def test_a_user_claim_is_stable_across_processes_and_places(tmp_path: Path) -> None:
+    (tmp_path / "one").mkdir()
+    (tmp_path / "two").mkdir()
+    for d in ("one", "two"):
+        (tmp_path / d / "x.py").write_text(STABLE)
+    script = ("import sys; from recurrence.claims import load_claims; from recurrence.fingerprint import "
+              "claim_fingerprint; print(claim_fingerprint(load_claims(sys.argv[1])[0]))")
+    outs = {subprocess.run([sys.executable, "-c", script, str(tmp_path / d / "x.py")], capture_output=True,
+                           text=True, check=True, env={"PYTHONHASHSEED": seed, "PATH": ""}).stdout
+            for seed in ("1", "2", "3") for d in ("one", "two")}
+    assert len(outs) == 1

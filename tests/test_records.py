@@ -37,13 +37,16 @@ RING = {"sites": 4, "booth_sites": [0], "vmax": 2, "t_wait": 1}
     ([], "must be a JSON object"),
     ({**RING, "booth_sites": 0}, "must be a list"),
     ({"sites": 4}, "needs 'sites'"),
-    ({"ring": RING, "cars": "3", "note": ""}, "'cars' must be an integer"),
-    ({"ring": RING, "cars": 1, "note": 5}, "'note' must be a string"),
+    ({"ring": RING, "cars": "3", "note": ""}, "cars must be an integer"),
+    ({"ring": RING, "cars": 1.0, "note": ""}, "cars must be an integer"),
+    ({"ring": RING, "cars": 1, "note": 5}, "note must be a string"),
+    ({"ring": RING, "cars": 2, "note": "", "state": "[1]000"}, "a witness of 2 cars holds a state of 1"),
+    ({"ring": RING, "cars": 1, "note": "", "state": "[1]00"}, "3 sites but the ring has 4"),
     ({"ring": RING, "cars": 1, "note": "", "state": 12}, "state in text notation"),
 ])
 def test_bad_records_are_refused(data: Any, message: str) -> None:
     parse = ring_from_json if "ring" not in data and data != [] else Witness.from_json
-    with pytest.raises(RecordError, match=message):
+    with pytest.raises(ValueError, match=message):
         parse(data)
 
 
@@ -52,3 +55,14 @@ def test_outcome_needs_a_witness_exactly_when_failed() -> None:
         Outcome(1, "failed")
     with pytest.raises(RecordError, match="status must be one of"):
         Outcome(1, "held")  # type: ignore[arg-type]
+
+
+def test_a_witness_made_by_hand_is_checked() -> None:
+    import numpy as np
+
+    ring = Ring.uniform(4, 1, 2, 1)
+    with pytest.raises(RecordError, match="holds a state of 1"):
+        Witness(ring, 2, State((0, -1, -1, -1)), "n")
+    with pytest.raises(ValueError, match="4 sites but the ring has 2"):
+        Witness(Ring.uniform(2, 1, 2, 1), 1, State((0, -1, -1, -1)), "n")
+    assert Witness(ring, np.int64(1), State((0, -1, -1, -1)), "n").to_json()["cars"] == 1

@@ -62,3 +62,12 @@ def test_blocked_equals_speed_below_cap() -> None:
     sec = Sector.from_exploration(explore(RINGS[0], 4))
     free = sec.occupied & ~sec.waiting
     assert np.array_equal(sec.blocked, free & (sec.speed < sec.caps[:, None]))
+
+
+def test_the_exploration_behind_a_sector_is_read_only() -> None:
+    e = explore(RINGS[0], 3)
+    sec = Sector.from_exploration(e)
+    for array in (e.successor, e.moves, e.graph.height, e.graph.attractor, e.graph.cycle_states, sec.wait,
+                  e.index._int64_table):
+        with pytest.raises(ValueError, match="read-only"):
+            array[0] = 0

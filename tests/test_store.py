@@ -58,6 +58,24 @@ def test_a_report_never_overwrites_the_store(capsys: pytest.CaptureFixture[str],
     _one_line_refusal(capsys, store, "would overwrite the results store", "--report", target)
 
 
+def test_a_report_never_overwrites_the_store_behind_a_link(capsys: pytest.CaptureFixture[str],
+                                                           tmp_path: Path) -> None:
+    store = tmp_path / "s.sqlite"
+    verify(TINY, store=store)
+    (tmp_path / "link.sqlite").symlink_to(store)
+    before = _files(tmp_path)
+    code, _, err = _verify(capsys, "--store", str(tmp_path / "link.sqlite"), "--report", f"{store}-wal")
+    assert code == 2 and "would overwrite the results store" in err and _files(tmp_path) == before
+
+
+def test_a_report_never_overwrites_a_claims_file(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    claims = tmp_path / "mine.py"
+    claims.write_text("from recurrence import Claim\nc = Claim('c', '', '', lambda r, n: True, lambda s: None)\n")
+    code, _, err = _verify(capsys, "--store", str(tmp_path / "s.sqlite"), "--claims-from", str(claims),
+                           "--report", str(claims))
+    assert code == 2 and "would overwrite the claims file" in err and "Claim" in claims.read_text()
+
+
 def test_a_report_into_a_missing_directory_is_refused_before_computing(capsys: pytest.CaptureFixture[str],
                                                                        tmp_path: Path) -> None:
     code, _, err = _verify(capsys, "--store", str(tmp_path / "s.sqlite"), "--report", str(tmp_path / "no" / "r.md"))
@@ -76,6 +94,22 @@ def test_a_foreign_database_is_refused_untouched(capsys: pytest.CaptureFixture[s
     with sqlite3.connect(path) as db:
         assert db.execute("PRAGMA journal_mode").fetchone()[0] == "delete"  # not switched to WAL
     db.close()
+
+
+@pytest.mark.parametrize("schema", [
+    ["CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT)", "INSERT INTO meta VALUES ('schema', '1')"],
+    ["CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT)", "INSERT INTO meta VALUES ('schema', '1')",
+     "CREATE TABLE results (name TEXT)"],
+    ["CREATE VIEW v AS SELECT 1"],
+])
+def test_a_look_alike_database_is_refused_untouched(capsys: pytest.CaptureFixture[str], tmp_path: Path,
+                                                     schema: list[str]) -> None:
+    path = tmp_path / "lookalike.sqlite"
+    with sqlite3.connect(path) as db:
+        for statement in schema:
+            db.execute(statement)
+    db.close()
+    _one_line_refusal(capsys, path, "database of something else")
 
 
 @pytest.mark.parametrize("content", [b"this is not a database\n" * 50, b"SQLite format 3\x00" + b"\x07" * 400])
@@ -170,3 +204,9 @@ def test_a_missing_store_with_from_store(capsys: pytest.CaptureFixture[str], tmp
 def test_an_empty_store_name_is_refused() -> None:
     with pytest.raises(StoreError, match="empty"):
         ResultStore("")
+
+
+def test_reading_leaves_no_lock_files(real_store: Path) -> None:
+    before = sorted(p.name for p in real_store.parent.iterdir())
+    verify(TINY, store=real_store, from_store=True)
+    assert sorted(p.name for p in real_store.parent.iterdir()) == before

@@ -271,6 +271,9 @@ def test_claims_from_with_builtin_names(capsys: pytest.CaptureFixture[str], tmp_
     (CLAIM_FILE.replace("return None", "return 1 / 0"), "claim no_adjacent_cars"),
     (CLAIM_FILE.replace("return None", "return 'ok'"), "check returned str, not a Witness or None"),
     (CLAIM_FILE.replace('"no_adjacent_cars", "at', '"lemma3", "at'), "has the name of a built-in claim"),
+    ("import sys\nsys.exit(0)\n", "running it raised SystemExit"),
+    (CLAIM_FILE.replace("    return ring.t_wait == 0", "    return 1 / 0"), "applies raised ZeroDivisionError"),
+    (CLAIM_FILE.replace("    return None", "    raise SystemExit(0)"), "check raised SystemExit"),
 ])
 def test_a_broken_claims_file_is_one_line(capsys: pytest.CaptureFixture[str], tmp_path: Path, text: str,
                                           message: str) -> None:
@@ -376,3 +379,38 @@ def test_user_claims_run_on_a_dask_cluster(tmp_path: Path) -> None:
 def test_bad_claims_arguments(claims: list[Any], error: type[Exception], message: str) -> None:
     with pytest.raises(error, match=message):
         verify(Grid(max_sites=2), claims)
+
+
+def test_a_worker_that_dies_is_one_line_not_a_hang(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    path = tmp_path / "killer.py"
+    path.write_text(CLAIM_FILE.replace("    return None", "    import os, signal\n    if sector.ring.sites == 4:\n"
+                                       "        os.kill(os.getpid(), signal.SIGKILL)\n    return None"))
+    code, out, err = _run(capsys, "--claims-from", str(path), "--max-sites", "5", "--jobs", "2",
+                          "--store", str(tmp_path / "k.sqlite"))
+    assert code == 2 and out == "" and "a worker process died while checking N = 4" in err
+    assert len(err.strip().splitlines()) == 1
+
+
+def test_a_ring_claim_is_asked_only_where_it_applies() -> None:
+    big = Claim("big_vmax", "", "", lambda ring, cars: ring.vmax > 10, lambda ring: None, level="ring")
+    v = verify(Grid(max_sites=4), [big])
+    assert v["big_vmax"].status == "unchecked" and v["big_vmax"].total.checked == 0
+
+
+def test_a_claims_file_may_import_a_helper_beside_it(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    (tmp_path / "my_helpers.py").write_text("def adjacent(s, x):\n    return s.occupied(x) and s.occupied(x + 1)\n")
+    path = tmp_path / "uses.py"
+    text = CLAIM_FILE.replace("from recurrence import Claim", "from recurrence import Claim\nimport my_helpers")
+    path.write_text(text.replace("if s.occupied(x) and s.occupied(x + 1):", "if my_helpers.adjacent(s, x):"))
+    code, out, err = _run(capsys, "--claims-from", str(path), "--max-sites", "5", "--store", str(tmp_path / "h.sqlite"),
+                          "--json")
+    assert code == 1 and json.loads(out)["claims"]["no_adjacent_cars"]["status"] == "failed", err
+
+
+def test_a_grid_counts_each_case_once() -> None:
+    assert Grid(max_sites=4, vmax=(2, 2, 1), t_wait=1).vmax == (1, 2)
+    assert Grid(max_sites=4, vmax=2).case_count() == Grid(max_sites=4, vmax=(2, 2)).case_count()
+    with pytest.raises(ValueError, match="more than 1,000,000"):
+        Grid(max_sites=10**12)
+    with pytest.raises(ValueError, match="must be an integer"):
+        Grid(vmax=(1.5,))  # type: ignore[arg-type]
