@@ -16,7 +16,7 @@ from recurrence.sector import Sector
 from recurrence.statespace import explore
 from recurrence.theorem import mean_speed, regime
 
-# --- naive, state-by-state versions of the terms of MODEL.md -----------------------------------
+# --- naive, state-by-state versions of the terms of docs/model.md ------------------------------
 
 
 def _waiting(ring: Ring, s: State, x: int) -> bool:
