@@ -13,14 +13,19 @@ for a ready booth car).
 from __future__ import annotations
 
 import re
-from collections.abc import Iterable, Sequence
+from collections import Counter
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 from functools import cached_property
 
 __all__ = [
     "EMPTY",
+    "MAX_SITES",
+    "MAX_T_WAIT",
+    "MAX_VMAX",
     "ModelError",
+    "ModelTypeError",
     "Ring",
     "State",
     "StepResult",
@@ -33,8 +38,22 @@ EMPTY = -1
 """Cell value of an empty site."""
 
 
+MAX_SITES = 1_000_000
+"""The largest ring accepted: a million sites."""
+
+MAX_VMAX = MAX_SITES
+"""The largest ``V_max`` accepted (a car never moves more than ``N - 1`` sites, so more changes nothing)."""
+
+MAX_T_WAIT = 127
+"""The largest ``t_wait`` accepted: every wait fits one signed byte, as the batched engines store it."""
+
+
 class ModelError(ValueError):
     """A ring or a state that the model does not allow; the message names the problem."""
+
+
+class ModelTypeError(ModelError, TypeError):
+    """An argument of the wrong type: a :class:`TypeError` that is also a :class:`ModelError`."""
 
 
 @dataclass(frozen=True)
@@ -44,18 +63,18 @@ class Ring:
     Parameters
     ----------
     sites : int
-        Number of sites ``N >= 1``; cars move toward increasing index modulo ``N``.
+        Number of sites ``1 <= N <= MAX_SITES``; cars move toward increasing index modulo ``N``.
     booths : tuple of int
         The booth sites, distinct, each in ``0 … N-1`` (stored sorted).
     vmax : int
-        ``V_max >= 1``, the largest number of sites a car moves in one timestep.
+        ``1 <= V_max <= MAX_VMAX``, the largest number of sites a car moves in one timestep.
     t_wait : int
-        ``t_wait >= 0``, the timesteps a car that arrived on a booth must stay.
+        ``0 <= t_wait <= MAX_T_WAIT``, the timesteps a car that arrived on a booth must stay.
 
     Raises
     ------
     ModelError
-        If any parameter is out of range.
+        If any parameter is out of range; :class:`ModelTypeError` if one is not an integer.
 
     Examples
     --------
@@ -72,18 +91,21 @@ class Ring:
     t_wait: int
 
     def __post_init__(self) -> None:
-        _check_int("sites", self.sites, minimum=1)
-        _check_int("vmax", self.vmax, minimum=1)
-        _check_int("t_wait", self.t_wait, minimum=0)
-        booths = tuple(self.booths)
+        _check_int("sites", self.sites, minimum=1, maximum=MAX_SITES)
+        _check_int("vmax", self.vmax, minimum=1, maximum=MAX_VMAX)
+        _check_int("t_wait", self.t_wait, minimum=0, maximum=MAX_T_WAIT)
+        given: object = self.booths
+        if isinstance(given, str | bytes) or not isinstance(given, Iterable):
+            raise ModelTypeError(f"booths must be a sequence of site indices, got {_show(given)}")
+        booths = tuple(given)
         for b in booths:
             if isinstance(b, bool) or not isinstance(b, int):
                 raise ModelError(f"booth site {b!r} is not an integer")
             if not 0 <= b < self.sites:
                 raise ModelError(f"booth site {b} is out of range 0..{self.sites - 1}")
         if len(set(booths)) != len(booths):
-            repeated = sorted({b for b in booths if booths.count(b) > 1})
-            raise ModelError(f"booth site {repeated[0]} is given more than once")
+            repeated = min(b for b, k in Counter(booths).items() if k > 1)
+            raise ModelError(f"booth site {repeated} is given more than once")
         object.__setattr__(self, "booths", tuple(sorted(booths)))
 
     @classmethod
@@ -104,7 +126,7 @@ class Ring:
         ...
         recurrence.model.ModelError: booth count 3 does not divide the 10 sites
         """
-        _check_int("sites", sites, minimum=1)
+        _check_int("sites", sites, minimum=1, maximum=MAX_SITES)
         _check_int("booth count", booth_count, minimum=1)
         if sites % booth_count:
             raise ModelError(f"booth count {booth_count} does not divide the {sites} sites")
@@ -158,18 +180,98 @@ class Ring:
 
     @cached_property
     def _booth_distances(self) -> tuple[int | None, ...]:
-        """``booth_distance`` of every site: the smallest ``k >= 1`` with ``x + k`` a booth."""
-        return tuple(
-            next((k for k in range(1, self.sites + 1) if (x + k) % self.sites in self.booth_set), None)
-            for x in range(self.sites)
-        )
+        """``booth_distance`` of every site: the smallest ``k >= 1`` with ``x + k`` a booth.
+
+        One pass backwards around the ring from a booth: ``x`` is at distance 1 when
+        ``x + 1`` is a booth, else one more than ``x + 1``.
+        """
+        if not self.booths:
+            return (None,) * self.sites
+        dist: list[int | None] = [None] * self.sites
+        d, start = 0, self.booths[0]
+        for k in range(1, self.sites + 1):
+            x = (start - k) % self.sites
+            d = 1 if (x + 1) % self.sites in self.booth_set else d + 1
+            dist[x] = d
+        return tuple(dist)
 
 
-def _check_int(name: str, value: object, minimum: int) -> None:
+def _show(value: object) -> str:
+    """``repr(value)``, short for an integer too long to print whole."""
+    if isinstance(value, int) and value.bit_length() > 128:
+        return f"{'-' if value < 0 else ''}an integer of about {int(value.bit_length() * 0.30103)} digits"
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _check_int(name: str, value: object, minimum: int | None, maximum: int | None = None) -> int:
+    """``value`` if it is an ``int`` (not a bool) within ``minimum … maximum`` (``None``: no bound).
+
+    >>> _check_int("sites", 4, minimum=1)
+    4
+    >>> _check_int("sites", 4.0, minimum=1)
+    Traceback (most recent call last):
+    ...
+    recurrence.model.ModelTypeError: sites must be an integer, got 4.0
+    """
     if isinstance(value, bool) or not isinstance(value, int):
-        raise ModelError(f"{name} must be an integer, got {value!r}")
-    if value < minimum:
-        raise ModelError(f"{name} must be at least {minimum}, got {value}")
+        raise ModelTypeError(f"{name} must be an integer, got {_show(value)}")
+    if minimum is not None and value < minimum:
+        raise ModelError(f"{name} must be at least {minimum}, got {_show(value)}")
+    if maximum is not None and value > maximum:
+        raise ModelError(f"{name} must be at most {maximum}, got {_show(value)}")
+    return value
+
+
+def _check_fraction(name: str, value: object) -> Fraction:
+    """``value`` as a ``Fraction`` if it is an ``int`` or a ``Fraction``; a float or a str is refused.
+
+    >>> _check_fraction("density", 1), _check_fraction("density", Fraction(1, 2))
+    (Fraction(1, 1), Fraction(1, 2))
+    >>> _check_fraction("density", 0.5)
+    Traceback (most recent call last):
+    ...
+    recurrence.model.ModelTypeError: density must be a Fraction or an int (exact), got 0.5
+    """
+    if isinstance(value, bool) or not isinstance(value, int | Fraction):
+        raise ModelTypeError(f"{name} must be a Fraction or an int (exact), got {_show(value)}")
+    return Fraction(value)
+
+
+def _check_ring(ring: object, name: str = "ring") -> Ring:
+    """``ring`` if it is a :class:`Ring`.
+
+    >>> _check_ring("12")
+    Traceback (most recent call last):
+    ...
+    recurrence.model.ModelTypeError: ring must be a Ring, got '12'
+    """
+    if not isinstance(ring, Ring):
+        raise ModelTypeError(f"{name} must be a Ring, got {_show(ring)}")
+    return ring
+
+
+def _check_text(name: str, text: object) -> str:
+    """``text`` if it is a ``str``.
+
+    >>> _check_text("pattern", b"[1]01")
+    Traceback (most recent call last):
+    ...
+    recurrence.model.ModelTypeError: pattern must be a str, got b'[1]01'
+    """
+    if not isinstance(text, str):
+        raise ModelTypeError(f"{name} must be a str, got {_show(text)}")
+    return text
+
+
+def _decimal(digits: str) -> int | None:
+    """The value of a run of ASCII digits; ``None`` when it is longer than any count the model allows.
+
+    >>> _decimal("007"), _decimal("9" * 40)
+    (7, None)
+    """
+    significant = digits.lstrip("0") or "0"
+    return int(significant) if len(significant) <= 18 else None
 
 
 @dataclass(frozen=True)
@@ -180,6 +282,13 @@ class State:
     there (``0`` off booths).  A state does not know its ring; use
     :func:`parse_state` to build a checked one from text.
 
+    Raises
+    ------
+    ModelTypeError
+        If ``cells`` is not a tuple of ints.
+    ModelError
+        If a cell is below :data:`EMPTY`.
+
     Examples
     --------
     >>> s = State((1, -1, 0))
@@ -189,20 +298,50 @@ class State:
 
     cells: tuple[int, ...]
 
+    def __post_init__(self) -> None:
+        cells: object = self.cells
+        if not isinstance(cells, tuple):
+            raise ModelTypeError(f"cells must be a tuple of ints, got {_show(cells)}")
+        if not all(type(c) is int for c in cells):
+            raise ModelTypeError(f"cells must hold ints, got {_show(next(c for c in cells if type(c) is not int))}")
+        if cells and min(cells) < EMPTY:
+            raise ModelError(f"a cell is {EMPTY} (empty) or a wait >= 0, got {min(cells)}")
+
     @classmethod
     def from_cars(
-        cls, sites: int, cars: Iterable[int], waits: dict[int, int] | None = None
+        cls, sites: int, cars: Iterable[int], waits: Mapping[int, int] | None = None
     ) -> State:
         """A state from car sites and the waits of booth cars.
 
+        Raises
+        ------
+        ModelError
+            For a site outside ``0 … sites-1``, a car given twice, a wait below 0 or a
+            wait on a site without a car (:class:`ModelTypeError` for a wrong type).
+
+        Examples
+        --------
         >>> State.from_cars(4, [0, 2], {2: 1}).cells
         (0, -1, 1, -1)
+        >>> State.from_cars(4, [0, 0])
+        Traceback (most recent call last):
+        ...
+        recurrence.model.ModelError: car site 0 is given more than once
         """
+        _check_int("sites", sites, minimum=1, maximum=MAX_SITES)
+        if isinstance(cars, str | bytes) or not isinstance(cars, Iterable):
+            raise ModelTypeError(f"cars must be an iterable of site indices, got {_show(cars)}")
+        if waits is not None and not isinstance(waits, Mapping):
+            raise ModelTypeError(f"waits must be a mapping from site to wait, got {_show(waits)}")
         cells = [EMPTY] * sites
         for x in cars:
+            if cells[_check_int("car site", x, minimum=0, maximum=sites - 1)] != EMPTY:
+                raise ModelError(f"car site {x} is given more than once")
             cells[x] = 0
         for x, c in (waits or {}).items():
-            cells[x] = c
+            if cells[_check_int("wait site", x, minimum=0, maximum=sites - 1)] == EMPTY:
+                raise ModelError(f"waits gives site {x} a wait but cars puts no car there")
+            cells[x] = _check_int(f"the wait at site {x}", c, minimum=0)
         return cls(tuple(cells))
 
     @property
@@ -220,7 +359,7 @@ class State:
         return self.cells[x % len(self.cells)] != EMPTY
 
 
-_TOKEN = re.compile(r"\s*(?:(0|1)|\[(0|1)(?::(\d+))?\])")
+_TOKEN = re.compile(r"\s*(?:(0|1)|\[(0|1)(?::([0-9]+))?\])")
 
 
 def parse_state(ring: Ring, text: str) -> State:
@@ -235,7 +374,8 @@ def parse_state(ring: Ring, text: str) -> State:
     ModelError
         For an unknown token, a wrong number of sites, brackets off the booth
         sites (or a booth site without brackets), a wait larger than
-        ``t_wait`` or a wait on an empty site.
+        ``t_wait`` or a wait on an empty site; :class:`ModelTypeError` when
+        ``ring`` is not a :class:`Ring` or ``text`` not a ``str``.
 
     Examples
     --------
@@ -247,8 +387,9 @@ def parse_state(ring: Ring, text: str) -> State:
     ...
     recurrence.model.ModelError: site 7 is a booth and must be written in brackets ([0], [1] or [1:c])
     """
+    _check_ring(ring)
     cells: list[int] = []
-    pos, text = 0, text.strip()
+    pos, text = 0, _check_text("text", text).strip()
     while pos < len(text):
         m = _TOKEN.match(text, pos)
         if m is None:
@@ -273,13 +414,14 @@ def _token_cell(ring: Ring, x: int, m: re.Match[str]) -> int:
         raise ModelError(f"site {x} is not a booth but is written in brackets")
     if wait is None:
         return EMPTY if bracket == "0" else 0
-    c = int(wait)
+    c = _decimal(wait)
     if bracket == "0":
-        raise ModelError(f"site {x} is empty but carries a wait ({m.group(0).strip()})")
+        raise ModelError(f"site {x} is empty but carries a wait ({_show(m.group(0).strip())[1:-1]})")
     if c == 0:
         raise ModelError(f"site {x}: a ready car is written [1], not [1:0]")
-    if c > ring.t_wait:
-        raise ModelError(f"site {x}: wait {c} is larger than t_wait = {ring.t_wait}")
+    if c is None or c > ring.t_wait:
+        raise ModelError(f"site {x}: wait {c if c is not None else _show(wait)} is larger than "
+                         f"t_wait = {ring.t_wait}")
     return c
 
 
@@ -314,7 +456,12 @@ def format_state(ring: Ring, state: State, *, align: bool = False) -> str:
     return "".join(out)
 
 
-def _check_state(ring: Ring, state: State) -> None:
+def _check_state(ring: object, state: object) -> None:
+    """Refuse a ``state`` that is not a :class:`State` of ``ring``."""
+    ring = _check_ring(ring)
+    if not isinstance(state, State):
+        hint = " (parse text with parse_state)" if isinstance(state, str) else ""
+        raise ModelTypeError(f"state must be a State, got {_show(state)}{hint}")
     if len(state.cells) != ring.sites:
         raise ModelError(f"the state has {len(state.cells)} sites but the ring has {ring.sites}")
     for x, c in enumerate(state.cells):

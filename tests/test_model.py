@@ -9,7 +9,17 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from recurrence.model import EMPTY, ModelError, Ring, State, format_state, parse_state, step
+from recurrence.model import (
+    EMPTY,
+    MAX_SITES,
+    ModelError,
+    ModelTypeError,
+    Ring,
+    State,
+    format_state,
+    parse_state,
+    step,
+)
 from tests.strategies import ring_states, rings
 
 PAPER = Ring(10, (7,), vmax=2, t_wait=0)
@@ -149,3 +159,35 @@ def test_full_ring_does_not_move() -> None:
     r = step(ring, parse_state(ring, "[1:1]1[1]1"))
     assert r.speeds == (0, 0, 0, 0)
     assert format_state(ring, r.state) == "[1]1[1]1"
+
+
+@given(rings())
+def test_booth_distance_is_the_nearest_booth_strictly_ahead(ring: Ring) -> None:
+    for x in range(ring.sites):
+        ahead = [k for k in range(1, ring.sites + 1) if (x + k) % ring.sites in ring.booth_set]
+        assert ring.booth_distance(x) == (ahead[0] if ahead else None)
+
+
+def test_booth_distances_of_a_large_ring_without_booths_are_none() -> None:
+    ring = Ring(MAX_SITES, (), vmax=1, t_wait=0)
+    assert ring.booth_distance(0) is None and ring.booth_distance(MAX_SITES - 1) is None
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("1100101[1:١]00", "cannot read the state at character 8"),  # an Arabic-Indic digit one
+        ("1100101[1:٠]00", "cannot read the state at character 8"),
+        (f"1100101[1:{'9' * 5000}]00", "is larger than t_wait = 0"),
+    ],
+)
+def test_waits_are_ascii_digits(text: str, message: str) -> None:
+    with pytest.raises(ModelError, match=re.escape(message)):
+        parse_state(PAPER, text)
+
+
+def test_type_errors_are_model_errors() -> None:
+    with pytest.raises(ModelTypeError) as info:
+        Ring(10, (7,), vmax=2.0, t_wait=0)  # type: ignore[arg-type]
+    assert isinstance(info.value, TypeError) and isinstance(info.value, ModelError)
+    assert str(info.value) == "vmax must be an integer, got 2.0"
