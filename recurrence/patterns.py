@@ -37,7 +37,17 @@ import numpy.typing as npt
 
 from recurrence.batch import booth_mask
 from recurrence.graph import RECURRENT
-from recurrence.model import ModelError, Ring, State
+from recurrence.model import (
+    MAX_T_WAIT,
+    ModelError,
+    ModelTypeError,
+    Ring,
+    State,
+    _check_ring,
+    _check_text,
+    _decimal,
+    _show,
+)
 from recurrence.statespace import CHUNK, Exploration
 
 __all__ = ["Pattern", "PatternResult", "SiteTest", "check_pattern", "match_states", "parse_pattern"]
@@ -85,16 +95,22 @@ class Pattern:
         return True
 
 
-_TOKEN = re.compile(r"\s*(?:(~?)([01*])|\[(?:(0)|(\*)|1(?::(\d+|\+|\*))?)\])")
+_TOKEN = re.compile(r"\s*(?:(~?)([01*])|\[(?:(0)|(\*)|1(?::([0-9]+|\+|\*))?)\])")
 
 
-def parse_pattern(text: str) -> Pattern:
+def parse_pattern(text: str, ring: Ring | None = None) -> Pattern:
     """Parse the pattern syntax of this module.
+
+    Parameters
+    ----------
+    ring : Ring, optional
+        The ring the pattern is meant for: a wait it can never have is refused.
 
     Raises
     ------
     ModelError
-        For an unknown token or an empty pattern.
+        For an unknown token, an empty pattern, or a wait larger than ``t_wait``
+        of ``ring`` (larger than :data:`~recurrence.model.MAX_T_WAIT` without one).
 
     Examples
     --------
@@ -104,8 +120,12 @@ def parse_pattern(text: str) -> Pattern:
     Traceback (most recent call last):
     ...
     recurrence.model.ModelError: cannot read the pattern at character 2: 'x'
+    >>> parse_pattern("[1:3]", Ring.uniform(4, 1, vmax=2, t_wait=2))
+    Traceback (most recent call last):
+    ...
+    recurrence.model.ModelError: pattern '[1:3]' asks for wait 3 at position 1, but t_wait = 2: it can never match
     """
-    tests, pos, body = [], 0, text.strip()
+    tests, pos, body = [], 0, _check_text("pattern", text).strip()
     while pos < len(body):
         m = _TOKEN.match(body, pos)
         if m is None:
@@ -114,7 +134,20 @@ def parse_pattern(text: str) -> Pattern:
         pos = m.end()
     if not tests:
         raise ModelError("the pattern is empty")
-    return Pattern(body, tuple(tests))
+    pattern = Pattern(body, tuple(tests))
+    if ring is not None:
+        _check_waits(pattern, _check_ring(ring))
+    return pattern
+
+
+def _check_waits(pattern: Pattern, ring: Ring) -> None:
+    """Refuse a pattern asking for a wait larger than the ring's ``t_wait`` (it could never match)."""
+    for j, test in enumerate(pattern.sites):
+        least = test.wait if test.wait is not None else int(bool(test.waiting))
+        if least > ring.t_wait:
+            asked = f"wait {least}" if test.wait is not None else "a waiting car"
+            raise ModelError(f"pattern {pattern.text!r} asks for {asked} at position {j + 1}, "
+                             f"but t_wait = {ring.t_wait}: it can never match")
 
 
 def _site_test(m: re.Match[str]) -> SiteTest:
@@ -132,7 +165,10 @@ def _site_test(m: re.Match[str]) -> SiteTest:
         return SiteTest(True, True, waiting=True)
     if wait == "*":
         return SiteTest(True, True)
-    return SiteTest(True, True, wait=int(wait))
+    c = _decimal(wait)
+    if c is None or c > MAX_T_WAIT:
+        raise ModelError(f"pattern wait {wait[:20]} is larger than any t_wait (at most {MAX_T_WAIT})")
+    return SiteTest(True, True, wait=c)
 
 
 def match_states(
@@ -196,6 +232,12 @@ class PatternResult:
 def check_pattern(exploration: Exploration, pattern: Pattern | str) -> PatternResult:
     """The smallest ``k`` with ``pattern`` absent from ``T^k(S)``, with a witness orbit.
 
+    Raises
+    ------
+    ModelError
+        If the pattern asks for a wait larger than the ring's ``t_wait`` (:class:`ModelTypeError`
+        for arguments of the wrong type).
+
     Examples
     --------
     >>> from recurrence.statespace import explore
@@ -203,7 +245,12 @@ def check_pattern(exploration: Exploration, pattern: Pattern | str) -> PatternRe
     >>> r.absent_from, r.matching, r.height  # one state matches, and it has no preimage
     (1, 1, 0)
     """
+    if not isinstance(exploration, Exploration):
+        raise ModelTypeError(f"exploration must be an Exploration (from statespace.explore), got {_show(exploration)}")
+    if not isinstance(pattern, Pattern | str):
+        raise ModelTypeError(f"pattern must be a Pattern or a str, got {_show(pattern)}")
     pat = parse_pattern(pattern) if isinstance(pattern, str) else pattern
+    _check_waits(pat, exploration.ring)
     best, best_h, matching = -1, -1, 0
     height = exploration.graph.height
     for start in range(0, exploration.graph.size, CHUNK):
