@@ -42,7 +42,19 @@ import numpy as np
 from recurrence import _ensemble_engine as engine
 from recurrence._exact import exact
 from recurrence._resources import available_memory
-from recurrence.model import EMPTY, ModelError, Ring, State, StepResult, parse_state
+from recurrence.model import (
+    EMPTY,
+    ModelError,
+    ModelTypeError,
+    Ring,
+    State,
+    StepResult,
+    _check_fraction,
+    _check_int,
+    _check_ring,
+    _show,
+    parse_state,
+)
 from recurrence.theorem import regime, ring_theorem_speed
 
 __all__ = [
@@ -443,11 +455,15 @@ def _run(
 
 def _validate(ring: Ring, states: Sequence[State]) -> None:
     """The checks of :func:`~recurrence.model.format_state`, vectorized (large rings)."""
+    _check_ring(ring)
+    given: object = states
+    if isinstance(given, str | bytes) or not isinstance(given, Sequence):
+        raise ModelTypeError(f"states must be a sequence of State, got {_show(given)}")
     limit = np.zeros(ring.sites, dtype=np.int64)
     limit[list(ring.booths)] = ring.t_wait
     for i, s in enumerate(states):
         if not isinstance(s, State):
-            raise ModelError(f"state {i} is not a State: {s!r}")
+            raise ModelTypeError(f"state {i} is not a State: {_show(s)}")
         if len(s.cells) != ring.sites:
             raise ModelError(f"state {i}: the state has {len(s.cells)} sites "
                              f"but the ring has {ring.sites}")
@@ -580,6 +596,7 @@ def random_states(
 
 
 def _check_ensemble(ring: Ring, cars: int, samples: int, weighting: str) -> None:
+    _check_ring(ring)
     for name, value in (("cars", cars), ("samples", samples)):
         if isinstance(value, bool) or not isinstance(value, int):
             raise ModelError(f"{name} must be an integer, got {value!r}")
@@ -595,6 +612,7 @@ def _random_batch(
     ring: Ring, cars: int, samples: int, seed: int, weighting: str, max_memory: int | None
 ) -> engine.Batch:
     _check_ensemble(ring, cars, samples, weighting)
+    _check_int("seed", seed, minimum=0)
     _check_memory(cars * samples, ring.sites * samples, max_memory)
     rng = np.random.default_rng(seed)
     is_booth = np.zeros(ring.sites, dtype=bool)
@@ -722,6 +740,7 @@ def states_ensemble(
     >>> res.speeds, res.transient
     ({Fraction(2, 3): 2}, Spread(min=2, median=Fraction(11, 2), max=9, mean=Fraction(11, 2)))
     """
+    _validate(ring, states)
     if not states:
         raise ModelError("the list of states is empty")
     counts = sorted({s.n_cars for s in states})
@@ -793,9 +812,11 @@ def finite_size_scan(
 def _scan_rings(
     sizes: Iterable[int], spacing: int, vmax: int, t_wait: int, density: Fraction
 ) -> list[tuple[Ring, int]]:
-    rho = Fraction(density)
+    rho = _check_fraction("density", density)
     if not 0 <= rho <= 1:
         raise ModelError(f"density must be in [0, 1], got {rho}")
+    if isinstance(sizes, str | bytes) or not isinstance(sizes, Iterable):
+        raise ModelTypeError(f"sizes must be an iterable of ring sizes, got {_show(sizes)}")
     if isinstance(spacing, bool) or not isinstance(spacing, int) or spacing < 1:
         raise ModelError(f"the booth spacing must be a positive integer, got {spacing!r}")
     out = []

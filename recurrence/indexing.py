@@ -24,7 +24,7 @@ from functools import cached_property
 import numpy as np
 import numpy.typing as npt
 
-from recurrence.model import EMPTY, ModelError, Ring, State
+from recurrence.model import EMPTY, ModelError, Ring, State, _check_ring
 
 __all__ = ["SiteArrays", "StateIndex", "state_space_size"]
 
@@ -65,6 +65,7 @@ class StateIndex:
     _table: tuple[tuple[int, ...], ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
+        _check_ring(self.ring)
         if isinstance(self.cars, bool) or not isinstance(self.cars, int):
             raise ModelError(f"the number of cars must be an integer, got {self.cars!r}")
         if not 0 <= self.cars <= self.ring.sites:

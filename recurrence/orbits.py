@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Literal, TypeVar
 
-from recurrence.model import ModelError, Ring, State, format_state, step
+from recurrence.model import ModelError, ModelTypeError, Ring, State, _check_int, _show, format_state, step
 
 __all__ = [
     "Orbit",
@@ -38,6 +38,7 @@ def floyd(x0: S, f: Callable[[S], S]) -> tuple[int, int]:
     >>> floyd(10, lambda x: x - 1 if x > 2 else 4)
     (6, 3)
     """
+    _check_callable(f)
     tortoise, hare = f(x0), f(f(x0))
     while tortoise != hare:
         tortoise, hare = f(tortoise), f(f(hare))
@@ -58,6 +59,7 @@ def brent(x0: S, f: Callable[[S], S]) -> tuple[int, int]:
     >>> brent(10, lambda x: x - 1 if x > 2 else 4)
     (6, 3)
     """
+    _check_callable(f)
     power = lam = 1
     tortoise, hare = x0, f(x0)
     while tortoise != hare:
@@ -71,6 +73,11 @@ def brent(x0: S, f: Callable[[S], S]) -> tuple[int, int]:
     while tortoise != hare:
         tortoise, hare, mu = f(tortoise), f(hare), mu + 1
     return mu, lam
+
+
+def _check_callable(f: object) -> None:
+    if not callable(f):
+        raise ModelTypeError(f"f must be a callable step function, got {_show(f)}")
 
 
 _METHODS: dict[str, Callable[[State, Callable[[State], State]], tuple[int, int]]] = {
@@ -163,7 +170,7 @@ def analyze_orbit(ring: Ring, state: State, method: Method = "brent") -> Orbit:
     >>> orbit.transient, orbit.period, orbit.mean_speed
     (2, 3, Fraction(2, 3))
     """
-    if method not in _METHODS:
+    if not isinstance(method, str) or method not in _METHODS:
         raise ModelError(f"unknown cycle-detection method {method!r} (use brent or floyd)")
     format_state(ring, state)  # validates the state against the ring
     mu, lam = _METHODS[method](state, lambda s: step(ring, s).state)
@@ -208,6 +215,9 @@ def spacetime_diagram(orbit: Orbit, *, extra_periods: int = 0) -> str:
      6  0101010[1]01      5 <- cycle
      7  1010101[0]10      5
     """
+    if not isinstance(orbit, Orbit):
+        raise ModelTypeError(f"orbit must be an Orbit (from analyze_orbit), got {_show(orbit)}")
+    _check_int("extra_periods", extra_periods, minimum=0)
     states, moves, x = [], [], orbit.initial
     for _ in range(orbit.transient + orbit.period * (1 + extra_periods)):
         r = step(orbit.ring, x)

@@ -25,7 +25,7 @@ from recurrence._resources import available_memory
 from recurrence.batch import batch_step
 from recurrence.graph import RECURRENT, GraphAnalysis, analyze_functional_graph
 from recurrence.indexing import StateIndex, state_space_size
-from recurrence.model import ModelError, Ring, State, format_state
+from recurrence.model import ModelError, Ring, State, _check_int, format_state
 from recurrence.theorem import ring_theorem_speed
 
 __all__ = [
@@ -166,7 +166,7 @@ def estimate_memory(ring: Ring, cars: int) -> int:
 
 def _check_memory(ring: Ring, cars: int, max_memory: int | None) -> None:
     need = estimate_memory(ring, cars)
-    limit = int(0.8 * available_memory()) if max_memory is None else max_memory
+    limit = int(0.8 * available_memory()) if max_memory is None else _check_int("max_memory", max_memory, 1)
     if need > limit:
         raise MemoryLimitError(
             f"S({ring.sites}, {cars}) has {state_space_size(ring, cars):,} states and needs about "
@@ -200,6 +200,7 @@ def successor_table(
     >>> succ.tolist(), moves.tolist()  # index 3 is [1]000, index 0 is [0]001
     ([3, 3, 0, 1], [1, 2, 2, 2])
     """
+    _check_int("jobs", jobs, minimum=1)
     index = StateIndex(ring, cars)
     size = index.size
     succ = np.empty(size, dtype=np.int32 if size < 2**31 else np.int64)
@@ -266,6 +267,7 @@ def explore(
     >>> e.graph.size, e.graph.recurrent
     (3612, 27)
     """
+    _check_int("jobs", jobs, minimum=1)
     _check_memory(ring, cars, max_memory)
     succ, moves = successor_table(ring, cars, progress=progress, jobs=jobs)
     with Progress(succ.size, "basins", progress) as bar:

@@ -22,7 +22,7 @@ from typing import Literal
 
 import sympy
 
-from recurrence.model import ModelError, Ring
+from recurrence.model import ModelError, Ring, _check_fraction, _check_int, _check_ring
 
 __all__ = [
     "ContinuityCheck",
@@ -80,7 +80,7 @@ def _parameters(vmax: int, t_wait: int, booth_density: Fraction) -> tuple[int, i
         raise ModelError(f"vmax must be an integer of at least 1, got {vmax!r}")
     if isinstance(t_wait, bool) or not isinstance(t_wait, int) or t_wait < 0:
         raise ModelError(f"t_wait must be a non-negative integer, got {t_wait!r}")
-    d = Fraction(booth_density)
+    d = _check_fraction("booth density", booth_density)
     if not 0 < d <= 1:
         raise ModelError(f"booth density must be in (0, 1], got {d}")
     if d.numerator != 1:
@@ -179,7 +179,7 @@ def regime(density: Fraction, vmax: int, t_wait: int, booth_density: Fraction) -
 
 
 def _density(density: Fraction) -> Fraction:
-    rho = Fraction(density)
+    rho = _check_fraction("density", density)
     if not 0 < rho <= 1:
         raise ModelError(f"density must be in (0, 1], got {rho}")
     return rho
@@ -221,6 +221,7 @@ def ring_theorem_speed(ring: Ring, cars: int) -> Fraction | None:
     >>> ring_theorem_speed(Ring(12, (0, 5), vmax=3, t_wait=2), 4) is None
     True
     """
+    _check_int("cars", cars, minimum=0, maximum=_check_ring(ring).sites)
     if not ring.is_uniform or cars == 0:
         return None
     return mean_speed(Fraction(cars, ring.sites), ring.vmax, ring.t_wait, ring.booth_density)
