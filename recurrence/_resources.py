@@ -1,26 +1,132 @@
-"""Machine resources: the memory available now, for refusing runs that would not fit."""
+"""Machine resources: the memory a run may use and the processors it may run on.
+
+:func:`available_memory` is the least of what the machine has free
+(``MemAvailable``), what the process's own limits leave (``RLIMIT_AS`` and
+``RLIMIT_DATA`` minus what it already uses) and what its control group leaves
+(cgroup v2 ``memory.max`` minus ``memory.current``; cgroup v1
+``memory.limit_in_bytes``), so that a run is refused up front rather than
+failing halfway with ``MemoryError``.
+"""
 
 from __future__ import annotations
 
 import os
+import posixpath
 
-__all__ = ["available_memory"]
+__all__ = ["available_memory", "usable_cpus"]
+
+_FALLBACK = 8 * 2**30
+"""Bytes assumed when nothing can be read (no ``/proc``, no ``sysconf``)."""
 
 
 def available_memory() -> int:
-    """Bytes of memory available now (``MemAvailable``), else the physical memory, else 8 GiB.
+    """Bytes of memory this process may still allocate: the least of every limit that applies.
 
-    >>> available_memory() > 0
+    >>> 0 < available_memory() <= _machine_available()
     True
     """
+    limits = [_machine_available(), _rlimit_headroom(), _cgroup_headroom()]
+    return max(0, min(x for x in limits if x is not None))
+
+
+def usable_cpus() -> int:
+    """Processors this process may run on (its CPU affinity where known, else the CPU count).
+
+    >>> usable_cpus() >= 1
+    True
+    """
+    if hasattr(os, "sched_getaffinity"):
+        try:
+            return max(1, len(os.sched_getaffinity(0)))
+        except OSError:  # pragma: no cover - affinity unreadable
+            pass
+    return os.cpu_count() or 1
+
+
+def _read_file(path: str) -> str | None:
+    """The text of a small system file, ``None`` when it cannot be read."""
     try:
-        with open("/proc/meminfo", encoding="ascii") as f:
-            for line in f:
-                if line.startswith("MemAvailable:"):
-                    return int(line.split()[1]) * 1024
+        with open(path, encoding="ascii", errors="replace") as f:
+            return f.read()
     except OSError:
-        pass
+        return None
+
+
+def _fields(text: str | None) -> dict[str, int]:
+    """``Name: value kB`` lines (``/proc/meminfo``, ``/proc/self/status``) as bytes."""
+    out: dict[str, int] = {}
+    for line in (text or "").splitlines():
+        name, _, rest = line.partition(":")
+        words = rest.split()
+        if words and words[0].isascii() and words[0].isdigit():
+            out[name.strip()] = int(words[0]) * (1024 if words[1:] == ["kB"] else 1)
+    return out
+
+
+def _machine_available() -> int:
+    """``MemAvailable``, else the physical memory, else 8 GiB."""
+    available = _fields(_read_file("/proc/meminfo")).get("MemAvailable")
+    if available is not None:
+        return available
     try:
         return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
     except (ValueError, OSError, AttributeError):  # pragma: no cover - non-POSIX
-        return 8 * 2**30
+        return _FALLBACK
+
+
+def _rlimit_headroom() -> int | None:
+    """What ``RLIMIT_AS`` and ``RLIMIT_DATA`` leave beyond the address space and data already in use."""
+    try:
+        import resource
+    except ImportError:  # pragma: no cover - non-POSIX
+        return None
+    usage = _fields(_read_file("/proc/self/status"))
+    room = []
+    for limit, used in ((resource.RLIMIT_AS, "VmSize"), (resource.RLIMIT_DATA, "VmData")):
+        soft, _ = resource.getrlimit(limit)
+        if soft != resource.RLIM_INFINITY and soft >= 0:
+            room.append(soft - usage.get(used, 0))
+    return min(room) if room else None
+
+
+def _cgroup_headroom() -> int | None:
+    """What the process's memory control group and its ancestors leave, ``None`` without a limit."""
+    room = []
+    for version, path in _cgroup_paths():
+        for directory in _ancestors(path, "/sys/fs/cgroup" if version == 2 else "/sys/fs/cgroup/memory"):
+            if version == 2:
+                limit = _number(_read_file(posixpath.join(directory, "memory.max")))
+                current = _number(_read_file(posixpath.join(directory, "memory.current")))
+                if limit is not None:
+                    room.append(limit - (current or 0))
+            else:
+                limit = _number(_read_file(posixpath.join(directory, "memory.limit_in_bytes")))
+                if limit is not None and limit < 2**62:  # v1 writes "no limit" as a huge number
+                    room.append(limit)
+    return min(room) if room else None
+
+
+def _cgroup_paths() -> list[tuple[int, str]]:
+    """``(version, path)`` of this process's memory control groups, from ``/proc/self/cgroup``."""
+    out = []
+    for line in (_read_file("/proc/self/cgroup") or "").splitlines():
+        parts = line.split(":", 2)
+        if len(parts) != 3:
+            continue
+        if parts[0] == "0" and parts[1] == "":
+            out.append((2, parts[2]))
+        elif "memory" in parts[1].split(","):
+            out.append((1, parts[2]))
+    return out or [(2, "/"), (1, "/")]
+
+
+def _ancestors(path: str, mount: str) -> list[str]:
+    """The directory of ``path`` under ``mount`` and every directory above it up to ``mount``."""
+    parts = [p for p in path.split("/") if p and p not in (".", "..")]
+    return [posixpath.join(mount, *parts[:k]) for k in range(len(parts), -1, -1)]
+
+
+def _number(text: str | None) -> int | None:
+    """A cgroup number; ``None`` for ``max`` (no limit) or an unreadable file."""
+    word = (text or "").strip()
+    return int(word) if word.isascii() and word.isdigit() else None
