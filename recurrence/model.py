@@ -100,7 +100,7 @@ class Ring:
         booths = tuple(given)
         for b in booths:
             if isinstance(b, bool) or not isinstance(b, int):
-                raise ModelError(f"booth site {b!r} is not an integer")
+                raise ModelTypeError(f"booth site {_show(b)} is not an integer")
             if not 0 <= b < self.sites:
                 raise ModelError(f"booth site {b} is out of range 0..{self.sites - 1}")
         if len(set(booths)) != len(booths):
