@@ -8,17 +8,31 @@ input (never a traceback).  With ``--json`` every exact number is a string
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
+import re
+import signal
 import sys
-from collections.abc import Callable, Sequence
+import threading
+from collections.abc import Callable, Iterator, Sequence
 from fractions import Fraction
 from typing import Any, NoReturn
 
 from recurrence import __version__
 from recurrence._exact import exact, parse_fraction
+from recurrence._resources import usable_cpus
 from recurrence.claims import CLAIM_NAMES, claim
-from recurrence.model import ModelError, Ring, format_state, parse_state
+from recurrence.model import (
+    MAX_SITES,
+    MAX_T_WAIT,
+    MAX_VMAX,
+    ModelError,
+    Ring,
+    _check_int,
+    format_state,
+    parse_state,
+)
 from recurrence.orbits import analyze_orbit, spacetime_diagram
 from recurrence.patterns import PatternResult, check_pattern, parse_pattern
 from recurrence.report import verdicts_json, verdicts_markdown, verdicts_table
@@ -77,6 +91,9 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code.
 
+    Bad input, an unwritable standard output (a full disk) and Ctrl-C each end
+    in one line on stderr: exit code 2, 2 and 130.
+
     >>> main(["theorem", "--vmax", "2", "--t-wait", "0", "--booth-density", "1/10",
     ...       "--density", "1/2"])
     case (a): t_wait = 0
@@ -89,42 +106,265 @@ def main(argv: Sequence[str] | None = None) -> int:
     at rho = 1/2: regime a2, <V> = 1
     0
     """
-    parser = build_parser()
+    stdout, command = sys.stdout, "recurrence"
+    if stdout is not None:  # None when the command runs with its standard output closed
+        sys.stdout = _GuardedOutput(stdout)
     try:
-        args = parser.parse_args(argv)
-    except SystemExit as exc:  # argparse already printed its one-line message
-        return int(exc.code or 0)
-    handler: Handler = args.handler
-    try:
-        return handler(args)
+        parser = build_parser()
+        try:
+            args = parser.parse_args(argv)
+        except SystemExit as exc:  # argparse already printed its one-line message
+            return int(exc.code or 0)
+        command = f"recurrence {args.command}"
+        handler: Handler = args.handler
+        with _interrupts_here_only():
+            code = handler(args)
+        if sys.stdout is not None:
+            sys.stdout.flush()  # here, not at exit, so that a full disk is reported like any error
+        return code
     except (ModelError, UsageError) as exc:
-        print(f"recurrence {args.command}: error: {exc}", file=sys.stderr)
+        _error(f"{command}: error: {exc}")
         return 2
     except BrokenPipeError:  # output piped into `head` and the like: stop quietly
-        sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - the interpreter closes it at exit
+        _discard(stdout)
         return 0
+    except _OutputError as exc:
+        _discard(stdout)
+        _error(f"{command}: error: cannot write the output: {exc.strerror or exc}")
+        return 2
+    except KeyboardInterrupt:
+        _error(f"{command}: interrupted")
+        return 130
+    finally:
+        sys.stdout = stdout
+
+
+class _OutputError(OSError):
+    """Standard output could not be written (a full disk, a device error)."""
+
+
+class _GuardedOutput:
+    """Standard output whose write errors (other than a closed pipe) become :class:`_OutputError`."""
+
+    def __init__(self, stream: Any) -> None:
+        self._stream = stream
+
+    def write(self, text: str) -> int:
+        try:
+            return int(self._stream.write(text))
+        except BrokenPipeError:
+            raise
+        except OSError as exc:
+            raise _OutputError(exc.errno, exc.strerror) from None
+
+    def flush(self) -> None:
+        try:
+            self._stream.flush()
+        except BrokenPipeError:
+            raise
+        except OSError as exc:
+            raise _OutputError(exc.errno, exc.strerror) from None
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._stream, name)
+
+
+@contextlib.contextmanager
+def _interrupts_here_only() -> Iterator[None]:
+    """Ctrl-C raises KeyboardInterrupt in this process only: worker processes forked meanwhile
+    ignore it (they would each print a traceback) and are ended by this one."""
+    if threading.current_thread() is not threading.main_thread() or \
+            signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+        yield
+        return
+    pid = os.getpid()
+
+    def interrupt(signum: int, frame: Any) -> None:
+        if os.getpid() == pid:
+            raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGINT, interrupt)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _discard(stream: Any) -> None:
+    """Point file descriptor 1 at the null device, so that output still buffered is dropped at exit."""
+    try:
+        fd = stream.fileno()
+    except (AttributeError, OSError, ValueError):  # not a real file: nothing is flushed at exit
+        return
+    null = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(null, fd)
+    os.close(null)
+
+
+def _error(line: str) -> None:
+    with contextlib.suppress(OSError):  # stderr unwritable too: the exit code is all that is left
+        print(line, file=sys.stderr)
 
 
 # --- shared options ----------------------------------------------------------------------------
 
 
-def _int_list(text: str) -> tuple[int, ...]:
+_INTEGER = re.compile(r"\s*[+-]?[0-9]+\s*", re.ASCII)
+
+MAX_SAMPLES = 10**9
+"""The most random states an ensemble or a plot draws per car count."""
+
+MAX_STEPS = 10**12
+"""The largest ``--max-steps``."""
+
+MAX_SEED = 2**64 - 1
+"""The largest random seed."""
+
+MAX_LIST = 1000
+"""The most values a list option (``--scan``, ``--vmax 1-4``, ring sizes) takes."""
+
+MAX_MEMORY = 2**50
+"""The largest ``--max-memory``: 1 PiB."""
+
+MAX_PIXELS = 10**8
+"""The most pixels a figure is drawn with (``--dpi`` times the figure's size in inches, squared)."""
+
+MAX_INPUT = 256 * 2**20
+"""The largest ``--states-file`` read."""
+
+
+def _read_int(text: str, name: str, minimum: int | None, maximum: int) -> int:
+    """An integer in ASCII digits within ``minimum … maximum``, else an argparse error naming ``name``.
+
+    ``minimum=None`` leaves small values to the command, which refuses them with its own message.
+    """
+    if _INTEGER.fullmatch(text) is None:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}")
+    t = text.strip()
+    if len(t.lstrip("+-").lstrip("0")) > 40:  # far out of range, and too long to convert cheaply
+        if not t.startswith("-"):
+            bound = f"at most {maximum}"
+        else:
+            bound = f"at least {minimum}" if minimum is not None else "an integer of at most 40 digits"
+        raise argparse.ArgumentTypeError(f"{name} must be {bound}, got {t[:20]}... ({len(t)} characters)")
     try:
-        return tuple(int(x) for x in text.split(",") if x.strip())
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected comma-separated integers, got {text!r}") from None
+        return _check_int(name, int(t), minimum, maximum)
+    except ModelError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _integer(name: str, minimum: int | None, maximum: int) -> Callable[[str], int]:
+    """An argparse type: one integer within ``minimum … maximum`` (see :func:`_read_int`).
+
+    >>> _integer("vmax", 1, 10)("3")
+    3
+    >>> _integer("vmax", 1, 10)("٣")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: expected an integer, got '٣'
+    """
+    def parse(text: str) -> int:
+        return _read_int(text, name, minimum, maximum)
+
+    parse.__name__ = name
+    return parse
+
+
+def _integers(
+    name: str, minimum: int | None, maximum: int, *, empty: bool = False, most: int = MAX_LIST
+) -> Callable[[str], tuple[int, ...]]:
+    """An argparse type: comma-separated integers within ``minimum … maximum``, at most ``most`` of them.
+
+    ``empty`` allows the empty text (no values); an empty item (``1,,3``) is always an error.
+
+    >>> _integers("booth site", 0, 9)("1,3")
+    (1, 3)
+    >>> _integers("booth site", 0, 9)("1,,3")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: expected comma-separated integers, got '1,,3' (an empty item)
+    """
+    def parse(text: str) -> tuple[int, ...]:
+        if not text.strip():
+            if empty:
+                return ()
+            raise argparse.ArgumentTypeError(f"expected comma-separated integers, got {text!r}")
+        items = text.split(",")
+        if len(items) > most:
+            raise argparse.ArgumentTypeError(f"expected at most {most} values, got {len(items)}")
+        if any(not x.strip() for x in items):
+            raise argparse.ArgumentTypeError(f"expected comma-separated integers, got {text!r} (an empty item)")
+        if any(_INTEGER.fullmatch(x) is None for x in items):
+            raise argparse.ArgumentTypeError(f"expected comma-separated integers, got {text!r}")
+        return tuple(_read_int(x, name, minimum, maximum) for x in items)
+
+    parse.__name__ = name
+    return parse
+
+
+def _jobs(text: str) -> int:
+    """Worker processes: at least 1, at most the processors this process may run on."""
+    cpus = usable_cpus()
+    try:
+        return _read_int(text, "--jobs", 1, cpus)
+    except argparse.ArgumentTypeError as exc:
+        raise argparse.ArgumentTypeError(f"{exc} (this process may use {cpus} processors)") from None
+
+
+def _density(text: str, what: str) -> Fraction:
+    """An exact density in ``(0, 1]`` (:func:`~recurrence._exact.parse_fraction`).
+
+    >>> _density("1/10", "booth density")
+    Fraction(1, 10)
+    >>> _density("0.0", "booth density")
+    Traceback (most recent call last):
+    ...
+    recurrence.model.ModelError: booth density must be in (0, 1], got 0
+    """
+    value = parse_fraction(text, what)
+    if not 0 < value <= 1:
+        raise ModelError(f"{what} must be in (0, 1], got {value}")
+    return value
+
+
+def _fraction(what: str) -> Callable[[str], Fraction]:
+    """An argparse type: :func:`_density`."""
+    def parse(text: str) -> Fraction:
+        try:
+            return _density(text, what)
+        except ModelError as exc:
+            raise argparse.ArgumentTypeError(str(exc)) from None
+
+    parse.__name__ = what
+    return parse
+
+
+def _path(text: str) -> str:
+    """A file name: not empty."""
+    if not text.strip() or "\0" in text:
+        raise argparse.ArgumentTypeError(f"expected a file name, got {text!r}")
+    return text
+
+
+_SITES = _integer("sites", 1, MAX_SITES)
+_CARS = _integer("cars", 0, MAX_SITES)
+_VMAX = _integer("vmax", 1, MAX_VMAX)
+_T_WAIT = _integer("t_wait", 0, MAX_T_WAIT)
+_BOOTHS = _integer("booth count", 1, MAX_SITES)
+_SEED = _integer("seed", 0, MAX_SEED)
+_RING_SIZES = _integers("ring size", 1, MAX_SITES, empty=True)
 
 
 def add_ring_arguments(parser: argparse.ArgumentParser, *, required: bool = True) -> None:
     """Add ``--sites``, ``--booths | --booth-sites``, ``--vmax``, ``--t-wait`` to ``parser``."""
     g = parser.add_argument_group("ring")
-    g.add_argument("--sites", type=int, required=required, metavar="N", help="number of sites N")
+    g.add_argument("--sites", type=_SITES, required=required, metavar="N", help="number of sites N")
     booths = g.add_mutually_exclusive_group(required=required)
-    booths.add_argument("--booths", type=int, metavar="K", help="K uniform booths at k*N/K")
-    booths.add_argument("--booth-sites", type=_int_list, metavar="i,j,...",
-                        help="explicit booth sites")
-    g.add_argument("--vmax", type=int, required=required, metavar="V", help="V_max >= 1")
-    g.add_argument("--t-wait", type=int, required=required, metavar="W", help="t_wait >= 0")
+    booths.add_argument("--booths", type=_BOOTHS, metavar="K", help="K uniform booths at k*N/K")
+    booths.add_argument("--booth-sites", type=_integers("booth site", 0, MAX_SITES - 1, empty=True, most=MAX_SITES),
+                        metavar="i,j,...", help="explicit booth sites (empty: no booths)")
+    g.add_argument("--vmax", type=_VMAX, required=required, metavar="V", help=f"1 <= V_max <= {MAX_VMAX}")
+    g.add_argument("--t-wait", type=_T_WAIT, required=required, metavar="W", help=f"0 <= t_wait <= {MAX_T_WAIT}")
 
 
 def ring_from_args(args: argparse.Namespace) -> Ring:
@@ -189,12 +429,12 @@ def _run_orbit(args: argparse.Namespace) -> int:
 def _add_theorem(sub: Any) -> None:
     p = sub.add_parser("theorem", help="Theorem 1: case, critical densities, exact <V>",
                        description="Evaluate Theorem 1 of the paper exactly.")
-    p.add_argument("--vmax", type=int, required=True, metavar="V")
-    p.add_argument("--t-wait", type=int, required=True, metavar="W")
-    p.add_argument("--booth-density", metavar="P/Q", help="d_booth = 1/L")
-    p.add_argument("--sites", type=int, metavar="N", help="with --booths: d_booth = K/N")
-    p.add_argument("--booths", type=int, metavar="K")
-    p.add_argument("--density", metavar="P/Q", help="evaluate <V> at this density")
+    p.add_argument("--vmax", type=_VMAX, required=True, metavar="V")
+    p.add_argument("--t-wait", type=_T_WAIT, required=True, metavar="W")
+    p.add_argument("--booth-density", type=_fraction("booth density"), metavar="P/Q", help="d_booth = 1/L")
+    p.add_argument("--sites", type=_SITES, metavar="N", help="with --booths: d_booth = K/N")
+    p.add_argument("--booths", type=_BOOTHS, metavar="K")
+    p.add_argument("--density", type=_fraction("density"), metavar="P/Q", help="evaluate <V> at this density")
     p.add_argument("--json", action="store_true")
     p.set_defaults(handler=_run_theorem)
 
@@ -203,7 +443,7 @@ def _booth_density(args: argparse.Namespace) -> Fraction:
     if args.booth_density is not None:
         if args.sites is not None or args.booths is not None:
             raise UsageError("give either --booth-density or --sites with --booths, not both")
-        return parse_fraction(args.booth_density, "booth density")
+        return Fraction(args.booth_density)
     if args.sites is None or args.booths is None:
         raise UsageError("give --booth-density P/Q, or --sites N with --booths K")
     return Ring.uniform(args.sites, args.booths, args.vmax, args.t_wait).booth_density
@@ -213,7 +453,7 @@ def _run_theorem(args: argparse.Namespace) -> int:
     d = _booth_density(args)
     case = theorem_case(args.vmax, args.t_wait, d)
     crit = critical_densities(args.vmax, args.t_wait, d)
-    rho = parse_fraction(args.density, "density") if args.density is not None else None
+    rho: Fraction | None = args.density
     speed = mean_speed(rho, args.vmax, args.t_wait, d) if rho is not None else None
     if args.json:
         data: dict[str, Any] = {"case": case, "critical_densities": {k: exact(v) for k, v in crit.items()}}
@@ -244,14 +484,27 @@ def _case_text(case: str) -> str:
 # --- states ------------------------------------------------------------------------------------
 
 
+_SIZE = re.compile(r"\s*([0-9]{1,15}(?:\.[0-9]{0,15})?|\.[0-9]{1,15})\s*([KMGT]?)(?:I?B)?\s*", re.ASCII | re.IGNORECASE)
+
+
 def _memory(text: str) -> int:
-    """``"3G"``, ``"500M"``, ``"64K"`` or a byte count."""
-    units = {"K": 2**10, "M": 2**20, "G": 2**30, "T": 2**40}
-    t = text.strip().upper().removesuffix("IB").removesuffix("B")
-    try:
-        return int(float(t[:-1]) * units[t[-1]]) if t and t[-1] in units else int(t)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a size like 3G or 500M, got {text!r}") from None
+    """``"3G"``, ``"500M"``, ``"64K"``, ``"1.5GiB"`` or a byte count: above 0, at most 1 PiB.
+
+    >>> _memory("1.5G") == 3 * 2**29, _memory("4096")
+    (True, 4096)
+    >>> _memory("infG")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: expected a size like 3G or 500M, got 'infG'
+    """
+    m = _SIZE.fullmatch(text)
+    if m is None:
+        raise argparse.ArgumentTypeError(f"expected a size like 3G or 500M, got {text!r}")
+    unit = {"": 1, "K": 2**10, "M": 2**20, "G": 2**30, "T": 2**40}[m.group(2).upper()]
+    size = int(Fraction(m.group(1)) * unit)
+    if not 0 < size <= MAX_MEMORY:
+        raise argparse.ArgumentTypeError(f"the size must be above 0 and at most 1024T (1 PiB), got {text!r}")
+    return size
 
 
 def add_resource_arguments(parser: argparse.ArgumentParser) -> None:
@@ -265,10 +518,11 @@ def _add_states(sub: Any) -> None:
     p = sub.add_parser("states", help="the whole state space S(N, n): cascade, attractors, basins",
                        description="Enumerate S(N, n), apply T to all of it and analyse the state graph.")
     add_ring_arguments(p)
-    p.add_argument("--cars", type=int, required=True, metavar="n")
+    p.add_argument("--cars", type=_CARS, required=True, metavar="n")
     add_resource_arguments(p)
-    p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, metavar="J",
-                   help="processes building the successor table (default: the machine's cores)")
+    p.add_argument("--jobs", type=_jobs, default=usable_cpus(), metavar="J",
+                   help="processes building the successor table, at most the processors this process "
+                        "may use (default: all of them)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(handler=_run_states)
 
@@ -337,43 +591,46 @@ def _add_plot(sub: Any) -> None:
         q: argparse.ArgumentParser = figures.add_parser(name, help=help_text, description=help_text)
         q.add_argument("-o", "--output", required=True, metavar="FILE",
                        help="output file: .png, .svg or .pdf")
-        q.add_argument("--dpi", type=int, default=150, help="resolution of a PNG (default 150)")
+        q.add_argument("--dpi", type=_integer("dpi", None, 10_000), default=150,
+                       help=f"resolution of a PNG (default 150; at most {MAX_PIXELS:,} pixels in all)")
         return q
 
     def add_points(q: argparse.ArgumentParser, sites: str, sample_sites: str) -> None:
-        q.add_argument("--sites", type=_int_list, default=_int_list(sites) if sites else None,
+        q.add_argument("--sites", type=_RING_SIZES, default=_RING_SIZES(sites) if sites else None,
                        metavar="N,...",
                        help=f"ring sizes analysed exhaustively: every attractor and the ensemble "
                             f"mean; car counts with more than 10^6 states are sampled instead "
                             f"(default {sites or 'L and 2L, L = 1/d_booth'})")
-        q.add_argument("--sample-sites", type=_int_list, default=_int_list(sample_sites),
+        q.add_argument("--sample-sites", type=_RING_SIZES, default=_RING_SIZES(sample_sites),
                        metavar="N,...", help=f"ring sizes sampled with random states "
                                              f"(default {sample_sites or 'none'})")
-        q.add_argument("--samples", type=int, default=3, metavar="M",
+        q.add_argument("--samples", type=_integer("samples", None, MAX_SAMPLES), default=3, metavar="M",
                        help="random states per car count on sampled rings (default 3)")
-        q.add_argument("--seed", type=int, default=0)
+        q.add_argument("--seed", type=_SEED, default=0)
 
     q = add("fig1", "the paper's Fig. 1: <V> against rho in its three cases, with exact ring points "
                     "(about 15 s with the defaults; the README's docs/fig1.png)")
     add_points(q, "10,20", "50")
     q = add("diagram", "fundamental diagram <V>(rho) and J(rho) of Theorem 1 with exact ring points")
-    q.add_argument("--vmax", type=int, required=True, metavar="V")
-    q.add_argument("--t-wait", type=int, required=True, metavar="W")
+    q.add_argument("--vmax", type=_VMAX, required=True, metavar="V")
+    q.add_argument("--t-wait", type=_T_WAIT, required=True, metavar="W")
     q.add_argument("--booth-density", required=True, metavar="P/Q", help="d_booth = 1/L")
     q.add_argument("--quantity", choices=("both", "speed", "flux"), default="both")
     add_points(q, "", "")
     q = add("spacetime", "space-time diagram of the orbit of one state")
     add_ring_arguments(q)
     q.add_argument("--state", required=True, help="the initial state in text notation")
-    q.add_argument("--periods", type=int, default=2, help="periods of the cycle shown (default 2)")
+    q.add_argument("--periods", type=_integer("periods", None, 10**6), default=2,
+                   help="periods of the cycle shown (default 2)")
     q = add("cascade", "the image cascade |T^k(S)| against k, one line per car count")
     add_ring_arguments(q)
-    q.add_argument("--cars", type=_int_list, metavar="n,...", help="car counts (default 1..N-1)")
+    q.add_argument("--cars", type=_integers("cars", 0, MAX_SITES), metavar="n,...",
+                   help="car counts (default 1..N-1)")
     q = add("basins", "the state graph of a tiny ring: attractor cycles, transient trees, "
                       "Garden-of-Eden leaves")
     add_ring_arguments(q)
-    q.add_argument("--cars", type=int, required=True, metavar="n")
-    q.add_argument("--part", default="all", help="all, recurrent, or an attractor index")
+    q.add_argument("--cars", type=_CARS, required=True, metavar="n")
+    q.add_argument("--part", type=_part, default="all", help="all, recurrent, or an attractor index")
     q.add_argument("--labels", action=argparse.BooleanOptionalAction, default=None,
                    help="write state labels (default: for at most 30 states)")
     p.set_defaults(handler=_run_plot)
@@ -398,7 +655,7 @@ def _run_plot(args: argparse.Namespace) -> int:
         fig = plots.figure1(sites=args.sites, sample_sites=args.sample_sites,
                             samples=args.samples, seed=args.seed)
     elif args.figure == "diagram":
-        d = parse_fraction(args.booth_density, "booth density")
+        d = _density(args.booth_density, "booth density")
         points: list[plots.RingPoint] = []
         for n_sites in args.sites if args.sites is not None else (d.denominator, 2 * d.denominator):
             points += plots.ring_points(plots.uniform_ring(n_sites, d, args.vmax, args.t_wait),
@@ -417,14 +674,32 @@ def _run_plot(args: argparse.Namespace) -> int:
         fig = plots.image_cascade([analyze_state_space(ring, n) for n in cars])
     else:
         ring = ring_from_args(args)
-        part: str | int = int(args.part) if args.part.isdigit() else args.part
+        part: str | int = args.part
         fig = plots.basins(ring, args.cars, part=part, labels=args.labels)
+    _check_pixels(fig, args.dpi)
     try:
         fig.savefig(args.output, format=suffix, dpi=args.dpi)
     except OSError as exc:
         raise UsageError(f"cannot write {args.output}: {exc.strerror or exc}") from None
     print(f"wrote {args.output}")
     return 0
+
+
+def _part(text: str) -> str | int:
+    """``all``, ``recurrent`` or an attractor index (ASCII digits)."""
+    if text in ("all", "recurrent"):
+        return text
+    if _INTEGER.fullmatch(text) is None:
+        raise argparse.ArgumentTypeError(f"expected all, recurrent or an attractor index, got {text!r}")
+    return _read_int(text, "attractor index", 0, 10**9)
+
+
+def _check_pixels(fig: Any, dpi: int) -> None:
+    """Refuse to draw ``fig`` at ``dpi`` with more than :data:`MAX_PIXELS` pixels."""
+    width, height = (round(float(x) * dpi) for x in fig.get_size_inches())
+    if width * height > MAX_PIXELS:
+        raise UsageError(f"--dpi {dpi} would draw {width:,} x {height:,} pixels, more than {MAX_PIXELS:,}; "
+                         f"use a smaller --dpi")
 
 
 # --- ensemble ----------------------------------------------------------------------------------
@@ -436,18 +711,20 @@ def _add_ensemble(sub: Any) -> None:
                                    "report the attractor speeds, mu and lambda beside Theorem 1.")
     add_ring_arguments(p)
     cars = p.add_mutually_exclusive_group(required=True)
-    cars.add_argument("--cars", type=int, metavar="n", help="number of cars")
-    cars.add_argument("--density", metavar="P/Q", help="density rho; rho*N must be an integer")
-    cars.add_argument("--states-file", metavar="PATH", help="initial states, one per line")
-    p.add_argument("--samples", type=int, default=16, metavar="K", help="random states (default 16)")
-    p.add_argument("--seed", type=int, default=0, metavar="S", help="random seed (default 0)")
+    cars.add_argument("--cars", type=_CARS, metavar="n", help="number of cars")
+    cars.add_argument("--density", type=_fraction("density"), metavar="P/Q",
+                      help="density rho; rho*N must be an integer")
+    cars.add_argument("--states-file", type=_path, metavar="PATH", help="initial states, one per line")
+    p.add_argument("--samples", type=_integer("samples", None, MAX_SAMPLES), default=16, metavar="K",
+                   help="random states (default 16)")
+    p.add_argument("--seed", type=_SEED, default=0, metavar="S", help="random seed (default 0)")
     p.add_argument("--weighting", choices=("state", "placement"), default="state",
                    help="uniform over S(N, n) (default) or uniform placements with uniform waits")
-    p.add_argument("--max-steps", type=int, default=10**6, metavar="M",
+    p.add_argument("--max-steps", type=_integer("max steps", None, MAX_STEPS), default=10**6, metavar="M",
                    help="rows not closed within M steps are reported open (default 10^6)")
-    p.add_argument("--scan", type=_int_list, metavar="N1,N2,...",
+    p.add_argument("--scan", type=_integers("ring size", 1, MAX_SITES), metavar="N1,N2,...",
                    help="finite-size scan: these ring sizes at the ring's d_booth and the density")
-    p.add_argument("--witnesses", type=int, default=3, metavar="W",
+    p.add_argument("--witnesses", type=_integer("witnesses", None, 10**6), default=3, metavar="W",
                    help="show up to W open or disagreeing rows with their states (default 3)")
     add_resource_arguments(p)
     p.add_argument("--json", action="store_true")
@@ -490,50 +767,81 @@ def _ensemble_density(args: argparse.Namespace) -> Fraction:
         if not 0 <= args.cars <= args.sites:
             raise UsageError(f"--cars must be between 0 and the {args.sites} sites, got {args.cars}")
         return Fraction(args.cars, args.sites)
-    rho = parse_fraction(args.density, "density")
+    rho = Fraction(args.density)
     if not 0 <= rho <= 1 or (rho * args.sites).denominator != 1:
         raise UsageError(f"density {rho} does not give a whole number of cars on {args.sites} sites")
     return rho
 
 
 def _read_text(path: str) -> str:
+    """The UTF-8 text of ``path``, at most :data:`MAX_INPUT` characters."""
     try:
         with open(path, encoding="utf-8") as f:
-            return f.read()
+            text = f.read(MAX_INPUT + 1)
     except OSError as exc:
         raise UsageError(f"cannot read {path}: {exc.strerror or exc}") from None
+    except UnicodeDecodeError as exc:
+        raise UsageError(f"cannot read {path}: not UTF-8 text (byte 0x{exc.object[exc.start]:02x} "
+                         f"at offset {exc.start} of a block)") from None
+    if len(text) > MAX_INPUT:
+        raise UsageError(f"cannot read {path}: longer than {MAX_INPUT // 2**20} MiB")
+    return text
 
 
 # --- verify ------------------------------------------------------------------------------------
 
 
-def _range_list(text: str) -> tuple[int, ...]:
-    """``"1-4"``, ``"0,2,3"`` or a mix: the integers given."""
-    out: list[int] = []
-    try:
+def _range_list(name: str, minimum: int | None, maximum: int) -> Callable[[str], tuple[int, ...]]:
+    """An argparse type: ``"1-4"``, ``"0,2,3"`` or a mix, each within ``minimum … maximum``, at most
+    :data:`MAX_LIST` values in all.
+
+    >>> _range_list("vmax", 1, 10)("1-3,7")
+    (1, 2, 3, 7)
+    >>> _range_list("vmax", 1, 10**6)("1-1000000")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: expected at most 1000 values of vmax, got 1000000
+    """
+    def parse(text: str) -> tuple[int, ...]:
+        spans = []
         for part in text.split(","):
-            lo, _, hi = part.strip().partition("-")
-            out.extend(range(int(lo), int(hi) + 1) if hi else [int(lo)])
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected integers like 1-4 or 0,2,3, got {text!r}") from None
-    return tuple(sorted(set(out)))
+            lo, dash, hi = part.strip().partition("-")
+            if _INTEGER.fullmatch(lo) is None or (dash and _INTEGER.fullmatch(hi) is None):
+                raise argparse.ArgumentTypeError(f"expected integers like 1-4 or 0,2,3, got {text!r}")
+            first = _read_int(lo, name, minimum, maximum)
+            last = _read_int(hi, name, minimum, maximum) if dash else first
+            if last < first:
+                raise argparse.ArgumentTypeError(f"expected integers like 1-4 or 0,2,3, got {text!r} "
+                                                 f"(the range {part.strip()} is empty)")
+            spans.append((first, last))
+        count = sum(last - first + 1 for first, last in spans)
+        if count > MAX_LIST:
+            raise argparse.ArgumentTypeError(f"expected at most {MAX_LIST} values of {name}, got {count}")
+        return tuple(sorted({x for first, last in spans for x in range(first, last + 1)}))
+
+    parse.__name__ = name
+    return parse
 
 
 def _add_verify(sub: Any) -> None:
     p = sub.add_parser("verify", help="check every claim of the paper over a grid of rings, with witnesses",
                        description="Check Theorem 1 and every lemma and proposition of the paper on every "
                                    "ring of a grid; exit 0 when all hold, 1 when any fails.")
-    p.add_argument("--max-sites", type=int, default=None, metavar="N", help="largest ring (default 12)")
-    p.add_argument("--min-sites", type=int, default=1, metavar="N")
-    p.add_argument("--vmax", type=_range_list, default=(1, 2, 3, 4), metavar="LIST", help="default 1-4")
-    p.add_argument("--t-wait", type=_range_list, default=(0, 1, 2, 3), metavar="LIST", help="default 0-3")
-    p.add_argument("--max-states", type=int, default=None, metavar="M",
+    p.add_argument("--max-sites", type=_integer("max sites", None, MAX_SITES), default=None, metavar="N",
+                   help="largest ring (default 12)")
+    p.add_argument("--min-sites", type=_integer("min sites", None, MAX_SITES), default=1, metavar="N")
+    p.add_argument("--vmax", type=_range_list("vmax", None, MAX_VMAX), default=(1, 2, 3, 4), metavar="LIST",
+                   help="default 1-4")
+    p.add_argument("--t-wait", type=_range_list("t_wait", None, MAX_T_WAIT), default=(0, 1, 2, 3), metavar="LIST",
+                   help="default 0-3")
+    p.add_argument("--max-states", type=_integer("max states", None, 2**62), default=None, metavar="M",
                    help="skip sectors S(N, n) larger than this (default 250000)")
     p.add_argument("--quick", action="store_true", help="a grid of seconds: N <= 7, sectors <= 20000 states")
     p.add_argument("--claims", metavar="NAMES", help="comma-separated claim names (default: all)")
-    p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, metavar="J", help="worker processes")
+    p.add_argument("--jobs", type=_jobs, default=usable_cpus(), metavar="J",
+                   help="worker processes, at most the processors this process may use (default: all)")
     p.add_argument("--scheduler", metavar="ADDRESS", help="run the rings on this Dask scheduler")
-    p.add_argument("--store", metavar="FILE", help=f"results database (default {default_store_path()})")
+    p.add_argument("--store", type=_path, metavar="FILE", help=f"results database (default {default_store_path()})")
     p.add_argument("--from-store", action="store_true", help="report stored results, compute nothing")
     p.add_argument("--report", metavar="FILE", help="also write the verdicts as Markdown")
     p.add_argument("--json", action="store_true")
@@ -589,7 +897,7 @@ def _add_pattern(sub: Any) -> None:
                                    "T^k(S), or that it survives into the recurrent states, with a witness.")
     add_ring_arguments(p)
     p.add_argument("--pattern", required=True, help="e.g. '[1]01' (see recurrence.patterns)")
-    p.add_argument("--cars", type=int, metavar="n", help="one car count (default: every 1..N)")
+    p.add_argument("--cars", type=_CARS, metavar="n", help="one car count (default: every 1..N)")
     add_resource_arguments(p)
     p.add_argument("--diagram", action="store_true", help="print each witness's orbit")
     p.add_argument("--json", action="store_true")
@@ -598,7 +906,7 @@ def _add_pattern(sub: Any) -> None:
 
 def _run_pattern(args: argparse.Namespace) -> int:
     ring = ring_from_args(args)
-    pattern = parse_pattern(args.pattern)
+    pattern = parse_pattern(args.pattern, ring)
     counts = [args.cars] if args.cars is not None else list(range(1, ring.sites + 1))
     rows = []
     for n in counts:
