@@ -49,6 +49,13 @@ from recurrence.theorem import (
 from recurrence.verify import ENGINE_VERSION, Grid, run_sweep, verdicts
 
 __all__ = [
+    "MAX_INPUT",
+    "MAX_LIST",
+    "MAX_MEMORY",
+    "MAX_PIXELS",
+    "MAX_SAMPLES",
+    "MAX_SEED",
+    "MAX_STEPS",
     "UsageError",
     "add_resource_arguments",
     "add_ring_arguments",
