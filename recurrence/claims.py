@@ -209,10 +209,12 @@ def _expected(sec: Sector) -> Fraction:
 
 def _check_theorem1(sec: Sector) -> Witness | None:
     want = _expected(sec)
-    for i, a in enumerate(sec.explored.attractors()):
-        if a.mean_speed != want:
-            return Witness(sec.ring, sec.cars, a.state, f"attractor {i} (period {a.period}, basin "
-                           f"{a.basin_size}) has <V> = {a.mean_speed}; Theorem 1 gives {want}", a.state)
+    for i, speed in enumerate(sec.mean_speeds):
+        if speed != want:
+            period = int(sec.periods[i])
+            what = (f"attractor {i} (period {period}, basin {sec.attractors()[i].basin_size})"
+                    if sec.exploration is not None else f"the attractor of this state (period {period})")
+            return sec.witness(int(sec.cycle_starts[i]), f"{what} has <V> = {speed}; Theorem 1 gives {want}")
     return None
 
 
@@ -246,6 +248,7 @@ def _alternatives(ring: Ring, limit: int = 3) -> list[tuple[int, ...]]:
 
 
 def _check_arrangement(sec: Sector) -> Witness | None:
+    sec.explored  # noqa: B018 - it explores whole state spaces of other booth sets: asked only where ours is
     want, r = _expected(sec), sec.ring
     for booths in _alternatives(r):
         other = Ring(r.sites, booths, r.vmax, r.t_wait)
@@ -279,7 +282,40 @@ def _check_lemma2(sec: Sector) -> Witness | None:
     return None if col is None else _blocker_note(sec, bad, col, "is in a cluster on no booth site")
 
 
+def _key_step_sites(ring: Ring, occupied: BoolArray, wait: npt.NDArray[Any]) -> BoolArray:
+    """Per site ``x`` of each state (site-major), whether pattern ``[1]01`` is anchored at ``x``:
+    a ready car on booth ``x``, site ``x+1`` empty, a car on ``x+2``."""
+    booth = booth_mask(ring)[:, None]
+    hit: BoolArray = (booth & occupied & (wait == 0) & ~np.roll(occupied, -1, axis=0)
+                      & np.roll(occupied, -2, axis=0))
+    return hit
+
+
+def _key_step_note(ring: Ring, x: int, where: str) -> str:
+    n = ring.sites
+    return (f"pattern {LEMMA2_KEY_STEP} occurs in {where}: the ready car on booth site {x} has site "
+            f"{(x + 1) % n} empty and the car at site {(x + 2) % n} two sites in front")
+
+
+def _check_key_step_known(sec: Sector) -> Witness | None:
+    """The key step on the states known to lie in ``T²(S)``: the recurrent ones, then the second images."""
+    hit = _key_step_sites(sec.ring, sec.occupied, sec.wait)
+    col = _first_column(hit)
+    if col is not None:
+        return sec.witness(col, _key_step_note(sec.ring, _first_site(hit, col), "a recurrent state"))
+    images = sec.second_images
+    assert images is not None
+    hit = _key_step_sites(sec.ring, images.occupied, images.wait)
+    col = _first_column(hit)
+    if col is None:
+        return None
+    note = _key_step_note(sec.ring, _first_site(hit, col), "T^2(S), as the second image of the start state")
+    return sec.witness(images.state(col), note, images.start(col))
+
+
 def _check_lemma2_key_step(sec: Sector) -> Witness | None:
+    if sec.exploration is None and sec.second_images is not None:
+        return _check_key_step_known(sec)
     r = check_pattern(sec.explored, LEMMA2_KEY_STEP)
     if r.absent_from is not None and r.absent_from <= 2:
         return None

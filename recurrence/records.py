@@ -140,13 +140,21 @@ class Witness:
 class Outcome:
     """One claim on one case: ``"ok"`` (checked, held), ``"failed"`` (with its witness) or ``"skipped"``.
 
+    A sampled case (:mod:`recurrence.sampled`) also counts the distinct
+    attractors and the states it examined, and says why it was skipped.
+
     >>> Outcome.from_json(Outcome(4, "skipped").to_json())
-    Outcome(cars=4, status='skipped', witness=None)
+    Outcome(cars=4, status='skipped', witness=None, attractors=None, states=None, reason=None)
+    >>> Outcome.from_json(Outcome(4, "ok", attractors=3, states=40).to_json()).states
+    40
     """
 
     cars: int | None
     status: Status
     witness: Witness | None = None
+    attractors: int | None = None
+    states: int | None = None
+    reason: str | None = None
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
@@ -155,17 +163,25 @@ class Outcome:
             raise RecordError("an outcome has a witness exactly when it failed")
 
     def to_json(self) -> dict[str, Any]:
-        return {"cars": self.cars, "status": self.status,
-                "witness": None if self.witness is None else self.witness.to_json()}
+        out = {"cars": self.cars, "status": self.status,
+               "witness": None if self.witness is None else self.witness.to_json()}
+        extra = {"attractors": self.attractors, "states": self.states, "reason": self.reason}
+        return {**out, **{k: v for k, v in extra.items() if v is not None}}
 
     @classmethod
     def from_json(cls, data: object) -> Outcome:
         d = _mapping(data, "an outcome record")
         cars = d.get("cars")
-        if cars is not None and (isinstance(cars, bool) or not isinstance(cars, int)):
-            raise RecordError("an outcome's 'cars' must be an integer or null")
+        for what in ("cars", "attractors", "states"):
+            value = d.get(what)
+            if value is not None and (isinstance(value, bool) or not isinstance(value, int)):
+                raise RecordError(f"an outcome's {what!r} must be an integer or null")
+        reason = d.get("reason")
+        if reason is not None and not isinstance(reason, str):
+            raise RecordError("an outcome's 'reason' must be a string or null")
         w = d.get("witness")
-        return cls(cars, d.get("status"), None if w is None else Witness.from_json(w))  # type: ignore[arg-type]
+        return cls(cars, d.get("status"), None if w is None else Witness.from_json(w),  # type: ignore[arg-type]
+                   d.get("attractors"), d.get("states"), reason)
 
 
 @dataclass(frozen=True)

@@ -32,7 +32,7 @@ from recurrence.model import EMPTY, ModelError, Ring, State
 from recurrence.records import Witness
 from recurrence.statespace import Attractor, Exploration
 
-__all__ = ["Sector"]
+__all__ = ["SecondImages", "Sector", "StateSpaceNeeded"]
 
 BoolArray = npt.NDArray[np.bool_]
 IntArray = npt.NDArray[np.int64]
@@ -41,6 +41,70 @@ IntArray = npt.NDArray[np.int64]
 def _frozen(a: npt.NDArray[Any]) -> npt.NDArray[Any]:
     a.flags.writeable = False
     return a
+
+
+class StateSpaceNeeded(ModelError):
+    """A claim asked for the whole state space of a sector built from given cycles."""
+
+
+def _state_of(occupied: BoolArray, wait: npt.NDArray[Any], column: int) -> State:
+    occ, w = occupied[:, column].tolist(), wait[:, column].tolist()
+    return State(tuple(int(c) if o else EMPTY for o, c in zip(occ, w, strict=True)))
+
+
+@dataclass(frozen=True, eq=False)
+class SecondImages:
+    """States known to lie in ``T²(S)`` without being known recurrent: ``T²(x0)`` of given ``x0``.
+
+    Column ``p`` of ``occupied``/``wait`` is ``T²`` of column ``p`` of
+    ``start_occupied``/``start_wait`` (all site-major, shape ``(N, M)``).
+
+    Examples
+    --------
+    >>> from recurrence.model import parse_state, step
+    >>> ring = Ring.uniform(5, 1, vmax=2, t_wait=1)
+    >>> x0 = parse_state(ring, "[0]1100")
+    >>> img = SecondImages.of(ring, [x0])
+    >>> img.state(0) == step(ring, step(ring, x0).state).state, img.start(0) == x0
+    (True, True)
+    """
+
+    occupied: BoolArray
+    wait: npt.NDArray[np.integer[Any]]
+    start_occupied: BoolArray
+    start_wait: npt.NDArray[np.integer[Any]]
+
+    def __post_init__(self) -> None:
+        for a in (self.occupied, self.wait, self.start_occupied, self.start_wait):
+            _frozen(a)
+
+    @classmethod
+    def of(cls, ring: Ring, starts: list[State]) -> SecondImages:
+        """``T²`` of each given state, by the reference step (small examples and tests)."""
+        from recurrence.model import step
+
+        images = [step(ring, step(ring, s).state).state for s in starts]
+        return cls(*_site_major(ring, images), *_site_major(ring, starts))
+
+    @property
+    def size(self) -> int:
+        """The number of states ``M``."""
+        return int(self.occupied.shape[1])
+
+    def state(self, column: int) -> State:
+        """``T²`` of the start in ``column``."""
+        return _state_of(self.occupied, self.wait, column)
+
+    def start(self, column: int) -> State:
+        """The state whose second image is in ``column``."""
+        return _state_of(self.start_occupied, self.start_wait, column)
+
+
+def _site_major(ring: Ring, states: list[State]) -> tuple[BoolArray, IntArray]:
+    occ = np.array([[c != EMPTY for c in s.cells] for s in states], dtype=np.bool_).T
+    wait = np.array([[max(c, 0) for c in s.cells] for s in states], dtype=np.int64).T
+    return (np.ascontiguousarray(occ.reshape(ring.sites, -1)),
+            np.ascontiguousarray(wait.reshape(ring.sites, -1)))
 
 
 @dataclass(frozen=True, eq=False)
@@ -63,6 +127,10 @@ class Sector:
     exploration : Exploration or None
         The whole state space, when the sector was built from it (needed by
         claims about ``T^k(S)`` or basins).
+    second_images : SecondImages or None
+        States known to lie in ``T²(S)`` besides the recurrent ones (a sampled
+        sector: the second images of its sampled initial states), for claims
+        about ``T²(S)`` when there is no exploration.
 
     Examples
     --------
@@ -82,6 +150,7 @@ class Sector:
     cycle_starts: IntArray
     periods: IntArray
     exploration: Exploration | None = None
+    second_images: SecondImages | None = None
 
     def __post_init__(self) -> None:
         for a in (self.occupied, self.wait, self.cycle_starts, self.periods):
@@ -96,17 +165,16 @@ class Sector:
                    np.array(g.periods, dtype=np.int64), e)
 
     @classmethod
-    def from_cycles(cls, ring: Ring, cycles: list[list[State]]) -> Sector:
-        """A sector holding just the given cycles (each a list of states in orbit order)."""
+    def from_cycles(cls, ring: Ring, cycles: list[list[State]], second_images: SecondImages | None = None) -> Sector:
+        """A sector holding just the given cycles (each a list of states in orbit order), and optionally
+        further states known to lie in ``T²(S)``."""
         states = [s for c in cycles for s in c]
         if not states:
             raise ModelError("a sector needs at least one cycle of at least one state")
-        occ = np.array([[c != EMPTY for c in s.cells] for s in states], dtype=np.bool_).T
-        wait = np.array([[max(c, 0) for c in s.cells] for s in states], dtype=np.int64).T
         periods = np.array([len(c) for c in cycles], dtype=np.int64)
         starts = np.concatenate(([0], np.cumsum(periods)[:-1])).astype(np.int64)
-        return cls(ring, states[0].n_cars, np.ascontiguousarray(occ.reshape(ring.sites, -1)),
-                   np.ascontiguousarray(wait.reshape(ring.sites, -1)), starts, periods)
+        return cls(ring, states[0].n_cars, *_site_major(ring, states), starts, periods,
+                   second_images=second_images)
 
     # --- the states ----------------------------------------------------------------------------
 
@@ -122,8 +190,7 @@ class Sector:
 
     def state(self, column: int) -> State:
         """The recurrent state in ``column``."""
-        occ, wait = self.occupied, self.wait
-        return State(tuple(int(wait[x, column]) if occ[x, column] else EMPTY for x in range(self.ring.sites)))
+        return _state_of(self.occupied, self.wait, column)
 
     def states(self) -> Iterator[State]:
         """Every recurrent state, cycle after cycle, each cycle in orbit order."""
@@ -138,7 +205,7 @@ class Sector:
     def explored(self) -> Exploration:
         """The whole state space; an error for a sector built from given cycles."""
         if self.exploration is None:
-            raise ModelError("this claim needs the whole state space, not just given cycles")
+            raise StateSpaceNeeded("this claim needs the whole state space, not just given cycles")
         return self.exploration
 
     def attractors(self) -> tuple[Attractor, ...]:
