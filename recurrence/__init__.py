@@ -8,6 +8,8 @@ The public API, re-exported lazily from the modules that define it (importing
 - :mod:`recurrence.theorem`: Theorem 1 of the paper, exactly and symbolically;
 - :mod:`recurrence.claims`, :mod:`recurrence.sector`, :mod:`recurrence.sweep`: claims as predicates on
   recurrent states, checked over grids of rings with verdicts and witnesses (:func:`verify`);
+- :mod:`recurrence.sampled`: the same claims on the attractors reached from random states of large rings
+  (:func:`verify_sampled`);
 - :mod:`recurrence.ensemble`: batched exact orbits of many states of large rings, finite-size scans.
 """
 
@@ -29,6 +31,7 @@ _EXPORTS: dict[str, str] = {
     "Sector": "recurrence.sector",
     **dict.fromkeys(["Grid", "Verdict", "Verdicts", "verify"], "recurrence.sweep"),
     "ResultStore": "recurrence.store",
+    **dict.fromkeys(["SampledGrid", "verify_sampled"], "recurrence.sampled"),
     **dict.fromkeys(["EnsembleResult", "RowOrbit", "batch_orbits", "batch_step", "finite_size_scan",
                      "random_ensemble", "random_states", "states_ensemble"], "recurrence.ensemble"),
 }
@@ -47,6 +50,7 @@ __all__ = [
     "Ring",
     "RingResult",
     "RowOrbit",
+    "SampledGrid",
     "Sector",
     "State",
     "StepResult",
@@ -76,6 +80,7 @@ __all__ = [
     "symbolic_mean_speed",
     "theorem_case",
     "verify",
+    "verify_sampled",
 ]
 
 
@@ -107,6 +112,7 @@ if TYPE_CHECKING:
     from recurrence.model import EMPTY, ModelError, Ring, State, StepResult, format_state, parse_state, step
     from recurrence.orbits import Orbit, analyze_orbit, brent, floyd, spacetime_diagram
     from recurrence.records import Outcome, RingResult, Witness
+    from recurrence.sampled import SampledGrid, verify_sampled
     from recurrence.sector import Sector
     from recurrence.store import ResultStore
     from recurrence.sweep import Grid, Verdict, Verdicts, verify

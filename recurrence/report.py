@@ -2,12 +2,20 @@
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
+from typing import Any
+
 from recurrence.records import Witness
-from recurrence.sweep import GROUPS, Grid, Tally, Verdict, Verdicts, witness_diagram
+from recurrence.sweep import DIAGRAM_SITES, GROUPS, Grid, Tally, Verdict, Verdicts, witness_diagram
 
-__all__ = ["verdicts_markdown", "verdicts_table"]
+__all__ = ["FOLD", "sampled_markdown", "sampled_table", "verdicts_markdown", "verdicts_table", "witness_file"]
 
-_WORD = {"held": "held", "failed": "FAILS", "unchecked": "UNCHECKED"}
+_WORD = {"held": "held", "failed": "FAILS", "unchecked": "UNCHECKED", "refuted": "REFUTED",
+         "no counterexample": "no counterexample"}
+
+FOLD = 100
+"""States longer than this many characters are folded (or written to a file) in the sampled table."""
 
 
 def _cell(t: Tally) -> str:
@@ -23,6 +31,74 @@ def _witness_line(w: Witness) -> str:
     return f"N = {r.sites}, booths {list(r.booths)}, V_max = {r.vmax}, t_wait = {r.t_wait}{cars}{state}"
 
 
+def _ring_words(w: Witness) -> str:
+    r, k = w.ring, len(w.ring.booths)
+    booths = str(list(r.booths)) if k <= 12 else f"K = {k} (sites 0, {r.booths[1]}, ..., {r.booths[-1]})"
+    cars = "" if w.cars is None else f", n = {w.cars}"
+    return f"N = {r.sites}, booths {booths}, V_max = {r.vmax}, t_wait = {r.t_wait}{cars}"
+
+
+def witness_file(w: Witness, claim: str, directory: str | os.PathLike[str], *, start: bool = False) -> Path:
+    """Write a witness's state (or its ``start``) to a file ``recurrence orbit --state-file`` reads back.
+
+    The file holds the state in text notation, with ``#`` comment lines naming
+    the claim, the ring and the note.
+
+    >>> import tempfile
+    >>> from recurrence.model import Ring, parse_state
+    >>> ring = Ring.uniform(5, 1, vmax=2, t_wait=1)
+    >>> path = witness_file(Witness(ring, 3, parse_state(ring, "[1]0101"), "blocked"), "lemma2", tempfile.mkdtemp())
+    >>> path.name, path.read_text().splitlines()[-1]
+    ('lemma2-N5-K1-V2-t1-n3.txt', '[1]0101')
+    """
+    r = w.ring
+    which = w.start if start else w.state
+    assert which is not None
+    name = f"{claim}-N{r.sites}-K{len(r.booths)}-V{r.vmax}-t{r.t_wait}-n{w.cars}{'-start' if start else ''}.txt"
+    path = Path(directory) / name
+    path.parent.mkdir(parents=True, exist_ok=True)
+    text = Witness(r, w.cars, which, w.note).to_json()["state"]
+    what = "the start of the orbit of the witness" if start else "the witness"
+    path.write_text(f"# {claim}: {what}; {_ring_words(w)}\n# {w.note}\n{text}\n", encoding="utf-8")
+    return path
+
+
+def _replay(w: Witness, source: str) -> str:
+    r = w.ring
+    booths = f"--booths {len(r.booths)}" if r.is_uniform and (not r.booths or r.booths[0] == 0) \
+        else "--booth-sites " + ",".join(map(str, r.booths))
+    return f"recurrence orbit --sites {r.sites} {booths} --vmax {r.vmax} --t-wait {r.t_wait} {source}"
+
+
+def _fold(text: str, indent: str) -> list[str]:
+    return [indent + text[i:i + FOLD] for i in range(0, len(text), FOLD)]
+
+
+def _sampled_witness(name: str, g: str, w: Witness, witness_dir: str | os.PathLike[str] | None) -> list[str]:
+    """The lines of one sampled witness: the ring, the state (inline, folded or in a file), the note, a replay."""
+    data = w.to_json()
+    state, start = data["state"], data["start"]
+    lines = [f"  smallest witness, {g}: {_ring_words(w)}" + (f": {state}" if len(state) <= FOLD else "")]
+    pairs = [("state", state, False)] + ([("start", start, True)] if start != state else [])
+    sources = []
+    for what, text, is_start in pairs:
+        if len(text) <= FOLD:
+            sources.append(f'--state "{text}"')
+            if is_start:
+                lines.append(f"    its orbit from: {text}")
+        elif witness_dir is not None:
+            path = witness_file(w, name, witness_dir, start=is_start)
+            sources.append(f"--state-file {path}")
+            lines.append(f"    {what} ({len(w.state.cells) if w.state else 0} sites) written to {path}")
+        else:
+            lines.append(f"    {what}, folded every {FOLD} characters:")
+            lines.extend(_fold(text, "      "))
+    lines.append(f"    {w.note}")
+    if sources:
+        lines.append(f"    replay: {_replay(w, sources[-1])}")
+    return lines
+
+
 def _grid_lines(grid: Grid) -> list[str]:
     return [f"grid: N = {grid.min_sites}..{grid.max_sites}, every K | N, V_max {list(grid.vmax)}, "
             f"t_wait {list(grid.t_wait)}, n = 1..N, sectors above {grid.max_states:,} states skipped",
@@ -33,7 +109,8 @@ def _upto(v: Verdict) -> str:
     return f"N = {v.total.largest_failing_sites}" if v.status == "failed" else ""
 
 
-def verdicts_table(verdicts: Verdicts, *, diagrams: bool = True) -> str:
+def verdicts_table(verdicts: Verdicts, *, diagrams: bool = True,
+                   witness_dir: str | os.PathLike[str] | None = None) -> str:
     """The terminal table: one row per claim, failures as ``failed/checked`` overall and per group,
     then each unchecked claim with the reason and each failed claim with its smallest witnesses.
 
@@ -45,7 +122,12 @@ def verdicts_table(verdicts: Verdicts, *, diagrams: bool = True) -> str:
     prop2              -          -          -          -          -        UNCHECKED
     <BLANKLINE>
     prop2 unchecked: no case of the grid meets its hypothesis (pieces c2 and c3)
+
+    A sampled sweep's table (:func:`sampled_table`) is returned for sampled verdicts.
     """
+    if verdicts.mode == "sampled":
+        return sampled_table(verdicts, diagrams=diagrams, witness_dir=witness_dir)
+    assert isinstance(verdicts.grid, Grid)
     head = (f"{'claim':<18} {'all':<10} " + " ".join(f"{g:<10}" for g in GROUPS)
             + f" {'skipped':<8} {'verdict':<9} fails up to")
     lines = [*_grid_lines(verdicts.grid), head]
@@ -79,6 +161,8 @@ def verdicts_markdown(verdicts: Verdicts) -> str:
     >>> print(verdicts_markdown(verify(Grid(max_sites=4, vmax=(2,), t_wait=(0,)), ["lemma3"])).splitlines()[8])
     | `lemma3` | 1/23 | 1/10 | ok 6 | ok 7 | 0 | **fails** | N = 4 |
     """
+    if verdicts.mode == "sampled":
+        return sampled_markdown(verdicts)
     grid = verdicts.grid
     out = ["# recurrence verify", "", f"Grid: `{grid.as_json()}`", "",
            "Cells: failed/checked (ring, car count) cases, or ok with the number checked.", "",
@@ -102,4 +186,95 @@ def verdicts_markdown(verdicts: Verdicts) -> str:
         diagram = witness_diagram(v.witness) if v.witness is not None else None
         if diagram:
             out += ["", "```", diagram, "```"]
+    return "\n".join(out) + "\n"
+
+
+# --- sampled verdicts ----------------------------------------------------------------------------
+
+
+def _sampled_upto(v: Verdict) -> str:
+    return f"N = {v.total.largest_failing_sites}" if v.status == "refuted" else ""
+
+
+def _sampled_rows(verdicts: Verdicts) -> list[tuple[str, ...]]:
+    rows = []
+    for name, v in verdicts.items():
+        cells = tuple(_cell(v.groups.get(g, Tally())) for g in GROUPS)
+        seen = ("-", "-") if v.claim.level == "ring" else (f"{v.attractors:,}", f"{v.states:,}")
+        rows.append((name, _cell(v.total), *cells, *seen, _WORD[v.status], _sampled_upto(v)))
+    return rows
+
+
+def sampled_table(verdicts: Verdicts, *, diagrams: bool = True,
+                  witness_dir: str | os.PathLike[str] | None = None) -> str:
+    """The terminal table of a sampled sweep: per claim ``refuted/checked`` cases overall and per spacing
+    group, the attractors and states examined, the verdict and the largest ring refuted; then the
+    reasons for unchecked claims and each refuted claim's smallest witness per group.  A state longer
+    than :data:`FOLD` characters is written to a file in ``witness_dir`` (its path printed), or folded.
+
+    >>> from recurrence.sampled import SampledGrid, verify_sampled
+    >>> grid = SampledGrid(sites=(20,), spacing=(10,), vmax=(3,), t_wait=(0,), samples=2)
+    >>> print(sampled_table(verify_sampled(grid, ["prop2"])))
+    sampled grid: N [20], spacing L [10] (K = N/L), V_max [3], t_wait [0]; 1 rings
+    per ring: the lowest, middle and highest n inside each piece of Theorem 1; 2 random states ...
+    claim              all        L=1        L<=Vmax    L>Vmax     attractors  states     verdict ...
+    prop2              -          -          -          -          0           0          UNCHECKED
+    <BLANKLINE>
+    prop2 unchecked: no case of the grid meets its hypothesis (pieces c2 and c3)
+    """
+    grid: Any = verdicts.grid
+    head = (f"{'claim':<18} {'all':<10} " + " ".join(f"{g:<10}" for g in GROUPS)
+            + f" {'attractors':<11} {'states':<10} {'verdict':<18} refuted up to")
+    lines = [*grid.describe(), head]
+    for row in _sampled_rows(verdicts):
+        name, total, *cells, att, states, word, upto = row
+        lines.append(f"{name:<18} {total:<10} " + " ".join(f"{c:<10}" for c in cells)
+                     + f" {att:<11} {states:<10} {word:<18} {upto}".rstrip())
+    for name, v in verdicts.items():
+        if v.status == "unchecked":
+            lines += ["", f"{name} unchecked: {v.reason}"]
+    for name, v in verdicts.items():
+        if v.status != "refuted":
+            continue
+        lines += ["", f"{name} refuted: {v.claim.precise}"]
+        for g in GROUPS:
+            t = v.groups.get(g, Tally())
+            if t.witness is not None:
+                lines += _sampled_witness(name, g, t.witness, witness_dir)
+        w = v.witness
+        diagram = witness_diagram(w) if (w is not None and diagrams and w.ring.sites <= DIAGRAM_SITES) else None
+        if diagram:
+            lines.append("  orbit of the smallest witness:")
+            lines.extend("    " + row for row in diagram.splitlines())
+    return "\n".join(lines)
+
+
+def sampled_markdown(verdicts: Verdicts) -> str:
+    """A sampled sweep's verdicts as a Markdown report, every witness state in full (folded).
+
+    >>> from recurrence.sampled import SampledGrid, verify_sampled
+    >>> grid = SampledGrid(sites=(20,), spacing=(5,), vmax=(2,), t_wait=(1,), samples=4)
+    >>> print(sampled_markdown(verify_sampled(grid, ["lemma2"])).splitlines()[9])
+    | `lemma2` | 1/7 | - | - | 1/7 | 18 | 105 | **refuted** | N = 20 |
+    """
+    grid: Any = verdicts.grid
+    out = ["# recurrence verify --sampled", "", *[f"{line}  " for line in grid.describe()], "",
+           "Cells: refuted/checked (ring, car count) cases, or ok with the number checked.", "",
+           "| claim | all | " + " | ".join(GROUPS) + " | attractors | states | verdict | refuted up to |",
+           "|---|---|" + "---|" * len(GROUPS) + "---|---|---|---|"]
+    for name, total, *cells, att, states, word, upto in _sampled_rows(verdicts):
+        bold = word if word == "no counterexample" else f"**{word.lower()}**"
+        out.append(f"| `{name}` | {total} | " + " | ".join(cells) + f" | {att} | {states} | {bold} | {upto} |")
+    for name, v in verdicts.items():
+        if v.status == "unchecked":
+            out += ["", f"## `{name}` is unchecked", "", f"{v.reason}."]
+        if v.status != "refuted":
+            continue
+        out += ["", f"## `{name}` is refuted", "", f"> {v.claim.quote}", "", f"Checked as: {v.claim.precise}.", ""]
+        for g in GROUPS:
+            t = v.groups.get(g, Tally())
+            if t.witness is not None and t.witness.state is not None:
+                w = t.witness
+                out += [f"- smallest witness, {g} ({t.failed} of {t.checked} cases refuted): {_ring_words(w)} — "
+                        f"{w.note}", "", "  ```", *_fold(w.to_json()["state"], "  "), "  ```", ""]
     return "\n".join(out) + "\n"

@@ -30,7 +30,7 @@ from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 from recurrence._progress import Progress
 from recurrence._resources import available_memory
@@ -43,6 +43,9 @@ from recurrence.sector import Sector
 from recurrence.statespace import MemoryLimitError, estimate_memory, explore, state_space_size
 from recurrence.store import ResultStore
 from recurrence.theorem import regime, regimes
+
+if TYPE_CHECKING:
+    from recurrence.sampled import SampledGrid
 
 __all__ = [
     "GROUPS",
@@ -58,7 +61,9 @@ __all__ = [
 
 GROUPS = ("L=1", "L<=Vmax", "L>Vmax")
 
-VerdictStatus = Literal["held", "failed", "unchecked"]
+VerdictStatus = Literal["held", "failed", "unchecked", "refuted", "no counterexample"]
+"""``held``/``failed``/``unchecked`` for an exhaustive sweep; a sampled one (:mod:`recurrence.sampled`)
+says ``refuted``, ``no counterexample`` or ``unchecked``, never ``held``."""
 
 
 def group_of(ring: Ring) -> str:
@@ -240,33 +245,43 @@ def witness_diagram(witness: Witness) -> str | None:
 
 @dataclass(frozen=True)
 class Tally:
-    """Cases checked, failed and skipped; the smallest witness; the largest ring that failed."""
+    """Cases checked, failed and skipped; the smallest witness; the largest ring that failed; for a
+    sampled sweep, the attractors and states examined."""
 
     checked: int = 0
     failed: int = 0
     skipped: int = 0
     witness: Witness | None = None
     largest_failing_sites: int | None = None
+    attractors: int = 0
+    states: int = 0
 
     def add(self, o: Outcome) -> Tally:
+        seen = replace(self, attractors=self.attractors + (o.attractors or 0), states=self.states + (o.states or 0))
         if o.status == "skipped":
-            return replace(self, skipped=self.skipped + 1)
+            return replace(seen, skipped=self.skipped + 1)
         if o.status == "ok":
-            return replace(self, checked=self.checked + 1)
+            return replace(seen, checked=self.checked + 1)
         w = o.witness
         assert w is not None
         best = w if self.witness is None or w.size < self.witness.size else self.witness
         largest = max(self.largest_failing_sites or 0, w.ring.sites)
-        return Tally(self.checked + 1, self.failed + 1, self.skipped, best, largest)
+        return replace(seen, checked=self.checked + 1, failed=self.failed + 1, witness=best,
+                       largest_failing_sites=largest)
 
-    def to_json(self) -> dict[str, Any]:
-        return {"checked": self.checked, "failed": self.failed, "skipped": self.skipped,
-                "witness": None if self.witness is None else _witness_json(self.witness),
-                "largest_failing_sites": self.largest_failing_sites}
+    def to_json(self, *, sampled: bool = False) -> dict[str, Any]:
+        out = {"checked": self.checked, "failed": self.failed, "skipped": self.skipped,
+               "witness": None if self.witness is None else _witness_json(self.witness),
+               "largest_failing_sites": self.largest_failing_sites}
+        return {**out, "attractors": self.attractors, "states": self.states} if sampled else out
+
+
+DIAGRAM_SITES = 40
+"""Rings up to this many sites get a witness's space-time diagram in the table and the JSON."""
 
 
 def _witness_json(w: Witness) -> dict[str, Any]:
-    diagram = witness_diagram(w)
+    diagram = witness_diagram(w) if w.ring.sites <= DIAGRAM_SITES else None
     return {**w.to_json(), "diagram": None if diagram is None else diagram.splitlines()}
 
 
@@ -287,6 +302,7 @@ class Verdict:
         Per spacing group (:data:`GROUPS`).
     missing : int
         Rings of the grid whose result was not available (``from_store``).
+    mode : {"exhaustive", "sampled"}
     """
 
     claim: Claim
@@ -296,10 +312,21 @@ class Verdict:
     groups: Mapping[str, Tally] = field(default_factory=dict)
     missing: int = 0
     fingerprint: str = ""
+    mode: Literal["exhaustive", "sampled"] = "exhaustive"
 
     @property
     def name(self) -> str:
         return self.claim.name
+
+    @property
+    def attractors(self) -> int:
+        """Distinct attractors examined over the grid (a sampled sweep)."""
+        return self.total.attractors
+
+    @property
+    def states(self) -> int:
+        """States examined over the grid (a sampled sweep)."""
+        return self.total.states
 
     @property
     def witness(self) -> Witness | None:
@@ -307,8 +334,10 @@ class Verdict:
         return self.total.witness
 
     def to_json(self) -> dict[str, Any]:
-        return {"status": self.status, "reason": self.reason, **self.total.to_json(), "missing_rings": self.missing,
-                "groups": {g: self.groups.get(g, Tally()).to_json() for g in GROUPS},
+        sampled = self.mode == "sampled"
+        return {"status": self.status, "reason": self.reason, **self.total.to_json(sampled=sampled),
+                "missing_rings": self.missing,
+                "groups": {g: self.groups.get(g, Tally()).to_json(sampled=sampled) for g in GROUPS},
                 "source": self.claim.source, "fingerprint": self.fingerprint}
 
 
@@ -335,11 +364,16 @@ def _verdict(c: Claim, results: Sequence[RingResult], grid: Grid, missing: int, 
 
 
 class Verdicts(Mapping[str, Verdict]):
-    """The verdicts of a sweep, by claim name, with the grid; renders as a table, JSON or Markdown."""
+    """The verdicts of a sweep, by claim name, with the grid; renders as a table, JSON or Markdown.
 
-    def __init__(self, verdicts: Iterable[Verdict], grid: Grid) -> None:
+    ``grid`` is a :class:`Grid`, or a :class:`~recurrence.sampled.SampledGrid` for a sampled sweep
+    (``mode`` is then ``"sampled"``).
+    """
+
+    def __init__(self, verdicts: Iterable[Verdict], grid: Grid | SampledGrid) -> None:
         self._by_name = {v.name: v for v in verdicts}
         self.grid = grid
+        self.mode: Literal["exhaustive", "sampled"] = "exhaustive" if isinstance(grid, Grid) else "sampled"
 
     def __getitem__(self, name: str) -> Verdict:
         return self._by_name[name]
@@ -355,12 +389,14 @@ class Verdicts(Mapping[str, Verdict]):
 
     @property
     def exit_code(self) -> int:
-        """``0`` when every claim was checked and held, else ``1``."""
-        return 0 if self and all(v.status == "held" for v in self.values()) else 1
+        """``0`` when every claim was checked and held (sampled: has no counterexample), else ``1``."""
+        return 0 if self and all(v.status in ("held", "no counterexample") for v in self.values()) else 1
 
     def to_dict(self) -> dict[str, Any]:
-        """``{"claims": {name: {"status", "checked", "failed", "skipped", "witness", "groups", …}}, "grid"}``."""
-        return {"claims": {k: v.to_json() for k, v in self.items()}, "grid": self.grid.as_json()}
+        """``{"claims": {name: {"status", "checked", "failed", "skipped", "witness", "groups", …}}, "grid"}``,
+        and ``"mode": "sampled"`` with per claim ``"attractors"`` and ``"states"`` for a sampled sweep."""
+        out = {"claims": {k: v.to_json() for k, v in self.items()}, "grid": self.grid.as_json()}
+        return out if self.mode == "exhaustive" else {"mode": self.mode, **out}
 
     def to_json(self) -> str:
         """:meth:`to_dict` as indented JSON text."""
@@ -368,11 +404,11 @@ class Verdicts(Mapping[str, Verdict]):
 
         return json.dumps(self.to_dict(), indent=2)
 
-    def table(self, *, diagrams: bool = True) -> str:
+    def table(self, *, diagrams: bool = True, witness_dir: str | os.PathLike[str] | None = None) -> str:
         """The terminal table (:func:`recurrence.report.verdicts_table`)."""
         from recurrence.report import verdicts_table
 
-        return verdicts_table(self, diagrams=diagrams)
+        return verdicts_table(self, diagrams=diagrams, witness_dir=witness_dir)
 
     def to_markdown(self) -> str:
         """The Markdown report (:func:`recurrence.report.verdicts_markdown`)."""

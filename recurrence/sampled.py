@@ -1,0 +1,690 @@
+"""Claims on large rings: seeded random states evolved to their exact cycles, every claim checked there.
+
+The exhaustive sweep (:func:`recurrence.sweep.verify`) enumerates ``S(N, n)``
+and stops near ``N = 12``.  :func:`verify_sampled` asks the same claims of
+uniform rings of hundreds or thousands of sites: for each ring of a
+:class:`SampledGrid` and a few car counts per piece of Theorem 1, seeded
+random states uniform over ``S(N, n)`` (as :func:`recurrence.ensemble.random_states`
+draws them) are evolved to their exact cycles by the batched engine, distinct
+attractors are told apart exactly, and every sector claim is evaluated on every
+state of every attractor reached, in chunks of whole cycles
+(:func:`sampled_sectors`).  The key step of Lemma 2, a claim about ``T²(S)``,
+is also evaluated on the second images ``T²(x0)`` of the sampled states.
+
+A sampled verdict is ``refuted`` (a counterexample was found, with a witness
+that replays), ``no counterexample`` (with the number of attractors and states
+examined) or ``unchecked``; never ``held``.  Claims that need the whole state
+space (the ensemble average of Theorem 1, the booth arrangement) are
+``unchecked`` with that reason.  Results go into the same store as the
+exhaustive sweep, under the claim's fingerprint joined to a digest of the
+sampling parameters and the sampling code (:meth:`SampledGrid.key`), with
+``max_states = 0``, a limit no exhaustive sweep uses.
+
+Examples
+--------
+>>> grid = SampledGrid(sites=(20,), spacing=(5,), vmax=(2,), t_wait=(1,), samples=8)
+>>> v = verify_sampled(grid, ["lemma2", "prop4_flux", "theorem1_ensemble"])
+>>> v["lemma2"].status, v["prop4_flux"].status, v["prop4_flux"].attractors > 0
+('refuted', 'no counterexample', True)
+>>> v["theorem1_ensemble"].status
+'unchecked'
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib
+import json
+import multiprocessing as mp
+import os
+import sys
+import uuid
+from collections.abc import Iterable, Iterator, Mapping
+from dataclasses import dataclass, field
+from fractions import Fraction
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from recurrence import _ensemble_engine as engine
+from recurrence._progress import Progress
+from recurrence._resources import available_memory
+from recurrence.claims import Claim, ClaimError, resolve_claims
+from recurrence.ensemble import estimate_memory as engine_memory
+from recurrence.ensemble import random_states
+from recurrence.fingerprint import claim_fingerprint
+from recurrence.model import ModelError, Ring
+from recurrence.records import Outcome, RingResult, Witness, ring_from_json, ring_to_json
+from recurrence.sector import SecondImages, Sector, StateSpaceNeeded
+from recurrence.statespace import MemoryLimitError
+from recurrence.store import ResultStore
+from recurrence.sweep import (
+    Tally,
+    Verdict,
+    Verdicts,
+    VerdictStatus,
+    _applies,
+    _ClaimRunError,
+    _run,
+    _where,
+    group_of,
+)
+from recurrence.theorem import regime, regimes
+
+__all__ = ["BYTES_PER_CELL", "CHUNK_BYTES", "SampledGrid", "check_ring_sampled", "sampled_sectors", "verify_sampled"]
+
+BYTES_PER_CELL = 96
+"""Bytes per site and state the claims' site-major arrays take at most (the state, speeds, blockers,
+clusters and their temporaries, int64 where the :class:`~recurrence.sector.Sector` makes them so)."""
+
+CHUNK_BYTES = 256 * 2**20
+"""The memory one chunk of cycle states may take for its claims' arrays (at least one whole cycle)."""
+
+SAMPLING_MODULES = ("recurrence.sampled", "recurrence.ensemble", "recurrence._ensemble_engine")
+"""The modules whose source, besides each claim's fingerprint, keys a sampled result in the store."""
+
+STATE_SPACE_REASON = ("it needs the whole state space S(N, n), and a sampled run sees only the attractors "
+                      "reached (check it exhaustively: recurrence verify)")
+
+
+# --- the grid ------------------------------------------------------------------------------------
+
+
+def _ints(value: Iterable[int], what: str, least: int) -> tuple[int, ...]:
+    out = tuple(value)
+    if not out or any(isinstance(v, bool) or not isinstance(v, int) or v < least for v in out):
+        raise ModelError(f"every {what} of the sampled grid must be an integer >= {least}, got {list(out)}")
+    return out
+
+
+@dataclass(frozen=True)
+class SampledGrid:
+    """The rings and car counts of a sampled sweep, and how they are sampled.
+
+    The rings are uniform, of ``N`` sites in ``sites`` with ``N/L`` booths for
+    each spacing ``L`` in ``spacing`` that divides ``N``, for every ``V_max``
+    and ``t_wait`` given.  The car counts of a ring are, per piece of Theorem 1,
+    the lowest, middle and highest inside the piece, or ``ρN`` for each
+    density of ``densities``.  Each case (ring, ``n``) gets ``samples`` random
+    states of its own seed, derived from ``seed`` and the case
+    (:meth:`case_seed`); an orbit not closed within ``max_steps`` steps is not
+    examined.
+
+    Examples
+    --------
+    >>> grid = SampledGrid(sites=(100,), spacing=(3, 5), vmax=(2,), t_wait=(1,))
+    >>> [(r.sites, len(r.booths)) for r in grid.rings()]
+    [(100, 20)]
+    >>> grid.cars(grid.rings()[0])
+    (1, 20, 40, 41, 70, 99, 100)
+    >>> SampledGrid(sites=(100,), spacing=(5,), densities=(Fraction(1, 3),))
+    Traceback (most recent call last):
+    ...
+    recurrence.model.ModelError: density 1/3 gives 100/3 cars on 100 sites, not a whole number
+    """
+
+    sites: tuple[int, ...] = (100, 1000)
+    spacing: tuple[int, ...] = (3, 5, 10)
+    vmax: tuple[int, ...] = (1, 2, 3, 4)
+    t_wait: tuple[int, ...] = (0, 1, 2, 3)
+    samples: int = 32
+    seed: int = 0
+    densities: tuple[Fraction, ...] | None = None
+    max_steps: int | None = 10**6
+    _rings: tuple[Ring, ...] = field(default=(), init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        for what, least in (("sites", 1), ("spacing", 1), ("vmax", 1), ("t_wait", 0)):
+            object.__setattr__(self, what, _ints(getattr(self, what), what, least))
+        _ints([self.samples], "samples", 1)
+        _ints([self.seed], "seed", 0)
+        if self.max_steps is not None:
+            _ints([self.max_steps], "max_steps", 1)
+        rings = tuple(Ring.uniform(n, n // s, v, t) for n in sorted(set(self.sites)) for s in sorted(set(self.spacing))
+                      if n % s == 0 for v in self.vmax for t in self.t_wait)
+        if not rings:
+            raise ModelError(f"no ring size of {list(self.sites)} is a multiple of a spacing of {list(self.spacing)}")
+        object.__setattr__(self, "_rings", rings)
+        if self.densities is not None:
+            object.__setattr__(self, "densities", tuple(Fraction(d) for d in self.densities))
+            self._check_densities()
+
+    def _check_densities(self) -> None:
+        assert self.densities is not None
+        if not self.densities:
+            raise ModelError("the list of densities is empty")
+        for d in self.densities:
+            if not 0 < d <= 1:
+                raise ModelError(f"a density must be in (0, 1], got {d}")
+            for n in sorted(set(self.sites)):
+                if (d * n).denominator != 1:
+                    raise ModelError(f"density {d} gives {d * n} cars on {n} sites, not a whole number")
+
+    def rings(self) -> list[Ring]:
+        """The grid's rings, smallest first."""
+        return list(self._rings)
+
+    def cars(self, ring: Ring) -> tuple[int, ...]:
+        """The car counts sampled on ``ring``, increasing."""
+        if self.densities is not None:
+            return tuple(sorted({int(d * ring.sites) for d in self.densities}))
+        out: set[int] = set()
+        n, d = ring.sites, ring.booth_density
+        for r in regimes(ring.vmax, ring.t_wait, d):
+            lo = int(r.lower * n) + 1 if r.lower < r.upper else int(r.upper * n)
+            hi = (-int(-r.upper * n) - 1) if r.upper_open else int(r.upper * n)
+            inside = [c for c in (lo, (lo + hi) // 2, hi) if 1 <= c <= n
+                      and regime(Fraction(c, n), ring.vmax, ring.t_wait, d).name == r.name]
+            out.update(inside)
+        return tuple(sorted(out))
+
+    def case_seed(self, ring: Ring, cars: int) -> int:
+        """The seed of one case, derived from :attr:`seed` and the case (reproducible, distinct per case).
+
+        >>> g = SampledGrid(sites=(20,), spacing=(5,))
+        >>> g.case_seed(g.rings()[0], 4) == g.case_seed(g.rings()[0], 4) != g.case_seed(g.rings()[0], 5)
+        True
+        """
+        words = [self.seed, ring.sites, len(ring.booths), ring.vmax, ring.t_wait, cars]
+        return int(np.random.SeedSequence(words).generate_state(1, np.uint64)[0] >> np.uint64(1))
+
+    def parameters(self) -> dict[str, Any]:
+        """What, besides the ring, decides a sampled result: seed, samples, densities, max steps."""
+        return {"samples": self.samples, "seed": self.seed, "weighting": "state", "max_steps": self.max_steps,
+                "densities": "3 per piece of Theorem 1" if self.densities is None
+                else [str(d) for d in self.densities]}
+
+    def key(self) -> str:
+        """16 hex digits of the sampling parameters and the sampling code's source (:data:`SAMPLING_MODULES`)."""
+        h = hashlib.sha256(json.dumps(self.parameters(), sort_keys=True).encode())
+        for name in SAMPLING_MODULES:
+            h.update(Path(importlib.import_module(name).__file__ or "").read_bytes())
+        return h.hexdigest()[:16]
+
+    def as_json(self) -> dict[str, Any]:
+        return {"sites": sorted(set(self.sites)), "spacing": sorted(set(self.spacing)), "booths": "N/L uniform",
+                "vmax": list(self.vmax), "t_wait": list(self.t_wait), **self.parameters()}
+
+    def describe(self) -> list[str]:
+        """The lines the verdict table opens with."""
+        dens = ("the lowest, middle and highest n inside each piece of Theorem 1" if self.densities is None
+                else "rho = " + ", ".join(str(d) for d in self.densities))
+        return [f"sampled grid: N {sorted(set(self.sites))}, spacing L {sorted(set(self.spacing))} (K = N/L), "
+                f"V_max {list(self.vmax)}, t_wait {list(self.t_wait)}; {len(self._rings)} rings",
+                f"per ring: {dens}; {self.samples} random states of S(N, n) per case (seed {self.seed}), "
+                f"max steps {self.max_steps if self.max_steps is not None else 'none'}"]
+
+
+# --- one case: sampled states to chunks of whole cycles ------------------------------------------
+
+IntArray = npt.NDArray[np.int64]
+
+
+def sampled_sectors(
+    ring: Ring, cars: int, samples: int, *, seed: int = 0, max_steps: int | None = 10**6,
+    max_memory: int | None = None, chunk_bytes: int = CHUNK_BYTES,
+) -> Iterator[Sector]:
+    """The distinct attractors reached from ``samples`` random states of ``S(N, n)``, as sectors of whole cycles.
+
+    The states are :func:`recurrence.ensemble.random_states` (weighting
+    ``"state"``) of ``seed``; their orbits are found by the batched engine,
+    each row is stepped to its cycle, and two rows are the same attractor
+    when one's cycle passes through the other's first cycle state (states
+    compared exactly).  Each yielded :class:`~recurrence.sector.Sector` holds
+    whole cycles, at most ``chunk_bytes // (N * BYTES_PER_CELL)`` states unless
+    one cycle alone is longer; the first also carries the second images
+    ``T²(x0)`` of the sampled states (``second_images``), the others none.
+    Orbits not closed within ``max_steps`` are left out.
+
+    Raises
+    ------
+    MemoryLimitError
+        If one cycle's arrays would exceed ``max_memory`` (default 80% of the
+        memory available), before they are made.
+
+    Examples
+    --------
+    >>> ring = Ring.uniform(5, 1, vmax=2, t_wait=1)
+    >>> sectors = list(sampled_sectors(ring, 3, 16, seed=0))
+    >>> [s.periods.tolist() for s in sectors], sectors[0].second_images.size
+    ([[2, 2]], 16)
+    >>> from recurrence.model import format_state
+    >>> [format_state(ring, s) for s in sectors[0].states()]
+    ['[1:1]0101', '[1]0011', '[1]0101', '[1:1]1010']
+    """
+    tab = engine.Tables.of(ring)
+    x0 = engine.encode(ring, list(random_states(ring, cars, samples, seed=seed, weighting="state",
+                                               max_memory=max_memory)))
+    out = engine.orbits(tab, x0, max_steps, None)
+    images = _second_images(tab, ring, x0)
+    closed = np.flatnonzero(out.period >= 0)
+    if not closed.size:
+        return
+    entries = _advance(tab, x0.take(closed), out.transient[closed])
+    periods = out.period[closed]
+    reps = _distinct(tab, entries, periods)
+    limit = int(0.8 * available_memory()) if max_memory is None else max_memory
+    per_chunk = max(1, chunk_bytes // (ring.sites * BYTES_PER_CELL))
+    none, zero = np.zeros((ring.sites, 0), dtype=np.bool_), np.zeros((ring.sites, 0), dtype=np.int16)
+    empty = SecondImages(none, zero, none.copy(), zero.copy())
+    for chunk in _chunks(reps, periods, per_chunk):
+        _check_cycle_memory(ring, int(periods[chunk].sum()), limit)
+        occ, wait, starts = _cycle_arrays(tab, ring, entries.take(chunk), periods[chunk])
+        yield Sector(ring, cars, occ, wait, starts, periods[chunk].copy(), second_images=images)
+        images = empty
+
+
+def _site_major(ring: Ring, batch: engine.Batch) -> tuple[npt.NDArray[np.bool_], npt.NDArray[Any]]:
+    rows = batch.rows
+    occ = np.zeros((ring.sites, rows), dtype=np.bool_)
+    wait = np.zeros((ring.sites, rows), dtype=batch.wait.dtype)
+    cols = np.broadcast_to(np.arange(rows)[:, None], batch.pos.shape)
+    occ[batch.pos, cols] = True
+    wait[batch.pos, cols] = batch.wait
+    return occ, wait
+
+
+def _second_images(tab: engine.Tables, ring: Ring, x0: engine.Batch) -> SecondImages:
+    twice = engine.step(tab, engine.step(tab, x0)[0])[0]
+    return SecondImages(*_site_major(ring, twice), *_site_major(ring, x0))
+
+
+def _advance(tab: engine.Tables, batch: engine.Batch, by: IntArray) -> engine.Batch:
+    """Row ``i`` stepped ``by[i]`` times."""
+    cur = batch.copy()
+    for t in range(int(by.max(initial=0))):
+        live = np.flatnonzero(by > t)
+        nxt = engine.step(tab, cur.take(live))[0]
+        cur.pos[live], cur.wait[live] = nxt.pos, nxt.wait
+    return cur
+
+
+def _row_key(batch: engine.Batch, r: int) -> bytes:
+    return bytes(batch.pos[r].tobytes()) + bytes(batch.wait[r].tobytes())
+
+
+def _distinct(tab: engine.Tables, entries: engine.Batch, periods: IntArray) -> list[int]:
+    """One row per distinct attractor (the first to reach it): rows whose cycles pass through another
+    row's entry state are merged (exact byte equality of canonical rows)."""
+    parent = list(range(entries.rows))
+
+    def root(r: int) -> int:
+        while parent[r] != r:
+            parent[r] = parent[parent[r]]
+            r = parent[r]
+        return r
+
+    first: dict[bytes, int] = {}
+    for r in range(entries.rows):
+        first.setdefault(_row_key(entries, r), r)
+    live, cur = np.arange(entries.rows), entries
+    for t in range(int(periods.max(initial=0))):
+        for i, r in enumerate(live.tolist()):
+            other = first.get(_row_key(cur, i))
+            if other is not None and root(other) != root(r):
+                a, b = sorted((root(other), root(r)))
+                parent[b] = a
+        keep = periods[live] > t + 1
+        live, cur = live[keep], engine.step(tab, cur.take(keep))[0]
+    return sorted({root(r) for r in range(entries.rows)})
+
+
+def _chunks(reps: list[int], periods: IntArray, per_chunk: int) -> Iterator[IntArray]:
+    chunk: list[int] = []
+    size = 0
+    for r in reps:
+        if chunk and size + int(periods[r]) > per_chunk:
+            yield np.array(chunk, dtype=np.int64)
+            chunk, size = [], 0
+        chunk.append(r)
+        size += int(periods[r])
+    if chunk:
+        yield np.array(chunk, dtype=np.int64)
+
+
+def _check_cycle_memory(ring: Ring, states: int, limit: int) -> None:
+    need = ring.sites * states * BYTES_PER_CELL
+    if need > limit:
+        raise MemoryLimitError(
+            f"an attractor of {states:,} states on N = {ring.sites} sites (booths {len(ring.booths)}, V_max = "
+            f"{ring.vmax}, t_wait = {ring.t_wait}) needs about {need / 2**30:.2f} GiB for its claims' arrays; "
+            f"the limit is {limit / 2**30:.2f} GiB (raise --max-memory)")
+
+
+def _cycle_arrays(tab: engine.Tables, ring: Ring, entries: engine.Batch,
+                  periods: IntArray) -> tuple[npt.NDArray[np.bool_], npt.NDArray[Any], IntArray]:
+    """Every state of each row's cycle, site-major, cycle after cycle in orbit order from the entry state."""
+    starts = np.concatenate(([0], np.cumsum(periods)[:-1])).astype(np.int64)
+    total = int(periods.sum())
+    occ = np.zeros((ring.sites, total), dtype=np.bool_)
+    wait = np.zeros((ring.sites, total), dtype=entries.wait.dtype)
+    live, cur = np.arange(entries.rows), entries
+    for t in range(int(periods.max(initial=0))):
+        cols = np.broadcast_to((starts[live] + t)[:, None], cur.pos.shape)
+        occ[cur.pos, cols] = True
+        wait[cur.pos, cols] = cur.wait
+        keep = periods[live] > t + 1
+        live, cur = live[keep], engine.step(tab, cur.take(keep))[0]
+    return occ, wait, starts
+
+
+# --- one ring ------------------------------------------------------------------------------------
+
+
+@dataclass
+class _Seen:
+    """One claim on one case so far."""
+
+    attractors: int = 0
+    states: int = 0
+    outcome: Outcome | None = None
+
+
+def check_ring_sampled(
+    ring: Ring,
+    claims: Iterable[Claim | str] | None = None,
+    grid: SampledGrid | None = None,
+    *,
+    max_memory: int | None = None,
+    run: str = "",
+    fingerprints: Mapping[str, str] | None = None,
+) -> list[RingResult]:
+    """Claims on the sampled car counts of one ring: one :class:`~recurrence.records.RingResult` per claim.
+
+    Each outcome counts the distinct attractors and their states examined; a
+    claim that needs the whole state space is ``"skipped"`` with the reason.
+    ``fingerprints`` (claim name to stored fingerprint) default to
+    :func:`sampled_fingerprint` of each claim.
+
+    Raises
+    ------
+    ClaimError
+        If a claim's ``applies`` or ``check`` raised or returned something other
+        than a witness or ``None``.
+
+    Examples
+    --------
+    >>> grid = SampledGrid(sites=(5,), spacing=(5,), vmax=(2,), t_wait=(1,), samples=16)
+    >>> [o.status for o in check_ring_sampled(grid.rings()[0], ["lemma2"], grid)[0].outcomes]
+    ['ok', 'ok', 'failed', 'ok', 'ok']
+    """
+    grid = SampledGrid() if grid is None else grid
+    todo = [c if isinstance(c, Claim) else resolve_claims([c])[0] for c in (claims or resolve_claims())]
+    outcomes: dict[str, list[Outcome]] = {c.name: [] for c in todo}
+    broken: dict[str, str] = {}
+    for c in todo:
+        if c.level == "ring":
+            _run(c, ring, None, lambda c=c: c.check(ring), outcomes, broken)
+    for cars in grid.cars(ring):
+        here = [c for c in todo if c.level == "sector" and _applies(c, ring, cars, broken)]
+        if here:
+            for name, o in _check_case(ring, cars, here, grid, max_memory, broken).items():
+                outcomes[name].append(o)
+    keys = fingerprints or {c.name: sampled_fingerprint(c, grid) for c in todo}
+    results = [RingResult(c.name, keys[c.name], ring, 0, tuple(outcomes[c.name]), run)
+               for c in todo if c.name not in broken]
+    if broken:
+        name, message = next(iter(broken.items()))
+        raise _ClaimRunError(name, message, results)
+    return results
+
+
+def _check_case(ring: Ring, cars: int, claims: list[Claim], grid: SampledGrid, max_memory: int | None,
+                broken: dict[str, str]) -> dict[str, Outcome]:
+    seen = {c.name: _Seen() for c in claims}
+    for sector in sampled_sectors(ring, cars, grid.samples, seed=grid.case_seed(ring, cars),
+                                  max_steps=grid.max_steps, max_memory=max_memory):
+        for c in claims:
+            s = seen[c.name]
+            if s.outcome is None and c.name not in broken:
+                s.outcome = _check_chunk(c, sector, s, broken)
+        if all(s.outcome is not None for s in seen.values()):
+            break
+    out = {}
+    for c in claims:
+        s = seen[c.name]
+        if c.name in broken:
+            continue
+        if s.outcome is not None:
+            out[c.name] = s.outcome
+        elif s.attractors == 0:
+            out[c.name] = Outcome(cars, "skipped", reason=f"no sampled orbit closed within {grid.max_steps} steps")
+        else:
+            out[c.name] = Outcome(cars, "ok", attractors=s.attractors, states=s.states)
+    return out
+
+
+def _check_chunk(c: Claim, sector: Sector, seen: _Seen, broken: dict[str, str]) -> Outcome | None:
+    """Run one claim on one chunk; the case's outcome when this chunk settles it, else ``None``."""
+    ring, cars = sector.ring, sector.cars
+    try:
+        w: Any = c.check(sector)  # a user's check may return anything
+    except StateSpaceNeeded:
+        return Outcome(cars, "skipped", reason=STATE_SPACE_REASON)
+    except Exception as exc:  # a user's check may raise anything
+        broken[c.name] = f"{_where(c, ring, cars)}: check raised {type(exc).__name__}: {exc}"
+        return None
+    if w is not None and not isinstance(w, Witness):
+        broken[c.name] = f"{_where(c, ring, cars)}: check returned {type(w).__name__}, not a Witness or None"
+        return None
+    seen.attractors += int(sector.periods.size)
+    seen.states += sector.size
+    return None if w is None else Outcome(cars, "failed", w, seen.attractors, seen.states)
+
+
+def sampled_fingerprint(c: Claim, grid: SampledGrid) -> str:
+    """The key a sampled result of ``c`` is stored under: its fingerprint and the grid's :meth:`~SampledGrid.key`."""
+    return f"{claim_fingerprint(c)}-{grid.key()}"
+
+
+# --- verdicts ------------------------------------------------------------------------------------
+
+
+def _verdict(c: Claim, results: list[RingResult], grid: SampledGrid, missing: int, fingerprint: str) -> Verdict:
+    total, groups = Tally(), dict[str, Tally]()
+    reasons: list[str] = []
+    for r in results:
+        g = group_of(r.ring)
+        for o in r.outcomes:
+            total, groups[g] = total.add(o), groups.get(g, Tally()).add(o)
+            if o.reason is not None and o.reason not in reasons:
+                reasons.append(o.reason)
+    status: VerdictStatus = "no counterexample"
+    reason = None
+    if total.failed:
+        status = "refuted"
+    elif missing:
+        status, reason = "unchecked", f"{missing} of the grid's {len(grid.rings())} rings are not in the store"
+    elif total.checked == 0 or (c.level == "sector" and total.attractors == 0):
+        status = "unchecked"
+        reason = ("; ".join(reasons) if reasons else "no case of the grid meets its hypothesis"
+                  + (f" ({c.hypothesis})" if c.hypothesis else ""))
+    return Verdict(c, status, reason, total, groups, missing, fingerprint, mode="sampled")
+
+
+# --- the sweep -----------------------------------------------------------------------------------
+
+
+def verify_sampled(
+    grid: SampledGrid | None = None,
+    claims: Iterable[Claim | str] | None = None,
+    *,
+    store: ResultStore | str | os.PathLike[str] | None = None,
+    jobs: int = 1,
+    scheduler: str | None = None,
+    max_memory: int | None = None,
+    progress: bool | None = False,
+    from_store: bool = False,
+) -> Verdicts:
+    """Check claims on the attractors reached from random states of every ring of a sampled grid.
+
+    Parameters
+    ----------
+    grid : SampledGrid, optional
+        Default: ``SampledGrid()`` (``N`` 100 and 1000, ``L`` 3, 5, 10, ``V_max``
+        1–4, ``t_wait`` 0–3, 32 samples per case, seed 0).
+    claims, store, jobs, scheduler, max_memory, progress, from_store
+        As for :func:`recurrence.sweep.verify`; results are stored under
+        :func:`sampled_fingerprint`, so a rerun with the same sampling computes
+        nothing and one with another seed or sample count recomputes.
+
+    Returns
+    -------
+    Verdicts
+        ``mode == "sampled"``: each verdict ``refuted``, ``no counterexample``
+        (with ``attractors`` and ``states`` examined) or ``unchecked``.
+
+    Raises
+    ------
+    MemoryLimitError
+        If a case's batch of orbits and one chunk of cycle states would not fit
+        (nothing is computed).
+    ClaimError
+        If a claim's code raised; the other results are kept in the store.
+
+    Examples
+    --------
+    >>> grid = SampledGrid(sites=(20,), spacing=(5, 10), vmax=(3,), t_wait=(0,), samples=4)
+    >>> v = verify_sampled(grid, ["prop3"])
+    >>> v.mode, v["prop3"].status, v["prop3"].states > 0
+    ('sampled', 'no counterexample', True)
+    """
+    grid = SampledGrid() if grid is None else grid
+    chosen = tuple(c if isinstance(c, Claim) else resolve_claims([c])[0] for c in (claims or resolve_claims()))
+    if len({c.name for c in chosen}) != len(chosen):
+        raise ClaimError("two claims of the run have the same name")
+    if jobs < 1:
+        raise ModelError(f"jobs must be at least 1, got {jobs}")
+    if isinstance(store, ResultStore):
+        return _verify(grid, chosen, store, jobs, scheduler, max_memory, progress, from_store)
+    with ResultStore(":memory:" if store is None else store, readonly=from_store) as opened:
+        return _verify(grid, chosen, opened, jobs, scheduler, max_memory, progress, from_store)
+
+
+def _verify(grid: SampledGrid, claims: tuple[Claim, ...], store: ResultStore, jobs: int, scheduler: str | None,
+            max_memory: int | None, progress: bool | None, from_store: bool) -> Verdicts:
+    rings = grid.rings()
+    keys = {c.name: sampled_fingerprint(c, grid) for c in claims}
+    have = store.load(keys, rings, 0)
+    if not from_store:
+        todo = [(r, [c for c in claims if (c.name, r) not in have]) for r in rings]
+        todo = [(r, cs) for r, cs in todo if cs]
+        _check_grid_memory(grid, [r for r, _ in todo], max_memory, jobs if scheduler is None else 1)
+        run = uuid.uuid4().hex
+        with Progress(len(rings), "rings", progress) as bar:
+            bar.advance(len(rings) - len(todo))
+            for results in _execute(todo, keys, grid, max_memory, run, jobs, scheduler, store):
+                store.put_many(results)
+                have.update({(r.claim, r.ring): r for r in results})
+                bar.advance(1)
+    out = []
+    for c in claims:
+        results = [have[(c.name, r)] for r in rings if (c.name, r) in have]
+        out.append(_verdict(c, results, grid, len(rings) - len(results), keys[c.name]))
+    return Verdicts(out, grid)
+
+
+def estimate_case_memory(ring: Ring, cars: int, samples: int, chunk_bytes: int = CHUNK_BYTES) -> int:
+    """Bytes one case needs, roughly: the batched orbits of its samples and one chunk of cycle states.
+
+    >>> estimate_case_memory(Ring.uniform(1000, 100, 4, 2), 500, 32) // 2**20
+    260
+    """
+    chunk = max(1, chunk_bytes // (ring.sites * BYTES_PER_CELL)) * ring.sites * BYTES_PER_CELL
+    return engine_memory(cars * samples, ring.sites * samples) + chunk
+
+
+def _check_grid_memory(grid: SampledGrid, rings: list[Ring], max_memory: int | None, workers: int) -> None:
+    """Refuse up front when the largest case, in each of ``workers`` processes at once, would not fit."""
+    limit = int(0.8 * available_memory()) if max_memory is None else max_memory
+    worst = max(((estimate_case_memory(r, n, grid.samples), r, n) for r in rings for n in grid.cars(r)),
+                default=None, key=lambda x: x[0])
+    if worst is None:
+        return
+    need, ring, cars = worst
+    together = need * max(1, min(workers, len(rings)))
+    if together > limit:
+        raise MemoryLimitError(
+            f"the grid's largest case, N = {ring.sites} (K = {len(ring.booths)}), n = {cars} with "
+            f"{grid.samples} samples, needs about {need / 2**30:.2f} GiB ({together / 2**30:.2f} GiB in "
+            f"{min(workers, len(rings))} processes); the limit is {limit / 2**30:.2f} GiB (use fewer samples or "
+            "jobs, or raise --max-memory)")
+
+
+# --- execution: processes or Dask ----------------------------------------------------------------
+
+Task = tuple[dict[str, Any], tuple[str, ...], dict[str, str], SampledGrid, int | None, str]
+Done = tuple[list[RingResult], tuple[str, str] | None]
+
+_REGISTRY: dict[str, Claim] = {}
+"""The claims of the sampled sweep in progress, inherited by forked workers (claims need not pickle)."""
+
+
+def _guarded(spec: dict[str, Any], claims: list[Claim], keys: dict[str, str], grid: SampledGrid,
+             max_memory: int | None, run: str) -> Done:
+    try:
+        return check_ring_sampled(ring_from_json(spec), claims, grid, max_memory=max_memory, run=run,
+                                  fingerprints=keys), None
+    except _ClaimRunError as exc:
+        return exc.results, (exc.claim, str(exc))
+
+
+def _ring_task(task: Task) -> Done:
+    spec, names, keys, grid, max_memory, run = task
+    return _guarded(spec, [_REGISTRY[n] for n in names], keys, grid, max_memory, run)
+
+
+def _execute(todo: list[tuple[Ring, list[Claim]]], keys: dict[str, str], grid: SampledGrid,
+             max_memory: int | None, run: str, jobs: int, scheduler: str | None,
+             store: ResultStore) -> Iterator[list[RingResult]]:
+    """Each ring's results as it finishes; a claim that raised stops the sweep (see :func:`recurrence.sweep.verify`)."""
+    if not todo:
+        return
+    tasks: list[Task] = [(ring_to_json(r), tuple(c.name for c in cs), {c.name: keys[c.name] for c in cs}, grid,
+                          max_memory, run) for r, cs in todo]
+    claims = {c.name: c for _, cs in todo for c in cs}
+    stream = _execute_dask(tasks, claims, scheduler) if scheduler is not None else _execute_local(tasks, claims, jobs)
+    for results, error in stream:
+        if error is not None:
+            store.put_many(results)
+            store.discard(error[0], keys[error[0]])
+            raise ClaimError(error[1])
+        yield results
+
+
+def _execute_local(tasks: list[Task], claims: dict[str, Claim], jobs: int) -> Iterator[Done]:
+    _REGISTRY.clear()
+    _REGISTRY.update(claims)
+    try:
+        if jobs <= 1 or len(tasks) == 1 or "fork" not in mp.get_all_start_methods():
+            yield from map(_ring_task, tasks)
+        else:
+            with mp.get_context("fork").Pool(jobs) as pool:
+                yield from pool.imap_unordered(_ring_task, tasks)
+    finally:
+        _REGISTRY.clear()
+
+
+def _execute_dask(tasks: list[Task], claims: dict[str, Claim], scheduler: str) -> Iterator[Done]:
+    try:
+        distributed: Any = importlib.import_module("dask.distributed")
+        cloudpickle: Any = importlib.import_module("cloudpickle")
+    except ImportError:
+        raise ModelError("--scheduler needs Dask: pip install 'recurrence[distributed]'") from None
+    for c in claims.values():  # user claims travel by value
+        module = sys.modules.get(getattr(c.check, "__module__", "") or "")
+        if c.source != "built-in" and module is not None and Path(getattr(module, "__file__", "") or "").exists():
+            cloudpickle.register_pickle_by_value(module)
+    try:
+        client = distributed.Client(scheduler, timeout=10)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise ModelError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
+    try:
+        futures = [client.submit(_guarded, spec, [claims[n] for n in names], keys, grid, max_memory, run, pure=False)
+                   for spec, names, keys, grid, max_memory, run in tasks]
+        for future in distributed.as_completed(futures):
+            yield future.result()
+    finally:
+        client.close()
