@@ -146,16 +146,30 @@ def _add_orbit(sub: Any) -> None:
     p = sub.add_parser("orbit", help="evolve one state until its orbit closes; exact <V> on the cycle",
                        description="Evolve one state until its orbit closes and report the cycle exactly.")
     add_ring_arguments(p)
-    p.add_argument("--state", required=True, help="the state in text notation, e.g. 1100101[1]00")
+    state = p.add_mutually_exclusive_group(required=True)
+    state.add_argument("--state", help="the state in text notation, e.g. 1100101[1]00")
+    state.add_argument("--state-file", metavar="FILE",
+                       help="read the state from a file (lines starting with # are skipped, the rest joined)")
     p.add_argument("--method", choices=("brent", "floyd"), default="brent")
     p.add_argument("--diagram", action="store_true", help="print the space-time diagram")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(handler=_run_orbit)
 
 
+def _state_text(args: argparse.Namespace) -> str:
+    """``--state``, or the state of ``--state-file`` (a witness file of ``verify --sampled``, or a folded state)."""
+    if args.state_file is None:
+        return str(args.state)
+    lines = [line.strip() for line in _read_text(args.state_file).splitlines()]
+    text = "".join(line for line in lines if line and not line.startswith("#"))
+    if not text:
+        raise UsageError(f"{args.state_file} holds no state")
+    return text
+
+
 def _run_orbit(args: argparse.Namespace) -> int:
     ring = ring_from_args(args)
-    orbit = analyze_orbit(ring, parse_state(ring, args.state), args.method)
+    orbit = analyze_orbit(ring, parse_state(ring, _state_text(args)), args.method)
     theorem = ring_theorem_speed(ring, orbit.cars)
     throughput = {str(b): exact(v) for b, v in orbit.booth_throughput.items()}
     if args.json:
@@ -546,7 +560,41 @@ def _add_verify(sub: Any) -> None:
     p.add_argument("--report", metavar="FILE", help="also write the verdicts as Markdown")
     p.add_argument("--json", action="store_true")
     add_resource_arguments(p)
+    _add_sampled_arguments(p)
     p.set_defaults(handler=_run_verify)
+
+
+_EXHAUSTIVE_ONLY = ("max_sites", "max_states")
+_SAMPLED_ONLY = ("sites", "spacing", "samples", "seed", "density", "max_steps")
+
+
+def _add_sampled_arguments(p: argparse.ArgumentParser) -> None:
+    g = p.add_argument_group("sampled", "large rings: random states evolved to their exact cycles (--sampled)")
+    g.add_argument("--sampled", action="store_true",
+                   help="check the claims on the attractors reached from random states of large uniform rings")
+    g.add_argument("--sites", type=_range_list, metavar="LIST", help="ring sizes N (default 100,1000)")
+    g.add_argument("--spacing", type=_range_list, metavar="LIST", help="booth spacings L = N/K (default 3,5,10)")
+    g.add_argument("--samples", type=int, metavar="K", help="random states per (ring, n) (default 32)")
+    g.add_argument("--seed", type=int, metavar="S", help="seed; each case derives its own (default 0)")
+    g.add_argument("--density", metavar="LIST",
+                   help="densities P/Q,... (default: the lowest, middle and highest n of each piece of Theorem 1)")
+    g.add_argument("--max-steps", type=int, metavar="M",
+                   help="orbits not closed within M steps are not examined (default 10^6)")
+
+
+def _sampled_grid(args: argparse.Namespace) -> Any:
+    from recurrence.sampled import SampledGrid
+
+    for name in _EXHAUSTIVE_ONLY:
+        if getattr(args, name) is not None:
+            raise UsageError(f"--{name.replace('_', '-')} is for the exhaustive sweep, not --sampled")
+    if args.quick or args.min_sites != 1:
+        raise UsageError("--quick and --min-sites are for the exhaustive sweep, not --sampled")
+    densities = None if args.density is None else tuple(
+        parse_fraction(d.strip(), "density") for d in args.density.split(",") if d.strip())
+    return SampledGrid(args.sites or (100, 1000), args.spacing or (3, 5, 10), args.vmax, args.t_wait,
+                       32 if args.samples is None else args.samples, 0 if args.seed is None else args.seed,
+                       densities, 10**6 if args.max_steps is None else args.max_steps)
 
 
 def _grid(args: argparse.Namespace) -> Grid:
@@ -568,15 +616,20 @@ def _run_verify(args: argparse.Namespace) -> int:
 
 
 def _compute_verdicts(args: argparse.Namespace) -> Verdicts:
-    grid, claims = _grid(args), _chosen_claims(args)
+    if not args.sampled and any(getattr(args, name) is not None for name in _SAMPLED_ONLY):
+        raise UsageError("--sites, --spacing, --samples, --seed, --density and --max-steps need --sampled")
+    grid, claims = _sampled_grid(args) if args.sampled else _grid(args), _chosen_claims(args)
     if args.jobs < 1:
         raise UsageError(f"--jobs must be at least 1, got {args.jobs}")
     path = Path(args.store) if args.store is not None else default_store_path()
     _check_outputs(path, args.report)
+    run: Callable[..., Verdicts] = verify
+    if args.sampled:
+        from recurrence.sampled import verify_sampled as run
     with ResultStore(path, readonly=args.from_store) as store:
-        return verify(grid, claims, store=store, jobs=args.jobs, scheduler=args.scheduler,
-                      max_memory=args.max_memory, progress=False if args.quiet else None,
-                      from_store=args.from_store)
+        return run(grid, claims, store=store, jobs=args.jobs, scheduler=args.scheduler,
+                   max_memory=args.max_memory, progress=False if args.quiet else None,
+                   from_store=args.from_store)
 
 
 def _check_outputs(store: Path, report: str | None) -> None:
@@ -602,7 +655,13 @@ def _same_file(a: Path, b: Path) -> bool:
 def _emit_verdicts(args: argparse.Namespace, verdicts: Verdicts) -> int:
     if args.report:
         _write(args.report, verdicts.to_markdown())
-    print(verdicts.to_json() if args.json else verdicts.table())
+    if args.json:
+        print(verdicts.to_json())
+    elif verdicts.mode == "sampled":
+        store = Path(args.store) if args.store is not None else default_store_path()
+        print(verdicts.table(witness_dir=None if args.from_store else store.parent / "witnesses"))
+    else:
+        print(verdicts.table())
     return verdicts.exit_code
 
 
