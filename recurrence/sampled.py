@@ -73,7 +73,17 @@ from recurrence.sweep import (
 )
 from recurrence.theorem import regime, regimes
 
-__all__ = ["BYTES_PER_CELL", "CHUNK_BYTES", "SampledGrid", "check_ring_sampled", "sampled_sectors", "verify_sampled"]
+__all__ = [
+    "BYTES_PER_CELL",
+    "CHUNK_BYTES",
+    "SampledGrid",
+    "check_ring_sampled",
+    "chunk_budget",
+    "estimate_case_memory",
+    "sampled_fingerprint",
+    "sampled_sectors",
+    "verify_sampled",
+]
 
 BYTES_PER_CELL = 96
 """Bytes per site and state the claims' site-major arrays take at most (the state, speeds, blockers,
@@ -224,7 +234,7 @@ IntArray = npt.NDArray[np.int64]
 
 def sampled_sectors(
     ring: Ring, cars: int, samples: int, *, seed: int = 0, max_steps: int | None = 10**6,
-    max_memory: int | None = None, chunk_bytes: int = CHUNK_BYTES,
+    max_memory: int | None = None, chunk_bytes: int | None = None,
 ) -> Iterator[Sector]:
     """The distinct attractors reached from ``samples`` random states of ``S(N, n)``, as sectors of whole cycles.
 
@@ -234,8 +244,8 @@ def sampled_sectors(
     when one's cycle passes through the other's first cycle state (states
     compared exactly).  Each yielded :class:`~recurrence.sector.Sector` holds
     whole cycles, at most ``chunk_bytes // (N * BYTES_PER_CELL)`` states unless
-    one cycle alone is longer; the first also carries the second images
-    ``T²(x0)`` of the sampled states (``second_images``), the others none.
+    one cycle alone is longer (``chunk_bytes`` defaults to :func:`chunk_budget`);
+    the first also carries the second images ``T²(x0)`` of the sampled states (``second_images``), the others none.
     Orbits not closed within ``max_steps`` are left out.
 
     Raises
@@ -265,8 +275,9 @@ def sampled_sectors(
     entries = _advance(tab, x0.take(closed), out.transient[closed])
     periods = out.period[closed]
     reps = _distinct(tab, entries, periods)
-    limit = int(0.8 * available_memory()) if max_memory is None else max_memory
-    per_chunk = max(1, chunk_bytes // (ring.sites * BYTES_PER_CELL))
+    limit = _limit(max_memory)
+    budget = chunk_budget(limit) if chunk_bytes is None else chunk_bytes
+    per_chunk = max(1, budget // (ring.sites * BYTES_PER_CELL))
     none, zero = np.zeros((ring.sites, 0), dtype=np.bool_), np.zeros((ring.sites, 0), dtype=np.int16)
     empty = SecondImages(none, zero, none.copy(), zero.copy())
     for chunk in _chunks(reps, periods, per_chunk):
@@ -586,8 +597,23 @@ def _verify(grid: SampledGrid, claims: tuple[Claim, ...], store: ResultStore, jo
     return Verdicts(out, grid)
 
 
+def _limit(max_memory: int | None) -> int:
+    return int(0.8 * available_memory()) if max_memory is None else max_memory
+
+
+def chunk_budget(limit: int) -> int:
+    """The bytes a chunk of cycle states may take under a memory limit: :data:`CHUNK_BYTES`, or a quarter
+    of the limit when that is less.
+
+    >>> chunk_budget(2**40) == CHUNK_BYTES, chunk_budget(2**20)
+    (True, 262144)
+    """
+    return min(CHUNK_BYTES, limit // 4)
+
+
 def estimate_case_memory(ring: Ring, cars: int, samples: int, chunk_bytes: int = CHUNK_BYTES) -> int:
-    """Bytes one case needs, roughly: the batched orbits of its samples and one chunk of cycle states.
+    """Bytes one case needs, roughly: the batched orbits of its samples and one chunk (of at least one
+    state) of cycle states.
 
     >>> estimate_case_memory(Ring.uniform(1000, 100, 4, 2), 500, 32) // 2**20
     260
@@ -598,8 +624,9 @@ def estimate_case_memory(ring: Ring, cars: int, samples: int, chunk_bytes: int =
 
 def _check_grid_memory(grid: SampledGrid, rings: list[Ring], max_memory: int | None, workers: int) -> None:
     """Refuse up front when the largest case, in each of ``workers`` processes at once, would not fit."""
-    limit = int(0.8 * available_memory()) if max_memory is None else max_memory
-    worst = max(((estimate_case_memory(r, n, grid.samples), r, n) for r in rings for n in grid.cars(r)),
+    limit = _limit(max_memory)
+    chunk = chunk_budget(limit // max(1, min(workers, len(rings))))
+    worst = max(((estimate_case_memory(r, n, grid.samples, chunk), r, n) for r in rings for n in grid.cars(r)),
                 default=None, key=lambda x: x[0])
     if worst is None:
         return
