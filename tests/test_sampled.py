@@ -268,6 +268,15 @@ def test_jobs_agree_and_verdicts_are_honest() -> None:
     assert "whole state space" in (one["arrangement"].reason or "")
 
 
+@pytest.mark.slow
+def test_dask_agrees_with_processes() -> None:
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        dask = verify_sampled(TINY, ["lemma2", "prop4_flux"], scheduler=cluster.scheduler_address).to_dict()
+    assert dask == verify_sampled(TINY, ["lemma2", "prop4_flux"], jobs=2).to_dict()
+
+
 def test_exit_code_zero_only_without_counterexamples() -> None:
     assert verify_sampled(TINY, ["theorem1", "prop4_flux", "continuity"]).exit_code == 0
     assert verify_sampled(TINY, ["theorem1", "lemma2"]).exit_code == 1
