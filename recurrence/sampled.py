@@ -274,7 +274,7 @@ def sampled_sectors(
         return
     entries = _advance(tab, x0.take(closed), out.transient[closed])
     periods = out.period[closed]
-    reps = _distinct(tab, entries, periods)
+    reps = _distinct(tab, entries, periods, out.cycle_moves[closed])
     limit = _limit(max_memory)
     budget = chunk_budget(limit) if chunk_bytes is None else chunk_bytes
     per_chunk = max(1, budget // (ring.sites * BYTES_PER_CELL))
@@ -316,9 +316,10 @@ def _row_key(batch: engine.Batch, r: int) -> bytes:
     return bytes(batch.pos[r].tobytes()) + bytes(batch.wait[r].tobytes())
 
 
-def _distinct(tab: engine.Tables, entries: engine.Batch, periods: IntArray) -> list[int]:
-    """One row per distinct attractor (the first to reach it): rows whose cycles pass through another
-    row's entry state are merged (exact byte equality of canonical rows)."""
+def _distinct(tab: engine.Tables, entries: engine.Batch, periods: IntArray, moves: IntArray) -> list[int]:
+    """One row per distinct attractor (the first to reach it).  Rows on one attractor have the same period
+    and moves per period; among rows that share them, a row whose cycle passes through another row's entry
+    state is merged with it (exact byte equality of canonical rows)."""
     parent = list(range(entries.rows))
 
     def root(r: int) -> int:
@@ -327,11 +328,14 @@ def _distinct(tab: engine.Tables, entries: engine.Batch, periods: IntArray) -> l
             r = parent[r]
         return r
 
+    _, group, size = np.unique(np.stack([periods, moves], axis=1), axis=0, return_inverse=True,
+                               return_counts=True)
+    shared = np.flatnonzero(size[group.ravel()] > 1)  # rows that may be on another row's attractor
     first: dict[bytes, int] = {}
-    for r in range(entries.rows):
+    for r in shared.tolist():
         first.setdefault(_row_key(entries, r), r)
-    live, cur = np.arange(entries.rows), entries
-    for t in range(int(periods.max(initial=0))):
+    live, cur = shared, entries.take(shared)
+    for t in range(int(periods[shared].max(initial=0))):
         for i, r in enumerate(live.tolist()):
             other = first.get(_row_key(cur, i))
             if other is not None and root(other) != root(r):
