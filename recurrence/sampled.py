@@ -9,7 +9,9 @@ draws them) are evolved to their exact cycles by the batched engine, distinct
 attractors are told apart exactly, and every sector claim is evaluated on every
 state of every attractor reached, in chunks of whole cycles
 (:func:`sampled_sectors`).  The key step of Lemma 2, a claim about ``T²(S)``,
-is also evaluated on the second images ``T²(x0)`` of the sampled states.
+is also evaluated on the second images ``T²(x0)`` of the sampled states (the
+``states`` counted are those of the attractors; the key step sees the
+``samples`` second images of each case besides).
 
 A sampled verdict is ``refuted`` (a counterexample was found, with a witness
 that replays), ``no counterexample`` (with the number of attractors and states
