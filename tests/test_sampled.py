@@ -191,7 +191,6 @@ def test_witnesses_replay_by_the_reference_path() -> None:
                 assert _replays(name, t.witness), name
 
 
-@pytest.mark.slow
 def test_witnesses_replay_on_rings_of_a_hundred_sites() -> None:
     grid = SampledGrid(sites=(100,), spacing=(5, 10), vmax=(2, 4), t_wait=(1, 2), samples=8)
     v = verify_sampled(grid, SECTOR_CLAIMS, jobs=2)
