@@ -163,13 +163,21 @@ class Witness:
 class Outcome:
     """One claim on one case: ``"ok"`` (checked, held), ``"failed"`` (with its witness) or ``"skipped"``.
 
+    A sampled case (:mod:`recurrence.sampled`) also counts the distinct
+    attractors and the states it examined, and says why it was skipped.
+
     >>> Outcome.from_json(Outcome(4, "skipped").to_json())
-    Outcome(cars=4, status='skipped', witness=None)
+    Outcome(cars=4, status='skipped', witness=None, attractors=None, states=None, reason=None)
+    >>> Outcome.from_json(Outcome(4, "ok", attractors=3, states=40).to_json()).states
+    40
     """
 
     cars: int | None
     status: Status
     witness: Witness | None = None
+    attractors: int | None = None
+    states: int | None = None
+    reason: str | None = None
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
@@ -178,15 +186,22 @@ class Outcome:
             raise RecordError("an outcome has a witness exactly when it failed")
 
     def to_json(self) -> dict[str, Any]:
-        return {"cars": self.cars, "status": self.status,
-                "witness": None if self.witness is None else self.witness.to_json()}
+        out = {"cars": self.cars, "status": self.status,
+               "witness": None if self.witness is None else self.witness.to_json()}
+        extra = {"attractors": self.attractors, "states": self.states, "reason": self.reason}
+        return {**out, **{k: v for k, v in extra.items() if v is not None}}
 
     @classmethod
     def from_json(cls, data: object) -> Outcome:
         d = _mapping(data, "an outcome record")
-        cars, w = d.get("cars"), d.get("witness")
-        return cls(None if cars is None else _count(cars, "an outcome's cars"), d.get("status"),  # type: ignore[arg-type]
-                   None if w is None else Witness.from_json(w))
+        counts = {what: None if d.get(what) is None else _count(d.get(what), f"an outcome's {what}")
+                  for what in ("cars", "attractors", "states")}
+        reason = d.get("reason")
+        if reason is not None and not isinstance(reason, str):
+            raise RecordError("an outcome's 'reason' must be a string or null")
+        w = d.get("witness")
+        return cls(counts["cars"], d.get("status"), None if w is None else Witness.from_json(w),  # type: ignore[arg-type]
+                   counts["attractors"], counts["states"], reason)
 
 
 @dataclass(frozen=True)

@@ -21,18 +21,19 @@ Examples
 
 from __future__ import annotations
 
+import functools
 import importlib
 import multiprocessing as mp
 import os
 import sys
 import uuid
-from collections.abc import Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 from recurrence._progress import Progress
 from recurrence._resources import available_memory
@@ -45,6 +46,9 @@ from recurrence.sector import Sector
 from recurrence.statespace import MemoryLimitError, estimate_memory, explore, state_space_size
 from recurrence.store import ResultStore
 from recurrence.theorem import regime, regimes
+
+if TYPE_CHECKING:
+    from recurrence.sampled import SampledGrid
 
 __all__ = [
     "GROUPS",
@@ -60,7 +64,9 @@ __all__ = [
 
 GROUPS = ("L=1", "L<=Vmax", "L>Vmax")
 
-VerdictStatus = Literal["held", "failed", "unchecked"]
+VerdictStatus = Literal["held", "failed", "unchecked", "refuted", "no counterexample"]
+"""``held``/``failed``/``unchecked`` for an exhaustive sweep; a sampled one (:mod:`recurrence.sampled`)
+says ``refuted``, ``no counterexample`` or ``unchecked``, never ``held``."""
 
 MAX_CASES = 1_000_000
 """The most (ring, car count) cases a grid may have: beyond it, listing the cases alone takes minutes."""
@@ -242,6 +248,17 @@ def _claims(claims: Iterable[Claim | str] | None) -> tuple[Claim, ...]:
     return out
 
 
+def claims_of_run(claims: Iterable[Claim | str] | None) -> tuple[Claim, ...]:
+    """The claims of a sweep (default: every built-in one), each name once."""
+    chosen = _claims(claims)
+    names = [c.name for c in chosen]
+    twice = next((n for n in names if names.count(n) > 1), None)
+    if twice is not None:
+        sources = " and ".join(sorted({c.source for c in chosen if c.name == twice}))
+        raise ClaimError(f"two claims of the run are named {twice} (from {sources})")
+    return chosen
+
+
 def _where(c: Claim, ring: Ring, cars: int | None) -> str:
     case = f"N = {ring.sites}, booths {list(ring.booths)}, V_max = {ring.vmax}, t_wait = {ring.t_wait}"
     return f"claim {c.name} ({c.source}) on {case}" + ("" if cars is None else f", n = {cars}")
@@ -282,33 +299,43 @@ def witness_diagram(witness: Witness) -> str | None:
 
 @dataclass(frozen=True)
 class Tally:
-    """Cases checked, failed and skipped; the smallest witness; the largest ring that failed."""
+    """Cases checked, failed and skipped; the smallest witness; the largest ring that failed; for a
+    sampled sweep, the attractors and states examined."""
 
     checked: int = 0
     failed: int = 0
     skipped: int = 0
     witness: Witness | None = None
     largest_failing_sites: int | None = None
+    attractors: int = 0
+    states: int = 0
 
     def add(self, o: Outcome) -> Tally:
+        seen = replace(self, attractors=self.attractors + (o.attractors or 0), states=self.states + (o.states or 0))
         if o.status == "skipped":
-            return replace(self, skipped=self.skipped + 1)
+            return replace(seen, skipped=self.skipped + 1)
         if o.status == "ok":
-            return replace(self, checked=self.checked + 1)
+            return replace(seen, checked=self.checked + 1)
         w = o.witness
         assert w is not None
         best = w if self.witness is None or w.size < self.witness.size else self.witness
         largest = max(self.largest_failing_sites or 0, w.ring.sites)
-        return Tally(self.checked + 1, self.failed + 1, self.skipped, best, largest)
+        return replace(seen, checked=self.checked + 1, failed=self.failed + 1, witness=best,
+                       largest_failing_sites=largest)
 
-    def to_json(self) -> dict[str, Any]:
-        return {"checked": self.checked, "failed": self.failed, "skipped": self.skipped,
-                "witness": None if self.witness is None else _witness_json(self.witness),
-                "largest_failing_sites": self.largest_failing_sites}
+    def to_json(self, *, sampled: bool = False) -> dict[str, Any]:
+        out = {"checked": self.checked, "failed": self.failed, "skipped": self.skipped,
+               "witness": None if self.witness is None else _witness_json(self.witness),
+               "largest_failing_sites": self.largest_failing_sites}
+        return {**out, "attractors": self.attractors, "states": self.states} if sampled else out
+
+
+DIAGRAM_SITES = 40
+"""Rings up to this many sites get a witness's space-time diagram in the table and the JSON."""
 
 
 def _witness_json(w: Witness) -> dict[str, Any]:
-    diagram = witness_diagram(w)
+    diagram = witness_diagram(w) if w.ring.sites <= DIAGRAM_SITES else None
     return {**w.to_json(), "diagram": None if diagram is None else diagram.splitlines()}
 
 
@@ -329,6 +356,7 @@ class Verdict:
         Per spacing group (:data:`GROUPS`).
     missing : int
         Rings of the grid whose result was not available (``from_store``).
+    mode : {"exhaustive", "sampled"}
     """
 
     claim: Claim
@@ -338,10 +366,21 @@ class Verdict:
     groups: Mapping[str, Tally] = field(default_factory=dict)
     missing: int = 0
     fingerprint: str = ""
+    mode: Literal["exhaustive", "sampled"] = "exhaustive"
 
     @property
     def name(self) -> str:
         return self.claim.name
+
+    @property
+    def attractors(self) -> int:
+        """Distinct attractors examined over the grid (a sampled sweep)."""
+        return self.total.attractors
+
+    @property
+    def states(self) -> int:
+        """States examined over the grid (a sampled sweep)."""
+        return self.total.states
 
     @property
     def witness(self) -> Witness | None:
@@ -349,8 +388,10 @@ class Verdict:
         return self.total.witness
 
     def to_json(self) -> dict[str, Any]:
-        return {"status": self.status, "reason": self.reason, **self.total.to_json(), "missing_rings": self.missing,
-                "groups": {g: self.groups.get(g, Tally()).to_json() for g in GROUPS},
+        sampled = self.mode == "sampled"
+        return {"status": self.status, "reason": self.reason, **self.total.to_json(sampled=sampled),
+                "missing_rings": self.missing,
+                "groups": {g: self.groups.get(g, Tally()).to_json(sampled=sampled) for g in GROUPS},
                 "source": self.claim.source, "fingerprint": self.fingerprint}
 
 
@@ -377,11 +418,16 @@ def _verdict(c: Claim, results: Sequence[RingResult], grid: Grid, missing: int, 
 
 
 class Verdicts(Mapping[str, Verdict]):
-    """The verdicts of a sweep, by claim name, with the grid; renders as a table, JSON or Markdown."""
+    """The verdicts of a sweep, by claim name, with the grid; renders as a table, JSON or Markdown.
 
-    def __init__(self, verdicts: Iterable[Verdict], grid: Grid) -> None:
+    ``grid`` is a :class:`Grid`, or a :class:`~recurrence.sampled.SampledGrid` for a sampled sweep
+    (``mode`` is then ``"sampled"``).
+    """
+
+    def __init__(self, verdicts: Iterable[Verdict], grid: Grid | SampledGrid) -> None:
         self._by_name = {v.name: v for v in verdicts}
         self.grid = grid
+        self.mode: Literal["exhaustive", "sampled"] = "exhaustive" if isinstance(grid, Grid) else "sampled"
 
     def __getitem__(self, name: str) -> Verdict:
         return self._by_name[name]
@@ -397,12 +443,14 @@ class Verdicts(Mapping[str, Verdict]):
 
     @property
     def exit_code(self) -> int:
-        """``0`` when every claim was checked and held, else ``1``."""
-        return 0 if self and all(v.status == "held" for v in self.values()) else 1
+        """``0`` when every claim was checked and held (sampled: has no counterexample), else ``1``."""
+        return 0 if self and all(v.status in ("held", "no counterexample") for v in self.values()) else 1
 
     def to_dict(self) -> dict[str, Any]:
-        """``{"claims": {name: {"status", "checked", "failed", "skipped", "witness", "groups", …}}, "grid"}``."""
-        return {"claims": {k: v.to_json() for k, v in self.items()}, "grid": self.grid.as_json()}
+        """``{"claims": {name: {"status", "checked", "failed", "skipped", "witness", "groups", …}}, "grid"}``,
+        and ``"mode": "sampled"`` with per claim ``"attractors"`` and ``"states"`` for a sampled sweep."""
+        out = {"claims": {k: v.to_json() for k, v in self.items()}, "grid": self.grid.as_json()}
+        return out if self.mode == "exhaustive" else {"mode": self.mode, **out}
 
     def to_json(self) -> str:
         """:meth:`to_dict` as indented JSON text."""
@@ -410,11 +458,11 @@ class Verdicts(Mapping[str, Verdict]):
 
         return json.dumps(self.to_dict(), indent=2)
 
-    def table(self, *, diagrams: bool = True) -> str:
+    def table(self, *, diagrams: bool = True, witness_dir: str | os.PathLike[str] | None = None) -> str:
         """The terminal table (:func:`recurrence.report.verdicts_table`)."""
         from recurrence.report import verdicts_table
 
-        return verdicts_table(self, diagrams=diagrams)
+        return verdicts_table(self, diagrams=diagrams, witness_dir=witness_dir)
 
     def to_markdown(self) -> str:
         """The Markdown report (:func:`recurrence.report.verdicts_markdown`)."""
@@ -467,12 +515,7 @@ def verify(
         If a claim's code raised; the other results are kept in the store.
     """
     grid = Grid() if grid is None else grid
-    chosen = _claims(claims)
-    names = [c.name for c in chosen]
-    twice = next((n for n in names if names.count(n) > 1), None)
-    if twice is not None:
-        sources = " and ".join(sorted({c.source for c in chosen if c.name == twice}))
-        raise ClaimError(f"two claims of the run are named {twice} (from {sources})")
+    chosen = claims_of_run(claims)
     if isinstance(store, ResultStore):
         return _verify(grid, chosen, store, jobs, scheduler, max_memory, progress, from_store)
     with ResultStore(":memory:" if store is None else store, readonly=from_store) as opened:
@@ -491,7 +534,8 @@ def _verify(grid: Grid, claims: tuple[Claim, ...], store: ResultStore, jobs: int
         run = uuid.uuid4().hex
         with Progress(len(rings), "rings", progress) as bar:
             bar.advance(len(rings) - len(todo))
-            for results in _execute(todo, keys, grid.max_states, max_memory, run, jobs, scheduler, store):
+            check = functools.partial(_exhaustive, max_states=grid.max_states, max_memory=max_memory, run=run)
+            for results in run_rings(todo, keys, check, store, jobs=jobs, scheduler=scheduler):
                 store.put_many(results)
                 have.update({(r.claim, r.ring): r for r in results})
                 bar.advance(1)
@@ -526,7 +570,11 @@ def _check_grid_memory(todo: list[tuple[Ring, list[Claim]]], max_states: int, ma
             "raise --max-memory)")
 
 
-Task = tuple[dict[str, Any], tuple[str, ...], dict[str, str], int, int | None, str]
+RingCheck = Callable[..., list[RingResult]]
+"""What a sweep does on one ring: ``check(ring, claims, fingerprints=...) -> [RingResult]`` (a picklable
+module-level function, or a ``functools.partial`` of one); it raises :class:`_ClaimRunError` for a broken claim."""
+
+Task = tuple[RingCheck, dict[str, Any], tuple[str, ...], dict[str, str]]
 
 _REGISTRY: dict[str, Claim] = {}
 """The claims of the sweep in progress, inherited by forked workers (claims need not pickle)."""
@@ -536,51 +584,54 @@ _Done = tuple[list[RingResult], tuple[str, str] | None]
 """A ring's results, and the claim that broke on it with what went wrong (or ``None``)."""
 
 
-def _ring_task(task: Task) -> _Done:
-    spec, names, keys, max_states, max_memory, run = task
-    return _guarded(ring_from_json(spec), [_REGISTRY[n] for n in names], keys, max_states, max_memory, run)
+def _exhaustive(ring: Ring, claims: list[Claim], *, fingerprints: dict[str, str], max_states: int,
+                max_memory: int | None, run: str) -> list[RingResult]:
+    return check_ring(ring, claims, max_states=max_states, max_memory=max_memory, run=run,
+                      fingerprints=fingerprints)
 
 
-def _dask_task(spec: dict[str, Any], claims: bytes, keys: dict[str, str], max_states: int,
-               max_memory: int | None, run: str) -> _Done:
-    cloudpickle: Any = importlib.import_module("cloudpickle")
-    return _guarded(ring_from_json(spec), cloudpickle.loads(claims), keys, max_states, max_memory, run)
-
-
-def _guarded(ring: Ring, claims: list[Claim], keys: dict[str, str], max_states: int, max_memory: int | None,
-             run: str) -> _Done:
+def _guarded(check: RingCheck, spec: dict[str, Any], claims: list[Claim], keys: dict[str, str]) -> _Done:
     try:
-        return check_ring(ring, claims, max_states=max_states, max_memory=max_memory, run=run,
-                          fingerprints=keys), None
+        return check(ring_from_json(spec), claims, fingerprints=keys), None
     except _ClaimRunError as exc:
         return exc.results, (exc.claim, str(exc))
 
 
-def _execute(todo: list[tuple[Ring, list[Claim]]], keys: dict[str, str], max_states: int, max_memory: int | None,
-             run: str, jobs: int, scheduler: str | None, store: ResultStore) -> Iterator[list[RingResult]]:
-    """Each ring's results as it finishes.  A claim that raised stops the sweep: the ring's other results
-    are stored, and every result of the broken claim is taken out of the store."""
+def _ring_task(task: Task) -> _Done:
+    check, spec, names, keys = task
+    return _guarded(check, spec, [_REGISTRY[n] for n in names], keys)
+
+
+def _dask_task(check: RingCheck, spec: dict[str, Any], claims: bytes, keys: dict[str, str]) -> _Done:
+    cloudpickle: Any = importlib.import_module("cloudpickle")
+    return _guarded(check, spec, cloudpickle.loads(claims), keys)
+
+
+def run_rings(todo: list[tuple[Ring, list[Claim]]], keys: dict[str, str], check: RingCheck, store: ResultStore, *,
+              jobs: int = 1, scheduler: str | None = None) -> Iterator[list[RingResult]]:
+    """Run ``check`` on each ring with its claims, in this process, ``jobs`` forked processes or on Dask;
+    yield each ring's results as it finishes.  A claim that raised stops the sweep: the ring's other
+    results are stored, and every result of the broken claim is taken out of the store."""
     if not todo:
         return
     if scheduler is not None:
-        stream = _execute_dask(todo, keys, max_states, max_memory, run, scheduler)
+        stream = _execute_dask(todo, keys, check, scheduler)
     else:
-        stream = _execute_local(todo, keys, max_states, max_memory, run, jobs)
+        stream = _execute_local(todo, keys, check, jobs)
     for results, error in stream:
         if error is not None:
             store.put_many(results)
-            broken = next(c for _, cs in todo for c in cs if c.name == error[0])
-            store.discard(broken.name, keys[broken.name])
+            store.discard(error[0], keys[error[0]])
             raise ClaimError(error[1])
         yield results
 
 
-def _execute_local(todo: list[tuple[Ring, list[Claim]]], keys: dict[str, str], max_states: int,
-                   max_memory: int | None, run: str, jobs: int) -> Iterator[_Done]:
+def _execute_local(todo: list[tuple[Ring, list[Claim]]], keys: dict[str, str], check: RingCheck,
+                   jobs: int) -> Iterator[_Done]:
     _REGISTRY.clear()
     _REGISTRY.update({c.name: c for _, cs in todo for c in cs})
-    tasks: list[Task] = [(ring_to_json(r), tuple(c.name for c in cs), {c.name: keys[c.name] for c in cs},
-                          max_states, max_memory, run) for r, cs in todo]
+    tasks: list[Task] = [(check, ring_to_json(r), tuple(c.name for c in cs), {c.name: keys[c.name] for c in cs})
+                         for r, cs in todo]
     try:
         if jobs <= 1 or len(tasks) == 1 or "fork" not in mp.get_all_start_methods():
             yield from map(_ring_task, tasks)
@@ -599,7 +650,7 @@ def _in_processes(tasks: list[Task], jobs: int) -> Iterator[_Done]:
             try:
                 yield future.result()
             except BrokenProcessPool:
-                ring = ring_from_json(futures[future][0])
+                ring = ring_from_json(futures[future][1])
                 raise ModelError(f"a worker process died while checking N = {ring.sites}, booths "
                                  f"{list(ring.booths)}, V_max = {ring.vmax}, t_wait = {ring.t_wait} (killed, "
                                  "out of memory, or a claim that exits the process); finished rings are "
@@ -608,8 +659,8 @@ def _in_processes(tasks: list[Task], jobs: int) -> Iterator[_Done]:
         pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _execute_dask(todo: list[tuple[Ring, list[Claim]]], keys: dict[str, str], max_states: int,
-                  max_memory: int | None, run: str, scheduler: str) -> Iterator[_Done]:
+def _execute_dask(todo: list[tuple[Ring, list[Claim]]], keys: dict[str, str], check: RingCheck,
+                  scheduler: str) -> Iterator[_Done]:
     try:
         distributed: Any = importlib.import_module("dask.distributed")
         cloudpickle: Any = importlib.import_module("cloudpickle")
@@ -621,8 +672,8 @@ def _execute_dask(todo: list[tuple[Ring, list[Claim]]], keys: dict[str, str], ma
     except (OSError, TimeoutError, ValueError) as exc:
         raise ModelError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
     try:
-        futures = [client.submit(_dask_task, ring_to_json(r), payloads[id(cs)], {c.name: keys[c.name] for c in cs},
-                                 max_states, max_memory, run, pure=False) for r, cs in todo]
+        futures = [client.submit(_dask_task, check, ring_to_json(r), payloads[id(cs)],
+                                 {c.name: keys[c.name] for c in cs}, pure=False) for r, cs in todo]
         for future in distributed.as_completed(futures):
             try:
                 done = future.result()
