@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from recurrence.batch import narrowest_int
 from recurrence.model import EMPTY, ModelError, Ring, State
 
 __all__ = ["Batch", "Outcome", "Tables", "cell_dtype", "decode", "encode", "equal_rows", "orbits",
@@ -26,13 +27,26 @@ __all__ = ["Batch", "Outcome", "Tables", "cell_dtype", "decode", "encode", "equa
 
 IntArray = npt.NDArray[np.int64]
 Pos = npt.NDArray[np.signedinteger[Any]]
-"""Car sites, waits and speeds: int16 on rings of fewer than 16384 sites, else int32."""
+"""Car sites, waits and speeds, in :func:`cell_dtype`."""
 
 
 def cell_dtype(ring: Ring) -> type[np.signedinteger[Any]]:
-    """The narrowest dtype holding ``x + v < 2N`` and every wait: int16 halves the memory
-    traffic of every step (measured: about 2x faster at ``N = 10^4``)."""
-    return np.int16 if 2 * ring.sites < 2**15 and ring.t_wait < 2**15 else np.int32
+    """The narrowest dtype (at least int16) holding ``x + v < 2N`` and every wait ``0 … t_wait``.
+
+    int16 halves the memory traffic of every step against int32 (measured: about
+    2x faster at ``N = 10^4``); int64 holds waits up to ``2^62``.
+
+    Raises
+    ------
+    ModelError
+        If ``t_wait`` is above ``2^62``.
+
+    >>> [cell_dtype(Ring(10, (0,), 2, w)).__name__ for w in (0, 32767, 32768, 2**31)]
+    ['int16', 'int16', 'int32', 'int64']
+    """
+    kind = narrowest_int(max(2 * ring.sites, ring.t_wait, 2**8), "t_wait" if ring.t_wait > 2 * ring.sites
+                         else "2N")
+    return np.int16 if kind is np.int8 else kind
 
 
 @dataclass(frozen=True)
@@ -250,6 +264,9 @@ the number of rows still running in it."""
 def orbits(tab: Tables, x0: Batch, max_steps: int | None, progress: Progress | None) -> Outcome:
     """Brent's method on every row; a row not closed within ``max_steps`` steps stays open.
 
+    Rows never run past ``(2^63 - 1) / (n · V)`` steps (``V`` the largest speed), so
+    the exact int64 sum of a period's moves cannot overflow.
+
     Phase 1 (:func:`_find_periods`) finds each row's period ``λ`` and the moves
     of one period: the hare's last ``λ`` steps run from the tortoise, which is
     on the cycle.  Brent detects a cycle at step ``2^k - 1 + λ`` for the first
@@ -260,6 +277,9 @@ def orbits(tab: Tables, x0: Batch, max_steps: int | None, progress: Progress | N
     steps apart, started from the tortoises that phase 1 kept.
     """
     rows = x0.rows
+    # the moves of a period are summed in int64: never let a row run to where they could overflow
+    safe = (2**63 - 1) // max(1, tab.vmax * int(x0.pos.shape[1]))
+    max_steps = safe if max_steps is None else min(max_steps, safe)
     period = np.full(rows, -1, np.int64)
     moves = np.full(rows, -1, np.int64)
     steps = np.zeros(rows, np.int64)

@@ -14,10 +14,83 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from recurrence.indexing import SiteArrays
-from recurrence.model import Ring
+from recurrence.model import ModelError, Ring
 
-__all__ = ["batch_speeds", "batch_step", "booth_caps", "booth_mask"]
+__all__ = [
+    "WAIT_LIMIT",
+    "SiteArrays",
+    "WaitArray",
+    "batch_speeds",
+    "batch_step",
+    "booth_caps",
+    "booth_mask",
+    "narrowest_int",
+    "speed_dtype",
+    "wait_dtype",
+]
+
+WaitArray = npt.NDArray[np.signedinteger[Any]]
+"""Waits of a site-major batch, in the dtype :func:`wait_dtype` chooses for the ring."""
+
+SiteArrays = tuple[npt.NDArray[np.bool_], WaitArray]
+"""A batch of states, site-major: ``occupied`` and ``wait``, each of shape ``(N, M)``."""
+
+WAIT_LIMIT = 2**62
+"""Largest ``t_wait`` (and ``V_max``, ``N``) the array engines store: ``int64`` with room for ``+ 1``."""
+
+_SIGNED = (np.int8, np.int16, np.int32, np.int64)
+
+
+def narrowest_int(largest: int, what: str) -> type[np.signedinteger[Any]]:
+    """The narrowest signed numpy integer type holding ``-1 … largest``.
+
+    Raises
+    ------
+    ModelError
+        If ``largest`` exceeds :data:`WAIT_LIMIT`, naming ``what``.
+
+    Examples
+    --------
+    >>> [narrowest_int(v, "x").__name__ for v in (127, 128, 32768, 2**31)]
+    ['int8', 'int16', 'int32', 'int64']
+    >>> narrowest_int(2**70, "t_wait")
+    Traceback (most recent call last):
+    ...
+    recurrence.model.ModelError: t_wait = 1180591620717411303424 is above the array engines' limit 2^62
+    """
+    if largest > WAIT_LIMIT:
+        raise ModelError(f"{what} = {largest} is above the array engines' limit 2^62")
+    return next(t for t in _SIGNED if largest <= np.iinfo(t).max)
+
+
+def wait_dtype(ring: Ring) -> type[np.signedinteger[Any]]:
+    """The integer type of the waits of ``ring``'s states in the array engines: holds ``0 … t_wait``.
+
+    Every array of waits handed to :func:`batch_step` or built from a
+    :class:`~recurrence.indexing.StateIndex` uses it.
+
+    Raises
+    ------
+    ModelError
+        If ``t_wait`` exceeds :data:`WAIT_LIMIT`.
+
+    Examples
+    --------
+    >>> [wait_dtype(Ring(3, (0,), 2, w)).__name__ for w in (127, 128, 32767, 32768, 2**31)]
+    ['int8', 'int16', 'int16', 'int32', 'int64']
+    """
+    return narrowest_int(ring.t_wait, "t_wait")
+
+
+def speed_dtype(ring: Ring) -> type[np.signedinteger[Any]]:
+    """The integer type of car speeds: holds ``0 … min(V_max, N)`` (no car moves ``N`` sites or more).
+
+    Examples
+    --------
+    >>> [speed_dtype(Ring(n, (), v, 0)).__name__ for n, v in ((5, 10**9), (200, 127), (200, 128))]
+    ['int8', 'int8', 'int16']
+    """
+    return narrowest_int(min(ring.vmax, ring.sites), "min(V_max, N)")
 
 
 def booth_mask(ring: Ring) -> npt.NDArray[np.bool_]:
@@ -34,10 +107,16 @@ def booth_mask(ring: Ring) -> npt.NDArray[np.bool_]:
 def booth_caps(ring: Ring) -> npt.NDArray[np.int64]:
     """Per site, ``min(V_max, b)`` with ``b`` the distance to the nearest booth ahead.
 
+    Without booths a ``V_max`` above :data:`WAIT_LIMIT` is stored as ``N``: no
+    speed reaches either, so no comparison with a speed changes.
+
     >>> booth_caps(Ring(6, (3,), vmax=2, t_wait=0)).tolist()
     [2, 2, 1, 2, 2, 2]
+    >>> booth_caps(Ring(3, (), vmax=10**30, t_wait=0)).tolist()
+    [3, 3, 3]
     """
-    caps = np.full(ring.sites, ring.vmax, dtype=np.int64)
+    top = ring.vmax if ring.vmax <= WAIT_LIMIT else ring.sites
+    caps = np.full(ring.sites, top, dtype=np.int64)
     for x in range(ring.sites):
         b = ring.booth_distance(x)
         if b is not None:
@@ -46,20 +125,20 @@ def booth_caps(ring: Ring) -> npt.NDArray[np.int64]:
 
 
 def batch_step(
-    ring: Ring, occupied: npt.NDArray[np.bool_], wait: npt.NDArray[np.int8]
-) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.int8], npt.NDArray[np.int64]]:
+    ring: Ring, occupied: npt.NDArray[np.bool_], wait: WaitArray
+) -> tuple[npt.NDArray[np.bool_], WaitArray, npt.NDArray[np.int64]]:
     """Apply ``T`` to ``M`` states given site-major; return the new states and each one's moves.
 
     Parameters
     ----------
     occupied, wait : ndarray, shape (N, M)
         Site ``x`` of state ``j`` holds a car iff ``occupied[x, j]``, whose wait
-        is ``wait[x, j]`` (``0`` off booths).
+        is ``wait[x, j]`` (``0`` off booths), of any integer type holding them.
 
     Returns
     -------
     occupied, wait : ndarray, shape (N, M)
-        The successor states.
+        The successor states; the waits in :func:`wait_dtype` of the ring.
     moves : ndarray of int64, shape (M,)
         Total car movement ``Σ_i v_i`` of each state's step.
 
@@ -78,7 +157,7 @@ def batch_step(
 
 
 def batch_speeds(
-    ring: Ring, occupied: npt.NDArray[np.bool_], wait: npt.NDArray[np.int8]
+    ring: Ring, occupied: npt.NDArray[np.bool_], wait: WaitArray
 ) -> npt.NDArray[np.integer[Any]]:
     """Every site's car speed in the step from each state (``0`` on empty sites), site-major.
 
@@ -93,12 +172,12 @@ def batch_speeds(
 
 
 def _speeds(
-    ring: Ring, occupied: npt.NDArray[np.bool_], wait: npt.NDArray[np.int8]
+    ring: Ring, occupied: npt.NDArray[np.bool_], wait: WaitArray
 ) -> npt.NDArray[np.integer[Any]]:
     """Every site's car speed (0 on empty sites), settled from cluster leaders backwards."""
     n, vmax = ring.sites, min(ring.vmax, ring.sites)
-    dtype = _speed_dtype(ring)
-    caps = booth_caps(ring).astype(dtype)[:, None]
+    dtype = speed_dtype(ring)
+    caps = np.minimum(booth_caps(ring), vmax).astype(dtype)[:, None]
     # room[x]: empty sites directly ahead of x, capped at V_max (0 when x+1 holds a car)
     room = np.full(occupied.shape, vmax, dtype=dtype)
     for k in range(min(vmax, n), 0, -1):
@@ -118,14 +197,10 @@ def _speeds(
     return speed
 
 
-def _speed_dtype(ring: Ring) -> type[np.integer[Any]]:
-    return np.int8 if min(ring.vmax, ring.sites) < 127 else np.int32
-
-
 def _move(
     ring: Ring,
     occupied: npt.NDArray[np.bool_],
-    wait: npt.NDArray[np.int8],
+    wait: WaitArray,
     speed: npt.NDArray[np.integer[Any]],
 ) -> SiteArrays:
     """Move every car by its speed; set or count down the waits on booths."""
@@ -137,10 +212,10 @@ def _move(
         new_occ |= landed
         if v > 0:
             arrived |= landed
-    new_wait = np.zeros_like(wait)
+    dtype = wait_dtype(ring)
+    new_wait = np.zeros(wait.shape, dtype=dtype)
     for b in ring.booths:
         stayed = occupied[b] & (speed[b] == 0)
-        new_wait[b] = np.where(
-            arrived[b], ring.t_wait, np.where(stayed, np.maximum(wait[b] - 1, 0), 0)
-        )
+        down = np.maximum(wait[b].astype(dtype, copy=False) - 1, 0)
+        new_wait[b] = np.where(arrived[b], dtype(ring.t_wait), np.where(stayed, down, 0))
     return new_occ, new_wait

@@ -148,14 +148,24 @@ def _add_orbit(sub: Any) -> None:
     add_ring_arguments(p)
     p.add_argument("--state", required=True, help="the state in text notation, e.g. 1100101[1]00")
     p.add_argument("--method", choices=("brent", "floyd"), default="brent")
+    p.add_argument("--max-steps", type=int, default=None, metavar="M",
+                   help="stop when no cycle is found within M steps of T (default: 10^8 / N, "
+                        "between 10^3 and 10^7: a few minutes)")
+    add_resource_arguments(p)
     p.add_argument("--diagram", action="store_true", help="print the space-time diagram")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(handler=_run_orbit)
 
 
 def _run_orbit(args: argparse.Namespace) -> int:
+    from recurrence.orbits import default_max_steps
+
     ring = ring_from_args(args)
-    orbit = analyze_orbit(ring, parse_state(ring, args.state), args.method)
+    max_steps = default_max_steps(ring) if args.max_steps is None else args.max_steps
+    if max_steps < 1:
+        raise UsageError(f"--max-steps must be at least 1, got {max_steps}")
+    orbit = analyze_orbit(ring, parse_state(ring, args.state), args.method, max_steps=max_steps,
+                          max_memory=args.max_memory, progress=False if args.quiet else None)
     theorem = ring_theorem_speed(ring, orbit.cars)
     throughput = {str(b): exact(v) for b, v in orbit.booth_throughput.items()}
     if args.json:
@@ -362,6 +372,8 @@ def _add_plot(sub: Any) -> None:
     q.add_argument("--booth-density", required=True, metavar="P/Q", help="d_booth = 1/L")
     q.add_argument("--quantity", choices=("both", "speed", "flux"), default="both")
     add_points(q, "", "")
+    q.add_argument("--max-memory", type=_memory, metavar="SIZE",
+                   help="refuse runs estimated above this (default: 80%% of available memory)")
     q = add("spacetime", "space-time diagram of the orbit of one state")
     add_ring_arguments(q)
     q.add_argument("--state", required=True, help="the initial state in text notation")
@@ -369,6 +381,8 @@ def _add_plot(sub: Any) -> None:
     q = add("cascade", "the image cascade |T^k(S)| against k, one line per car count")
     add_ring_arguments(q)
     q.add_argument("--cars", type=_int_list, metavar="n,...", help="car counts (default 1..N-1)")
+    q.add_argument("--max-memory", type=_memory, metavar="SIZE",
+                   help="refuse runs estimated above this (default: 80%% of available memory)")
     q = add("basins", "the state graph of a tiny ring: attractor cycles, transient trees, "
                       "Garden-of-Eden leaves")
     add_ring_arguments(q)
@@ -399,13 +413,19 @@ def _run_plot(args: argparse.Namespace) -> int:
                             samples=args.samples, seed=args.seed)
     elif args.figure == "diagram":
         d = parse_fraction(args.booth_density, "booth density")
+        exhaustive = [plots.uniform_ring(n, d, args.vmax, args.t_wait)
+                      for n in (args.sites if args.sites is not None else (d.denominator, 2 * d.denominator))]
+        sampled = [plots.uniform_ring(n, d, args.vmax, args.t_wait) for n in args.sample_sites]
+        for ring in exhaustive:  # the whole run is checked before any ring is computed
+            plots.plan_ring_points(ring, samples=args.samples, max_memory=args.max_memory)
+        steps = [plots.sampled_steps(ring, range(1, ring.sites + 1), args.samples, args.max_memory)
+                 for ring in sampled]
         points: list[plots.RingPoint] = []
-        for n_sites in args.sites if args.sites is not None else (d.denominator, 2 * d.denominator):
-            points += plots.ring_points(plots.uniform_ring(n_sites, d, args.vmax, args.t_wait),
-                                        samples=args.samples, seed=args.seed)
-        for n_sites in args.sample_sites:
-            ring = plots.uniform_ring(n_sites, d, args.vmax, args.t_wait)
-            points += plots.sampled_points(ring, range(1, n_sites + 1), args.samples, args.seed)
+        for ring in exhaustive:
+            points += plots.ring_points(ring, samples=args.samples, seed=args.seed, max_memory=args.max_memory)
+        for ring, limit in zip(sampled, steps, strict=True):
+            points += plots.sampled_points(ring, range(1, ring.sites + 1), args.samples, args.seed,
+                                           max_steps=limit, max_memory=args.max_memory)
         fig = plots.fundamental_diagram(args.vmax, args.t_wait, d, points, quantity=args.quantity)
     elif args.figure == "spacetime":
         ring = ring_from_args(args)
@@ -413,8 +433,11 @@ def _run_plot(args: argparse.Namespace) -> int:
                               periods=args.periods)
     elif args.figure == "cascade":
         ring = ring_from_args(args)
-        cars = args.cars if args.cars is not None else range(1, ring.sites)
-        fig = plots.image_cascade([analyze_state_space(ring, n) for n in cars])
+        from recurrence.statespace import check_sectors
+
+        cars = list(args.cars if args.cars is not None else range(1, ring.sites))
+        check_sectors(ring, cars, args.max_memory)  # the whole run, before any sector is built
+        fig = plots.image_cascade([analyze_state_space(ring, n, max_memory=args.max_memory) for n in cars])
     else:
         ring = ring_from_args(args)
         part: str | int = int(args.part) if args.part.isdigit() else args.part
@@ -443,8 +466,9 @@ def _add_ensemble(sub: Any) -> None:
     p.add_argument("--seed", type=int, default=0, metavar="S", help="random seed (default 0)")
     p.add_argument("--weighting", choices=("state", "placement"), default="state",
                    help="uniform over S(N, n) (default) or uniform placements with uniform waits")
-    p.add_argument("--max-steps", type=int, default=10**6, metavar="M",
-                   help="rows not closed within M steps are reported open (default 10^6)")
+    p.add_argument("--max-steps", type=int, default=None, metavar="M",
+                   help="rows not closed within M steps are reported open (default 10^6, or fewer on "
+                        "large batches: about 4*10^9 car-steps in all, a few minutes)")
     p.add_argument("--scan", type=_int_list, metavar="N1,N2,...",
                    help="finite-size scan: these ring sizes at the ring's d_booth and the density")
     p.add_argument("--witnesses", type=int, default=3, metavar="W",
@@ -458,13 +482,16 @@ def _run_ensemble(args: argparse.Namespace) -> int:
     from recurrence import ensemble as ens
 
     ring, progress = ring_from_args(args), False if args.quiet else None
-    if args.samples < 1 or args.witnesses < 0 or args.max_steps < 1:
+    if args.samples < 1 or args.witnesses < 0 or (args.max_steps is not None and args.max_steps < 1):
         raise UsageError("--samples and --max-steps must be at least 1, --witnesses at least 0")
     opts: dict[str, Any] = {"max_steps": args.max_steps, "max_memory": args.max_memory,
                             "progress": progress}
     if args.scan is not None:
         if not ring.is_uniform or args.states_file is not None:
             raise UsageError("--scan needs uniform booths (--booths) and --cars or --density")
+        if args.max_steps is None:
+            largest = max(args.scan, default=ring.sites)
+            opts["max_steps"] = ens.default_max_steps(int(_ensemble_density(args) * largest), args.samples)
         scan = ens.finite_size_scan(args.scan, spacing=ring.sites // len(ring.booths),
                                     vmax=ring.vmax, t_wait=ring.t_wait, density=_ensemble_density(args),
                                     samples=args.samples, seed=args.seed, weighting=args.weighting, **opts)
@@ -475,10 +502,15 @@ def _run_ensemble(args: argparse.Namespace) -> int:
         return 0
     if args.states_file is not None:
         states = ens.parse_states(ring, _read_text(args.states_file), source=args.states_file)
+        if args.max_steps is None:
+            opts["max_steps"] = ens.default_max_steps(max((s.n_cars for s in states), default=0),
+                                                      len(states))
         res = ens.states_ensemble(ring, states, **opts)
     else:
-        cars = _ensemble_density(args) * ring.sites
-        res = ens.random_ensemble(ring, int(cars), args.samples, seed=args.seed,
+        cars = int(_ensemble_density(args) * ring.sites)
+        if args.max_steps is None:
+            opts["max_steps"] = ens.default_max_steps(cars, args.samples)
+        res = ens.random_ensemble(ring, cars, args.samples, seed=args.seed,
                                   weighting=args.weighting, **opts)
     print_json(res.to_json(args.witnesses)) if args.json else print(
         ens.format_ensemble(res, witnesses=args.witnesses))
@@ -597,28 +629,40 @@ def _add_pattern(sub: Any) -> None:
 
 
 def _run_pattern(args: argparse.Namespace) -> int:
+    from recurrence.statespace import check_sectors
+
     ring = ring_from_args(args)
     pattern = parse_pattern(args.pattern)
     counts = [args.cars] if args.cars is not None else list(range(1, ring.sites + 1))
-    rows = []
-    for n in counts:
-        r = check_pattern(explore(ring, n, max_memory=args.max_memory, progress=False if args.quiet else None),
-                          pattern)
-        rows.append((n, r))
+    check_sectors(ring, counts, args.max_memory)  # the whole run, before any sector is built
+    if not args.json:
+        print(f"pattern {pattern.text} on N = {ring.sites}, booths at {list(ring.booths)}, "
+              f"V_max = {ring.vmax}, t_wait = {ring.t_wait}")
+    rows: list[tuple[int, PatternResult]] = []
+    try:
+        for n in counts:
+            e = explore(ring, n, max_memory=args.max_memory, progress=False if args.quiet else None)
+            rows.append((n, check_pattern(e, pattern)))
+            if not args.json:
+                _print_pattern_row(ring, args.diagram, *rows[-1])
+    except ModelError as exc:  # show what was finished before stopping
+        if args.json:
+            print_json({"pattern": pattern.text, "results": [_pattern_json(ring, n, r) for n, r in rows],
+                        "stopped": str(exc)})
+        raise
     if args.json:
         print_json({"pattern": pattern.text, "results": [_pattern_json(ring, n, r) for n, r in rows]})
-        return 0
-    print(f"pattern {pattern.text} on N = {ring.sites}, booths at {list(ring.booths)}, "
-          f"V_max = {ring.vmax}, t_wait = {ring.t_wait}")
-    for n, r in rows:
-        verdict = ("never occurs" if r.matching == 0 else
-                   "survives into the recurrent states" if r.absent_from is None else
-                   f"absent from T^{r.absent_from}(S)")
-        witness = "" if r.witness is None else f"; witness {format_state(ring, r.witness)}"
-        print(f"  n = {n:>3}: {r.matching:,} states match, {verdict}{witness}")
-        if args.diagram and r.start is not None:
-            print(spacetime_diagram(analyze_orbit(ring, r.start)))
     return 0
+
+
+def _print_pattern_row(ring: Ring, diagram: bool, n: int, r: PatternResult) -> None:
+    verdict = ("never occurs" if r.matching == 0 else
+               "survives into the recurrent states" if r.absent_from is None else
+               f"absent from T^{r.absent_from}(S)")
+    witness = "" if r.witness is None else f"; witness {format_state(ring, r.witness)}"
+    print(f"  n = {n:>3}: {r.matching:,} states match, {verdict}{witness}", flush=True)
+    if diagram and r.start is not None:
+        print(spacetime_diagram(analyze_orbit(ring, r.start)))
 
 
 def _pattern_json(ring: Ring, n: int, r: PatternResult) -> dict[str, Any]:

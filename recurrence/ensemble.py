@@ -42,7 +42,9 @@ import numpy as np
 from recurrence import _ensemble_engine as engine
 from recurrence._exact import exact
 from recurrence._resources import available_memory
+from recurrence.indexing import draw_booth_cars, format_bytes, format_count, state_space_log2
 from recurrence.model import EMPTY, ModelError, Ring, State, StepResult, parse_state
+from recurrence.orbits import StepLimitError, period_lower_bound
 from recurrence.theorem import regime, ring_theorem_speed
 
 __all__ = [
@@ -52,6 +54,7 @@ __all__ = [
     "Weighting",
     "batch_orbits",
     "batch_step",
+    "default_max_steps",
     "estimate_memory",
     "finite_size_scan",
     "format_ensemble",
@@ -68,8 +71,17 @@ Weighting = Literal["state", "placement"]
 counts ``(t_wait + 1)^m`` times); ``"placement"`` draws the ``n`` sites
 uniformly and then each booth car's wait uniformly."""
 
-_BYTES_PER_CAR = 8 * 28  # int32 site and wait (int16 below 16384 sites): copies, temporaries, tortoises
+_COPIES_PER_CAR = 28  # a site and a wait per car: copies, temporaries, tortoises
 _BYTES_PER_SITE = 8 * 3  # the initial states kept as State tuples, and their decoding
+
+WORK_BUDGET = 4 * 10**9
+"""Car-steps (rows × cars × steps) of a run at the default step limit: a few minutes."""
+
+CAR_STEPS_PER_SECOND = 2 * 10**7
+"""The engine's speed on large rings, measured on the benchmark machine (two cores), for estimates."""
+
+MIN_DEFAULT_STEPS = 1000
+"""The default step limit is refused below this: too few steps for the orbits of such a ring to close."""
 
 
 @dataclass(frozen=True)
@@ -411,7 +423,9 @@ def batch_orbits(
     """
     _validate(ring, states)
     _check_steps(max_steps)
-    _check_memory(sum(s.n_cars for s in states), len(states) * ring.sites, max_memory)
+    _check_memory(ring, sum(s.n_cars for s in states), len(states) * ring.sites, max_memory)
+    for n in sorted({s.n_cars for s in states}):
+        _check_period_bound(ring, n, max_steps)
     rows: list[RowOrbit | None] = [None] * len(states)
     with _progress_bar(progress) as bar:
         for index, group in _by_cars(states).items():
@@ -481,29 +495,78 @@ def _check_steps(max_steps: int | None) -> None:
         raise ModelError(f"max_steps must be a positive integer, got {max_steps!r}")
 
 
-def estimate_memory(cars: int, sites: int) -> int:
+def estimate_memory(cars: int, sites: int, itemsize: int = 4) -> int:
     """Bytes a batch of ``cars`` cars in all on ``sites`` sites in all needs, roughly.
 
-    The engine keeps every car's site and wait (int32; int16 on rings below
-    16384 sites, where this over-estimates) in its working copies,
-    temporaries and the tortoises of Brent's phase 1 (one per doubling); the
-    initial states are kept as :class:`~recurrence.model.State` tuples.  The
-    figure is calibrated on the benchmark's two cases (peaks of 36 and 143 MiB
-    measured with int32 arrays).
+    The engine keeps every car's site and wait (``itemsize`` bytes each: int32
+    by default; int16 below 16384 sites counts as int32, an over-estimate; int64
+    for waits above ``2^31``) in its working copies, temporaries and the
+    tortoises of Brent's phase 1 (one per doubling); the initial states are kept
+    as :class:`~recurrence.model.State` tuples.  The figure is calibrated on the
+    benchmark's two cases (peaks of 36 and 143 MiB measured with int32 arrays).
 
     >>> estimate_memory(cars=64 * 1600, sites=64 * 10_000) // 2**20
     36
     """
-    return cars * _BYTES_PER_CAR + sites * _BYTES_PER_SITE
+    return cars * _COPIES_PER_CAR * 2 * max(itemsize, 4) + sites * _BYTES_PER_SITE
 
 
-def _check_memory(cars: int, sites: int, max_memory: int | None) -> None:
+def _check_memory(ring: Ring, cars: int, sites: int, max_memory: int | None) -> None:
     """Refuse up front a batch whose working arrays would not fit in memory."""
-    need = estimate_memory(cars, sites)
-    limit = int(0.8 * available_memory()) if max_memory is None else max_memory
+    need = estimate_memory(cars, sites, engine.cell_dtype(ring)().itemsize)
+    limit = available_memory() * 4 // 5 if max_memory is None else max_memory
     if need > limit:
-        raise ModelError(f"the batch needs about {need / 2**30:.2f} GiB of memory; the limit is "
-                         f"{limit / 2**30:.2f} GiB (use fewer samples or raise --max-memory)")
+        raise ModelError(f"the batch needs about {format_bytes(need)} of memory; the limit is "
+                         f"{format_bytes(limit)} (use fewer samples or raise --max-memory)")
+
+
+def default_max_steps(cars: int, samples: int) -> int:
+    """The default step limit of an ensemble: ``10^6``, or what :data:`WORK_BUDGET` allows.
+
+    Raises
+    ------
+    ModelError
+        When the budget allows fewer than :data:`MIN_DEFAULT_STEPS` steps, with the
+        time estimate: such a run is refused unless a step limit is given.
+
+    Examples
+    --------
+    >>> default_max_steps(1000, 16), default_max_steps(100_000, 16)
+    (250000, 2500)
+    >>> default_max_steps(5_000_000, 16)
+    Traceback (most recent call last):
+    ...
+    recurrence.model.ModelError: 16 rows of 5,000,000 cars take about 4 s a step: the default budget (200 s)
+    allows only 50 steps, too few for such orbits to close; use fewer samples or a smaller ring, or give
+    --max-steps (about 66 min per 1,000 steps)
+    """
+    work = max(1, cars * samples)
+    steps = min(10**6, WORK_BUDGET // work)
+    if steps < MIN_DEFAULT_STEPS:
+        per_step = Fraction(work, CAR_STEPS_PER_SECOND)
+        raise ModelError(
+            f"{samples} rows of {format_count(cars)} cars take about {_seconds(per_step)} a step: "
+            f"the default budget ({_seconds(Fraction(WORK_BUDGET, CAR_STEPS_PER_SECOND))}) allows "
+            f"only {steps:,} steps, too few for such orbits to close; use fewer samples or a smaller "
+            f"ring, or give --max-steps (about {_seconds(per_step * MIN_DEFAULT_STEPS)} per "
+            f"{MIN_DEFAULT_STEPS:,} steps)")
+    return steps
+
+
+def _seconds(t: Fraction) -> str:
+    if t < 1:
+        return f"{float(t):.2f} s"
+    s = int(t)
+    return f"{s:,} s" if s < 600 else f"{s // 60:,} min" if s < 2 * 86400 else f"{s // 86400:,} days"
+
+
+def _check_period_bound(ring: Ring, cars: int, max_steps: int | None) -> None:
+    """Refuse a step limit below the period every cycle must have (:func:`period_lower_bound`)."""
+    bound = period_lower_bound(ring, cars)
+    if max_steps is not None and bound > max_steps:
+        raise StepLimitError(f"every cycle of this ring with n = {cars} has period at least t_wait + 1 = "
+                             f"{bound:,}, more than the step limit of {max_steps:,} steps "
+                             f"(raise it with --max-steps)", 0, bound)
 
 
 class _Bar:
@@ -595,7 +658,7 @@ def _random_batch(
     ring: Ring, cars: int, samples: int, seed: int, weighting: str, max_memory: int | None
 ) -> engine.Batch:
     _check_ensemble(ring, cars, samples, weighting)
-    _check_memory(cars * samples, ring.sites * samples, max_memory)
+    _check_memory(ring, cars * samples, ring.sites * samples, max_memory)
     rng = np.random.default_rng(seed)
     is_booth = np.zeros(ring.sites, dtype=bool)
     is_booth[list(ring.booths)] = True
@@ -629,22 +692,37 @@ def _booth_car_weights(ring: Ring, cars: int) -> tuple[int, list[int]]:
     return lo, weights
 
 
+_CUMULATIVE_BITS = 4096
+"""Below this bit length of ``|S(N, n)|`` the booth-car count is drawn from the cumulative weights."""
+
+
 def _booth_car_sampler(ring: Ring, cars: int) -> Callable[[np.random.Generator], int]:
     """Exact sampler of the number ``m`` of booth cars of a uniform state of ``S(N, n)``:
-    integer weights and an exactly uniform integer draw (rejection on random bytes)."""
+    integer weights and an exactly uniform integer draw (rejection on random bytes).
+
+    Small spaces draw from the cumulative weights; large ones (whose weights
+    would be integers of millions of bits) by :func:`~recurrence.indexing.draw_booth_cars`.
+    """
+    if state_space_log2(ring, cars) > _CUMULATIVE_BITS:
+        return lambda rng: draw_booth_cars(ring, cars, lambda q: _below(rng, q))
     lo, weights = _booth_car_weights(ring, cars)
     cumulative = list(accumulate(weights))
     total = cumulative[-1]
-    nbytes = (total.bit_length() + 7) // 8
-    excess = 8 * nbytes - total.bit_length()
 
     def draw(rng: np.random.Generator) -> int:
-        while True:
-            r = int.from_bytes(rng.bytes(nbytes), "big") >> excess
-            if r < total:
-                return lo + bisect_right(cumulative, r)
+        return lo + bisect_right(cumulative, _below(rng, total))
 
     return draw
+
+
+def _below(rng: np.random.Generator, q: int) -> int:
+    """A uniform integer in ``0 … q − 1``, exactly: rejection on random bytes."""
+    nbytes = (q.bit_length() + 7) // 8
+    excess = 8 * nbytes - q.bit_length()
+    while True:
+        r = int.from_bytes(rng.bytes(nbytes), "big") >> excess
+        if r < q:
+            return r
 
 
 def random_ensemble(
@@ -682,6 +760,8 @@ def random_ensemble(
     ({Fraction(10, 9): 4}, Fraction(10, 9), 'b2')
     """
     _check_steps(max_steps)
+    _check_ensemble(ring, cars, samples, weighting)
+    _check_period_bound(ring, cars, max_steps)
     batch = _random_batch(ring, cars, samples, seed, weighting, max_memory)
     initial = engine.decode(ring, batch)
     with _progress_bar(progress) as bar:

@@ -23,11 +23,17 @@ import numpy as np
 import numpy.typing as npt
 
 from recurrence._progress import Progress
+from recurrence.model import ModelError
 
 __all__ = ["RECURRENT", "GraphAnalysis", "analyze_functional_graph"]
 
-RECURRENT = np.iinfo(np.uint16).max
-"""Height given to recurrent states (they have preimage chains of every length)."""
+RECURRENT = int(np.iinfo(np.uint32).max)
+"""Height given to recurrent states (they have preimage chains of every length).
+
+Heights and transient lengths are ``uint32``: a transient of ``2^32 − 2`` steps
+needs a state space of more states than any table here holds, and a longer
+one is refused (``uint16`` would not do: a long ``t_wait`` gives transients of
+more than 65 534 steps on rings of a few thousand states)."""
 
 IntArray = npt.NDArray[np.integer[Any]]
 
@@ -49,9 +55,9 @@ class GraphAnalysis:
         The number of states whose orbit ends on each cycle.
     in_degree_histogram, transient_histogram : dict of int to int
         How many states have each in-degree, and each transient length.
-    height : ndarray of uint16
+    height : ndarray of uint32
         ``h(s)`` per state, :data:`RECURRENT` on cycles.
-    attractor : ndarray of int32
+    attractor : ndarray of int32 or int64
         Per state, the index into ``cycles`` of the cycle its orbit enters.
     """
 
@@ -61,8 +67,8 @@ class GraphAnalysis:
     basin_sizes: tuple[int, ...]
     in_degree_histogram: dict[int, int]
     transient_histogram: dict[int, int]
-    height: npt.NDArray[np.uint16]
-    attractor: npt.NDArray[np.int32]
+    height: npt.NDArray[np.uint32]
+    attractor: npt.NDArray[np.signedinteger[Any]]
 
     @property
     def cycle_count(self) -> int:
@@ -116,17 +122,18 @@ def analyze_functional_graph(
         raise ValueError("an empty successor table has no functional graph")
     if int(successor.min()) < 0 or int(successor.max()) >= size:
         raise ValueError("successor indices must lie in 0 … size-1")
-    succ = successor.astype(_index_dtype(size), copy=False)
-    degree = np.bincount(succ, minlength=size).astype(np.int32)
+    index = _index_dtype(size)
+    succ = successor.astype(index, copy=False)
+    degree = np.bincount(succ, minlength=size).astype(index)
     in_hist = _histogram(degree)
     order, bounds = _peel(succ, degree, progress)
     recurrent = np.flatnonzero(degree > 0)  # degree now counts only preimages on cycles
     del degree
-    height = np.full(size, RECURRENT, dtype=np.uint16)
+    height = np.full(size, RECURRENT, dtype=np.uint32)
     for r, (a, b) in enumerate(_rounds(bounds)):
         height[order[a:b]] = r
     cycle_states, cycle_starts, cycle_of = _label_cycles(succ, recurrent)
-    attractor = np.empty(size, dtype=np.int32)
+    attractor = np.empty(size, dtype=index)
     attractor[recurrent] = cycle_of
     depth = _settle_backwards(succ, order, bounds, attractor)
     basin = np.bincount(attractor, minlength=cycle_starts.size)
@@ -152,7 +159,7 @@ def _histogram(values: IntArray) -> dict[int, int]:
 
 
 def _peel(
-    succ: IntArray, degree: npt.NDArray[np.int32], progress: Progress | None
+    succ: IntArray, degree: IntArray, progress: Progress | None
 ) -> tuple[IntArray, list[int]]:
     """Kahn's algorithm by rounds; returns the peeling order and the end offset of each round."""
     size = succ.shape[0]
@@ -162,7 +169,7 @@ def _peel(
     filled = 0
     while frontier.size:
         if len(bounds) >= RECURRENT:
-            raise ValueError(f"more than {RECURRENT} peeling rounds: transients too long to store")
+            raise ModelError(f"more than {RECURRENT:,} peeling rounds: transients too long to store")
         order[filled:filled + frontier.size] = frontier
         filled += frontier.size
         bounds.append(filled)
@@ -170,12 +177,12 @@ def _peel(
             progress.advance(frontier.size)
         targets = succ[frontier]
         if targets.size > size // 16:
-            hit = np.bincount(targets, minlength=size).astype(np.int32)
+            hit = np.bincount(targets, minlength=size).astype(degree.dtype)
             degree -= hit
             frontier = np.flatnonzero((degree == 0) & (hit > 0)).astype(succ.dtype)
         else:
             uniq, counts = np.unique(targets, return_counts=True)
-            degree[uniq] -= counts.astype(np.int32)
+            degree[uniq] -= counts.astype(degree.dtype)
             frontier = uniq[degree[uniq] == 0]
     return order[:filled], bounds
 
@@ -186,7 +193,7 @@ def _rounds(bounds: list[int]) -> list[tuple[int, int]]:
 
 def _label_cycles(
     succ: IntArray, recurrent: IntArray
-) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], npt.NDArray[np.int32]]:
+) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], IntArray]:
     """Cycles of ``succ`` restricted to the recurrent states, where it is a permutation.
 
     Each cycle is labelled by its smallest state (pointer doubling of the minimum);
@@ -212,14 +219,14 @@ def _label_cycles(
     position = np.where(is_leader, 0, period[cycle_of] - to_leader)
     ordered = recurrent[np.lexsort((position, cycle_of))].astype(np.int64)
     starts = np.concatenate(([0], np.cumsum(period)[:-1])).astype(np.int64)
-    return ordered, starts, cycle_of.astype(np.int32)
+    return ordered, starts, cycle_of.astype(succ.dtype)
 
 
 def _settle_backwards(
-    succ: IntArray, order: IntArray, bounds: list[int], attractor: npt.NDArray[np.int32]
-) -> npt.NDArray[np.uint16]:
+    succ: IntArray, order: IntArray, bounds: list[int], attractor: IntArray
+) -> npt.NDArray[np.uint32]:
     """Attractor and transient length of the peeled states, last round first."""
-    depth = np.zeros(succ.shape[0], dtype=np.uint16)
+    depth = np.zeros(succ.shape[0], dtype=np.uint32)
     for a, b in reversed(_rounds(bounds)):
         states = order[a:b]
         nxt = succ[states]

@@ -5,6 +5,11 @@ orbit ``x0, f(x0), f(f(x0)), …`` of any hashable state under any step function
 comparing states exactly.  :func:`analyze_orbit` applies them to a ring state
 and computes ``⟨V⟩`` on the cycle as a ``Fraction`` (MODEL.md, "Speeds, orbits,
 averages").
+
+Long orbits are bounded: :func:`analyze_orbit` takes a step limit
+(``max_steps``, refused up front when :func:`period_lower_bound` already
+exceeds it) and a memory limit for the cycle it keeps, and raises
+:class:`StepLimitError` with what it found when the orbit has not closed.
 """
 
 from __future__ import annotations
@@ -14,22 +19,101 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import Literal, TypeVar
 
+from recurrence._progress import Progress
+from recurrence._resources import available_memory
+from recurrence.indexing import format_bytes
 from recurrence.model import ModelError, Ring, State, format_state, step
 
 __all__ = [
     "Orbit",
+    "StepLimitError",
     "analyze_orbit",
     "brent",
+    "default_max_steps",
     "floyd",
+    "orbit_memory",
+    "period_lower_bound",
     "spacetime_diagram",
 ]
+
+
+class StepLimitError(ModelError):
+    """An orbit not closed within the step limit, or one that cannot close within it.
+
+    Attributes
+    ----------
+    steps : int
+        Applications of ``T`` done before stopping (``0`` when refused up front).
+    at_least : int
+        A proven lower bound on ``μ + λ`` (the transient plus the period).
+    """
+
+    def __init__(self, message: str, steps: int, at_least: int) -> None:
+        super().__init__(message)
+        self.steps, self.at_least = steps, at_least
+
+
+def _limit_reached(steps: int, at_least: int) -> StepLimitError:
+    return StepLimitError(f"no cycle found within the step limit of {steps:,} steps of T; the transient "
+                          f"plus the period is at least {at_least:,} (raise it with --max-steps)",
+                          steps, at_least)
+
+
+def period_lower_bound(ring: Ring, cars: int) -> int:
+    """A lower bound on the period of every cycle with ``cars`` cars: ``t_wait + 1`` when ``0 < n < N``
+    and the ring has a booth, else ``1``.
+
+    With a free site some car moves within every ``t_wait + 1`` steps, so on a
+    cycle the cars advance; since they return to the same sites in order, their
+    paths over one period cover the whole ring, so some car lands on a booth,
+    which holds it ``t_wait + 1`` timesteps, and only one car stands on a booth
+    at a time; its wait returns to the same value one period later.
+
+    >>> period_lower_bound(Ring.uniform(3, 1, vmax=2, t_wait=255), 1)
+    256
+    >>> period_lower_bound(Ring.uniform(3, 1, vmax=2, t_wait=255), 3)  # a full ring stands still
+    1
+    """
+    return ring.t_wait + 1 if ring.booths and 0 < cars < ring.sites else 1
+
+
+def default_max_steps(ring: Ring) -> int:
+    """The step limit of ``recurrence orbit``: about ``10^8`` site updates of the reference step
+    (a few minutes), between ``10^3`` and ``10^7`` steps.
+
+    >>> default_max_steps(Ring.uniform(10, 1, vmax=2, t_wait=0)), default_max_steps(Ring(10**5, (), 2, 0))
+    (10000000, 1000)
+    """
+    return min(10**7, max(10**3, 10**8 // ring.sites))
+
+
+def orbit_memory(ring: Ring, period: int) -> int:
+    """Bytes :func:`analyze_orbit` needs to keep a cycle of ``period`` states (an upper estimate).
+
+    Each cycle state is a tuple of ``N`` cells (8 bytes a cell and about 200
+    bytes of objects), with its moves and per-booth departures.
+
+    >>> orbit_memory(Ring(100_000, (), 2, 0), 25_000) // 2**30
+    18
+    """
+    return period * (8 * ring.sites + 8 * len(ring.booths) + 200)
 
 S = TypeVar("S")
 Method = Literal["brent", "floyd"]
 
 
-def floyd(x0: S, f: Callable[[S], S]) -> tuple[int, int]:
+def floyd(
+    x0: S, f: Callable[[S], S], *, max_steps: int | None = None, progress: Progress | None = None
+) -> tuple[int, int]:
     """Floyd's tortoise and hare: ``(μ, λ)`` of the orbit of ``x0`` under ``f``.
+
+    Parameters
+    ----------
+    max_steps : int, optional
+        Raise :class:`StepLimitError` when the tortoise and the hare have not met
+        after this many applications of ``f``.
+    progress : Progress, optional
+        Advanced once per application of ``f`` while searching.
 
     Examples
     --------
@@ -37,10 +121,21 @@ def floyd(x0: S, f: Callable[[S], S]) -> tuple[int, int]:
     (0, 5)
     >>> floyd(10, lambda x: x - 1 if x > 2 else 4)
     (6, 3)
+    >>> floyd(0, lambda x: x + 1, max_steps=30)
+    Traceback (most recent call last):
+    ...
+    recurrence.orbits.StepLimitError: no cycle found within the step limit of 30 steps of T; the transient
+    plus the period is at least 11 (raise it with --max-steps)
     """
     tortoise, hare = f(x0), f(f(x0))
-    while tortoise != hare:
+    rounds = 1
+    while tortoise != hare:  # they meet after i rounds, the first multiple i of λ with i >= μ: i < μ + λ
+        if max_steps is not None and 3 * (rounds + 1) > max_steps:
+            raise _limit_reached(3 * rounds, rounds + 1)
         tortoise, hare = f(tortoise), f(f(hare))
+        rounds += 1
+        if progress is not None:
+            progress.advance(3)
     mu, tortoise = 0, x0
     while tortoise != hare:
         tortoise, hare, mu = f(tortoise), f(hare), mu + 1
@@ -50,20 +145,43 @@ def floyd(x0: S, f: Callable[[S], S]) -> tuple[int, int]:
     return mu, lam
 
 
-def brent(x0: S, f: Callable[[S], S]) -> tuple[int, int]:
+def brent(
+    x0: S, f: Callable[[S], S], *, max_steps: int | None = None, progress: Progress | None = None
+) -> tuple[int, int]:
     """Brent's cycle detection: ``(μ, λ)`` of the orbit of ``x0`` under ``f``.
+
+    Parameters
+    ----------
+    max_steps : int, optional
+        Raise :class:`StepLimitError` when no cycle is detected within this many
+        applications of ``f`` (detection needs fewer than ``3 max(μ + 1, λ)``).
+    progress : Progress, optional
+        Advanced once per application of ``f`` while searching.
 
     Examples
     --------
     >>> brent(10, lambda x: x - 1 if x > 2 else 4)
     (6, 3)
+    >>> brent(0, lambda x: x + 1, max_steps=30)
+    Traceback (most recent call last):
+    ...
+    recurrence.orbits.StepLimitError: no cycle found within the step limit of 30 steps of T; the transient
+    plus the period is at least 11 (raise it with --max-steps)
     """
     power = lam = 1
     tortoise, hare = x0, f(x0)
+    steps = 1
     while tortoise != hare:
+        # detection comes at step 2^k - 1 + λ, 2^k the least power >= m = max(μ + 1, λ), so
+        # 2^k <= 2m - 1 and λ <= m: not detected by step t means 3m - 2 > t, and μ + λ >= m
+        if max_steps is not None and steps >= max_steps:
+            raise _limit_reached(steps, -(-(steps + 3) // 3))
         if power == lam:
             tortoise, power, lam = hare, power * 2, 0
         hare, lam = f(hare), lam + 1
+        steps += 1
+        if progress is not None:
+            progress.advance(1)
     tortoise = hare = x0
     for _ in range(lam):
         hare = f(hare)
@@ -73,7 +191,7 @@ def brent(x0: S, f: Callable[[S], S]) -> tuple[int, int]:
     return mu, lam
 
 
-_METHODS: dict[str, Callable[[State, Callable[[State], State]], tuple[int, int]]] = {
+_METHODS: dict[str, Callable[..., tuple[int, int]]] = {
     "brent": brent,
     "floyd": floyd,
 }
@@ -145,28 +263,65 @@ class Orbit:
         return out
 
 
-def analyze_orbit(ring: Ring, state: State, method: Method = "brent") -> Orbit:
+def analyze_orbit(
+    ring: Ring, state: State, method: Method = "brent", *, max_steps: int | None = None,
+    max_memory: int | None = None, progress: bool | None = False,
+) -> Orbit:
     """Evolve ``state`` until its orbit closes and measure the cycle exactly.
 
     Parameters
     ----------
     method : {"brent", "floyd"}
         The cycle-detection algorithm; both give the same ``(μ, λ)``.
+    max_steps : int, optional
+        Stop when the cycle is not found within this many steps of ``T``
+        (default: no limit).  Refused up front when :func:`period_lower_bound`
+        exceeds it.
+    max_memory : int, optional
+        Refuse to keep a cycle whose states need more bytes than this
+        (:func:`orbit_memory`; default 80% of the memory available).
+    progress : bool or None
+        Count the steps on a progress bar; ``None``: only on a terminal.
+
+    Raises
+    ------
+    StepLimitError
+        If the orbit does not close within ``max_steps`` (with the steps done
+        and a lower bound on ``μ + λ``), or cannot.
+    recurrence.statespace.MemoryLimitError
+        If the cycle is too long to keep (with ``μ`` and ``λ``).
 
     Examples
     --------
-    The second worked example of MODEL.md:
+    The second worked example of the model specification (docs/model.md):
 
     >>> from recurrence.model import parse_state
     >>> ring = Ring.uniform(12, 2, vmax=3, t_wait=2)
     >>> orbit = analyze_orbit(ring, parse_state(ring, "[0]01110[1:1]00101"))
     >>> orbit.transient, orbit.period, orbit.mean_speed
     (2, 3, Fraction(2, 3))
+    >>> ring = Ring.uniform(3, 1, vmax=2, t_wait=10**9)
+    >>> analyze_orbit(ring, parse_state(ring, "[1]00"), max_steps=10**6)
+    Traceback (most recent call last):
+    ...
+    recurrence.orbits.StepLimitError: every cycle of this ring with n = 1 has period at least t_wait + 1 =
+    1,000,000,001, more than the step limit of 1,000,000 steps (raise it with --max-steps)
     """
     if method not in _METHODS:
         raise ModelError(f"unknown cycle-detection method {method!r} (use brent or floyd)")
     format_state(ring, state)  # validates the state against the ring
-    mu, lam = _METHODS[method](state, lambda s: step(ring, s).state)
+    if max_steps is not None:
+        if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1:
+            raise ModelError(f"max_steps must be a positive integer, got {max_steps!r}")
+        bound = period_lower_bound(ring, state.n_cars)
+        if bound > max_steps:
+            raise StepLimitError(f"every cycle of this ring with n = {state.n_cars} has period at least "
+                                 f"t_wait + 1 = {bound:,}, more than the step limit of {max_steps:,} steps "
+                                 f"(raise it with --max-steps)", 0, bound)
+    with Progress(max_steps, "orbit steps", progress) as bar:
+        mu, lam = _METHODS[method](state, lambda s: step(ring, s).state, max_steps=max_steps,
+                                   progress=bar)
+    _check_cycle_memory(ring, mu, lam, max_memory)
     s = state
     for _ in range(mu):
         s = step(ring, s).state
@@ -179,6 +334,17 @@ def analyze_orbit(ring: Ring, state: State, method: Method = "brent") -> Orbit:
         s = r.state
     per_booth = tuple(tuple(d[k] for d in departures) for k in range(len(ring.booths)))
     return Orbit(ring, state, mu, lam, tuple(cycle), tuple(moves), per_booth)
+
+
+def _check_cycle_memory(ring: Ring, mu: int, lam: int, max_memory: int | None) -> None:
+    from recurrence.statespace import MemoryLimitError
+
+    need = orbit_memory(ring, lam)
+    limit = available_memory() * 4 // 5 if max_memory is None else max_memory
+    if need > limit:
+        raise MemoryLimitError(f"the orbit closes (transient mu = {mu:,}, period lambda = {lam:,}), but its "
+                               f"{lam:,} cycle states of {ring.sites:,} sites need about {format_bytes(need)} "
+                               f"of memory; the limit is {format_bytes(limit)} (raise it with --max-memory)")
 
 
 def _departures(ring: Ring, state: State, speeds: tuple[int, ...]) -> tuple[int, ...]:

@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from recurrence.batch import booth_mask
+from recurrence.batch import WaitArray, booth_mask
 from recurrence.graph import RECURRENT
 from recurrence.model import ModelError, Ring, State
 from recurrence.statespace import CHUNK, Exploration
@@ -136,7 +136,7 @@ def _site_test(m: re.Match[str]) -> SiteTest:
 
 
 def match_states(
-    ring: Ring, pattern: Pattern, occupied: npt.NDArray[np.bool_], wait: npt.NDArray[np.int8]
+    ring: Ring, pattern: Pattern, occupied: npt.NDArray[np.bool_], wait: WaitArray
 ) -> npt.NDArray[np.bool_]:
     """Per state of a site-major batch, whether the pattern occurs anywhere on the ring.
 
@@ -226,11 +226,21 @@ def check_pattern(exploration: Exploration, pattern: Pattern | str) -> PatternRe
 
 
 def _preimage_chain(exploration: Exploration, target: int, h: int) -> int:
-    """A state ``h`` steps before ``target`` (which has height ``h``), by walking down the heights."""
+    """A state ``h`` steps before ``target`` (which has height ``h``), by walking down the heights.
+
+    Every state of height ``k ≥ 1`` has a preimage of height ``k − 1``; one
+    vectorized pass picks the smallest such preimage of every state, so the
+    walk costs ``O(|S| + h)`` however long it is.
+    """
+    if h == 0:
+        return target
     succ: Any = exploration.successor
-    height = exploration.graph.height
+    height = exploration.graph.height.astype(np.int64)
+    size = succ.shape[0]
+    below = np.flatnonzero((height < RECURRENT) & (height[succ] == height + 1))
+    down = np.full(size, size, dtype=np.int64)
+    np.minimum.at(down, succ[below], below)
     x = target
-    for level in range(h - 1, -1, -1):
-        pre = np.flatnonzero((succ == x) & (height == level))
-        x = int(pre[0])
+    for _ in range(h):
+        x = int(down[x])
     return x

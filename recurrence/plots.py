@@ -36,6 +36,8 @@ from matplotlib.collections import LineCollection
 from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.figure import Figure
 
+from recurrence._resources import available_memory
+from recurrence.indexing import draw_booth_cars, format_bytes, format_count, format_log2, state_space_log2
 from recurrence.model import ModelError, Ring, State, step
 from recurrence.orbits import Orbit
 from recurrence.theorem import critical_densities, mean_speed, regimes, theorem_case
@@ -54,9 +56,11 @@ __all__ = [
     "fundamental_diagram",
     "image_cascade",
     "orbit_points",
+    "plan_ring_points",
     "random_state",
     "ring_points",
     "sampled_points",
+    "sampled_steps",
     "spacetime",
     "state_space_points",
     "uniform_ring",
@@ -295,11 +299,14 @@ def random_state(ring: Ring, cars: int, rng: random.Random) -> State:
     if not 0 <= cars <= n_sites:
         raise ModelError(f"cannot place {cars} cars on {n_sites} sites")
     k = len(booths)
-    weights = [
-        math.comb(k, j) * math.comb(n_sites - k, cars - j) * (ring.t_wait + 1) ** j
-        for j in range(min(k, cars) + 1)
-    ]
-    j = rng.choices(range(len(weights)), weights=weights)[0]
+    if state_space_log2(ring, cars) > 52:  # float weights would be inexact or overflow: draw exactly
+        j = draw_booth_cars(ring, cars, rng.randrange)
+    else:
+        weights = [
+            math.comb(k, j) * math.comb(n_sites - k, cars - j) * (ring.t_wait + 1) ** j
+            for j in range(min(k, cars) + 1)
+        ]
+        j = rng.choices(range(len(weights)), weights=weights)[0]
     plain = [x for x in range(n_sites) if x not in ring.booth_set]
     on_booths = rng.sample(booths, j)
     sites = on_booths + rng.sample(plain, cars - j)
@@ -335,7 +342,8 @@ def ensemble_points(results: Iterable[EnsembleResult]) -> list[RingPoint]:
 
 
 def sampled_points(
-    ring: Ring, cars: Iterable[int], samples: int = 4, seed: int = 0
+    ring: Ring, cars: Iterable[int], samples: int = 4, seed: int = 0, *, max_steps: int | None = None,
+    max_memory: int | None = None,
 ) -> list[RingPoint]:
     """Points from the exact orbits of ``samples`` uniformly random states per car count.
 
@@ -355,11 +363,23 @@ def sampled_points(
         Random states per car count.
     seed : int
         Seed of the :class:`random.Random` that draws all the states.
+    max_steps : int, optional
+        Step limit of the orbits (default :func:`sampled_steps`: ``10^6``, or what
+        the ensemble's work budget allows for every car count together); orbits
+        not closed within it give no point.
+    max_memory : int, optional
+        As for :func:`recurrence.ensemble.states_ensemble`.
 
     Returns
     -------
     list of RingPoint
         ``kind="orbit"`` points, weighted by how many samples reached each speed.
+
+    Raises
+    ------
+    ModelError
+        Before any orbit is run, if the largest car count would not fit in memory
+        or in the default step budget.
 
     Examples
     --------
@@ -369,12 +389,62 @@ def sampled_points(
     """
     from recurrence.ensemble import states_ensemble
 
+    counts = list(cars)
+    steps = _check_sampled(ring, counts, samples, max_steps, max_memory)
     rng = random.Random(seed)
     results = []
-    for n in cars:
+    for n in counts:
         states = [random_state(ring, n, rng) for _ in range(samples)]
-        results.append(states_ensemble(ring, states))
+        results.append(states_ensemble(ring, states, max_steps=steps, max_memory=max_memory))
     return ensemble_points(results)
+
+
+def sampled_steps(ring: Ring, cars: Iterable[int], samples: int, max_memory: int | None = None) -> int:
+    """The default step limit of :func:`sampled_points`, after checking its whole run up front.
+
+    ``10^6``, or fewer when every sampled state of every car count together would
+    exceed :data:`recurrence.ensemble.WORK_BUDGET` car-steps.
+
+    Raises
+    ------
+    ModelError
+        If the largest car count would not fit in memory, or the budget allows fewer
+        than :data:`recurrence.ensemble.MIN_DEFAULT_STEPS` steps.
+
+    Examples
+    --------
+    >>> sampled_steps(Ring.uniform(50, 5, vmax=3, t_wait=2), range(1, 51), 3)
+    1000000
+    """
+    counts = list(cars)
+    steps = _check_sampled(ring, counts, samples, None, max_memory)
+    return 10**6 if steps is None else steps
+
+
+def _check_sampled(
+    ring: Ring, counts: list[int], samples: int, max_steps: int | None, max_memory: int | None
+) -> int | None:
+    """The step limit of sampled orbits; refuses up front what the largest car count cannot do."""
+    from recurrence import ensemble as ens
+
+    if not counts:
+        return max_steps
+    largest = max(counts)
+    need = ens.estimate_memory(largest * samples, ring.sites * samples)
+    limit = available_memory() * 4 // 5 if max_memory is None else max_memory
+    if need > limit:
+        raise ModelError(f"sampling {samples} states of {largest} cars on {ring.sites} sites needs about "
+                         f"{format_bytes(need)} of memory; the limit is {format_bytes(limit)}")
+    if max_steps is not None:
+        return max_steps
+    cars = samples * sum(counts)  # every car of every sampled state, each car count in turn
+    steps = min(10**6, ens.WORK_BUDGET // max(1, cars))
+    if steps < ens.MIN_DEFAULT_STEPS:
+        raise ModelError(f"sampling {samples} states for each of {len(counts):,} car counts on {ring.sites:,} "
+                         f"sites moves {format_count(cars)} cars a step: the default budget of "
+                         f"{format_count(ens.WORK_BUDGET)} car-steps allows only {steps:,} steps; use fewer "
+                         f"or smaller sampled rings, or fewer samples")
+    return steps
 
 
 def ring_points(
@@ -384,6 +454,7 @@ def ring_points(
     max_states: int = 1_000_000,
     samples: int = 4,
     seed: int = 0,
+    max_memory: int | None = None,
 ) -> list[RingPoint]:
     """Exact points of one ring for every car count: exhaustive where small, else sampled.
 
@@ -400,6 +471,9 @@ def ring_points(
         sampled (:func:`sampled_points` with ``samples`` states).
     samples, seed : int
         Sampling of the large car counts.
+    max_memory : int, optional
+        The memory limit (default 80% of the memory available); the whole run is
+        checked against it before anything is computed (:func:`plan_ring_points`).
 
     Returns
     -------
@@ -413,16 +487,48 @@ def ring_points(
     >>> sorted({p.kind for p in ring_points(ring, [2, 5])})
     ['attractor', 'ensemble']
     """
-    from recurrence.statespace import analyze_state_space, state_space_size
+    from recurrence.statespace import analyze_state_space
+
+    exhaustive, sampled = plan_ring_points(ring, cars, max_states=max_states, samples=samples,
+                                           max_memory=max_memory)
+    points: list[RingPoint] = []
+    for n in sorted(exhaustive + sampled):
+        if n in exhaustive:
+            points.extend(state_space_points(analyze_state_space(ring, n, max_memory=max_memory,
+                                                                 progress=False)))
+        else:
+            points.extend(sampled_points(ring, [n], samples, seed + n, max_memory=max_memory))
+    return points
+
+
+def plan_ring_points(
+    ring: Ring, cars: Iterable[int] | None = None, *, max_states: int = 1_000_000, samples: int = 4,
+    max_memory: int | None = None,
+) -> tuple[list[int], list[int]]:
+    """The car counts :func:`ring_points` analyses exhaustively and those it samples, after
+    checking the whole run up front.
+
+    Raises
+    ------
+    recurrence.statespace.MemoryLimitError
+        If the largest exhaustive sector would not fit (:func:`recurrence.statespace.check_sectors`).
+    ModelError
+        If the largest sampled car count would not fit in memory or in the default step budget.
+
+    Examples
+    --------
+    >>> plan_ring_points(Ring.uniform(20, 2, vmax=3, t_wait=0), max_states=10_000)
+    ([1, 2, 3, 4, 16, 17, 18, 19, 20], [5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15])
+    """
+    from recurrence.indexing import state_space_exceeds
+    from recurrence.statespace import check_sectors
 
     counts = list(range(1, ring.sites + 1)) if cars is None else list(cars)
-    points: list[RingPoint] = []
-    for n in counts:
-        if state_space_size(ring, n) <= max_states:
-            points.extend(state_space_points(analyze_state_space(ring, n, progress=False)))
-        else:
-            points.extend(sampled_points(ring, [n], samples, seed + n))
-    return points
+    exhaustive = [n for n in counts if not state_space_exceeds(ring, n, max_states)]
+    sampled = [n for n in counts if n not in exhaustive]
+    check_sectors(ring, exhaustive, max_memory)
+    _check_sampled(ring, sampled, samples, None, max_memory)
+    return exhaustive, sampled
 
 
 # --- fundamental diagram -----------------------------------------------------------------------
@@ -770,6 +876,11 @@ def figure1(
     ----------
     Fig. 1 and Theorem 1 of the paper (module references).
     """
+    for t_wait, d, vmax in FIG1_PARAMETERS:  # the whole run is checked before any ring is computed
+        for n_sites in sites:
+            plan_ring_points(uniform_ring(n_sites, d, vmax, t_wait), max_states=max_states, samples=samples)
+        for n_sites in sample_sites:
+            sampled_steps(uniform_ring(n_sites, d, vmax, t_wait), range(1, n_sites + 1), samples)
     fig = Figure(figsize=(15, 5.4), layout="constrained")
     axes = list(fig.subplots(1, 3, sharey=False))
     for ax, (t_wait, d, vmax), letter in zip(axes, FIG1_PARAMETERS, "abc", strict=True):
@@ -1216,12 +1327,12 @@ def basins(
     ----------
     The recurrent states of the paper's Lemmas 2 and 3; Garden-of-Eden states are ``S \\ T(S)``.
     """
-    from recurrence.statespace import analyze_state_space, state_graph, state_space_size
+    from recurrence.indexing import state_space_exceeds
+    from recurrence.statespace import analyze_state_space, state_graph
 
-    size = state_space_size(ring, cars)
-    if size > max_states:
-        raise ModelError(f"the state space has {size} states, too many to draw (at most "
-                         f"{max_states}); use a smaller ring or fewer cars")
+    if state_space_exceeds(ring, cars, max_states):
+        raise ModelError(f"the state space has {format_log2(state_space_log2(ring, cars))} states, too "
+                         f"many to draw (at most {max_states}); use a smaller ring or fewer cars")
     space = analyze_state_space(ring, cars, progress=False)
     graph = state_graph(ring, cars, part=part)
     by_attractor: dict[int, list[str]] = {}

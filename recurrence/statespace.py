@@ -11,7 +11,7 @@ Garden-of-Eden and recurrent counts, the attractor table, the exact ensemble
 from __future__ import annotations
 
 import multiprocessing as mp
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
@@ -24,7 +24,16 @@ from recurrence._progress import Progress
 from recurrence._resources import available_memory
 from recurrence.batch import batch_step
 from recurrence.graph import RECURRENT, GraphAnalysis, analyze_functional_graph
-from recurrence.indexing import StateIndex, state_space_size
+from recurrence.indexing import (
+    StateIndex,
+    format_bytes,
+    format_count,
+    format_log2,
+    state_space_exceeds,
+    state_space_log2,
+    state_space_size,
+    table_entries,
+)
 from recurrence.model import ModelError, Ring, State, format_state
 from recurrence.theorem import ring_theorem_speed
 
@@ -35,8 +44,10 @@ __all__ = [
     "StateSpace",
     "analyze_state_space",
     "available_memory",
+    "check_sectors",
     "estimate_memory",
     "explore",
+    "format_bytes",
     "state_graph",
     "state_space_size",
     "successor_table",
@@ -124,10 +135,10 @@ class Exploration:
     def attractors(self) -> tuple[Attractor, ...]:
         """The attractor table, cycles numbered by their smallest state."""
         g = self.graph
-        sums = np.add.reduceat(self.moves[g.cycle_states].astype(np.int64), g.cycle_starts)
+        sums = _cycle_sums(self.moves, g, _most_moves(self.ring, self.cars))
         out = []
         for i, (period, basin) in enumerate(zip(g.periods, g.basin_sizes, strict=True)):
-            total = int(sums[i])
+            total = sums[i]
             speed = Fraction(total, self.cars * period) if self.cars else None
             rep = self.state(int(g.cycle_states[g.cycle_starts[i]]))
             out.append(Attractor(period, speed, Fraction(total, self.ring.sites * period), basin, rep))
@@ -148,39 +159,109 @@ class Exploration:
 
 
 def estimate_memory(ring: Ring, cars: int) -> int:
-    """Peak bytes :func:`explore` needs for ``S(N, n)`` (an upper estimate).
+    """Peak bytes :func:`explore` needs for ``S(N, n)`` (an upper estimate, an exact int).
 
-    Per state: the successor (4 or 8 bytes), the moves (1–4), and the graph
-    analysis (in-degrees 4, peeling order 4–8, a temporary count 8, heights 2,
-    attractor 4, depth 2); plus the chunk buffers of the batched step.
+    Per state: the successor, in-degree, peeling order and attractor (4 bytes
+    each, 8 from ``2^31`` states on), the moves (1–8), a temporary count 8, the
+    height and the transient length (4 each).  Plus the chunk buffers of the
+    batched step (about 24 bytes per site of each state of a chunk) and the
+    index's table of ``(N + 1)(n + 1)`` exact ints.
+
+    Raises
+    ------
+    ModelError
+        If ``|S|`` is too large to count (:func:`~recurrence.indexing.state_space_size`).
 
     >>> estimate_memory(Ring.uniform(28, 2, vmax=3, t_wait=1), 14) // 2**20
-    2634
+    2976
     """
     size = state_space_size(ring, cars)
     index_bytes = 4 if size < 2**31 else 8
-    per_state = 2 * index_bytes + _moves_dtype(ring, cars)().itemsize + 4 + 8 + 2 + 4 + 2
+    per_state = 4 * index_bytes + _moves_dtype(ring, cars)().itemsize + 8 + 4 + 4
     chunk = min(size, CHUNK) * ring.sites * 24
-    return size * per_state + chunk + 64 * 2**20
+    table = table_entries(ring, cars) * (8 + 8 + 32 + 4 * (size.bit_length() // 30))
+    return size * per_state + chunk + table + 64 * 2**20
+
+
+def check_sectors(ring: Ring, cars_list: Iterable[int], max_memory: int | None = None) -> None:
+    """Refuse, before anything is built, a run over the sectors ``S(N, n)``, ``n`` in ``cars_list``,
+    whose largest sector would not fit in memory.
+
+    Sectors run one after the other, so the run's peak is its largest sector's
+    :func:`estimate_memory`.  Sectors too large to index (``2^62`` states or
+    more) are refused from a logarithmic estimate, without counting them.
+
+    Parameters
+    ----------
+    ring : Ring
+    cars_list : iterable of int
+        The car counts of the run.
+    max_memory : int, optional
+        The limit in bytes; default 80% of the memory available now.
+
+    Raises
+    ------
+    MemoryLimitError
+        Naming the largest sector, its size and its estimate, and the limit.
+
+    Examples
+    --------
+    >>> ring = Ring.uniform(24, 2, vmax=3, t_wait=1)
+    >>> check_sectors(ring, [1, 2, 3], max_memory=2**30)
+    >>> check_sectors(ring, range(1, 25), max_memory=250 * 2**20)
+    Traceback (most recent call last):
+    ...
+    recurrence.statespace.MemoryLimitError: the largest sector S(24, 12) has 6,054,958 states and needs
+    about 0.32 GiB of memory; the limit is 0.24 GiB (raise it with --max-memory)
+    """
+    limit = available_memory() * 4 // 5 if max_memory is None else max_memory
+    worst: tuple[int, int] | None = None  # (bytes, cars)
+    counts = list(cars_list)
+    for cars in counts:
+        bits = state_space_log2(ring, cars)
+        if bits >= 62:
+            raise MemoryLimitError(
+                f"{_sector_name(ring, cars, counts)} has {format_log2(bits)} states and needs "
+                f"{format_log2(bits + 5.4)} bytes of memory; the limit is {format_bytes(limit)}")
+        need = estimate_memory(ring, cars)
+        if worst is None or need > worst[0]:
+            worst = (need, cars)
+    if worst is not None and worst[0] > limit:
+        need, cars = worst
+        raise MemoryLimitError(
+            f"{_sector_name(ring, cars, counts)} has {format_count(state_space_size(ring, cars))} states "
+            f"and needs about {format_bytes(need)} of memory; the limit is {format_bytes(limit)} "
+            f"(raise it with --max-memory)")
+
+
+def _sector_name(ring: Ring, cars: int, counts: list[int]) -> str:
+    name = f"S({ring.sites}, {cars})"
+    return name if len(counts) == 1 else f"the largest sector {name}"
 
 
 def _check_memory(ring: Ring, cars: int, max_memory: int | None) -> None:
-    need = estimate_memory(ring, cars)
-    limit = int(0.8 * available_memory()) if max_memory is None else max_memory
-    if need > limit:
-        raise MemoryLimitError(
-            f"S({ring.sites}, {cars}) has {state_space_size(ring, cars):,} states and needs about "
-            f"{_gib(need)} of memory; the limit is {_gib(limit)} (raise it with --max-memory)"
-        )
+    check_sectors(ring, [cars], max_memory)
 
 
-def _gib(n: int) -> str:
-    return f"{n / 2**30:.2f} GiB"
+def _most_moves(ring: Ring, cars: int) -> int:
+    """The largest total movement of one step: every car at its fastest."""
+    return cars * min(ring.vmax, max(ring.sites - 1, 0))
 
 
 def _moves_dtype(ring: Ring, cars: int) -> type[np.unsignedinteger[Any]]:
-    most = cars * min(ring.vmax, max(ring.sites - 1, 0))
-    return np.uint8 if most < 2**8 else (np.uint16 if most < 2**16 else np.uint32)
+    most = _most_moves(ring, cars)
+    return next(t for t in (np.uint8, np.uint16, np.uint32, np.uint64) if most <= np.iinfo(t).max)
+
+
+def _cycle_sums(moves: npt.NDArray[np.integer[Any]], g: GraphAnalysis, most: int) -> list[int]:
+    """Exact total moves of each cycle: in int64 when no sum can reach ``2^63``, else in Python ints."""
+    if g.cycle_states.size == 0:
+        return []
+    if most * int(g.cycle_states.size) < 2**63:
+        return [int(x) for x in np.add.reduceat(moves[g.cycle_states].astype(np.int64), g.cycle_starts)]
+    per = [int(x) for x in moves[g.cycle_states].tolist()]
+    ends = [*g.cycle_starts[1:].tolist(), len(per)]
+    return [sum(per[a:b]) for a, b in zip(g.cycle_starts.tolist(), ends, strict=True)]
 
 
 def successor_table(
@@ -200,8 +281,13 @@ def successor_table(
     >>> succ.tolist(), moves.tolist()  # index 3 is [1]000, index 0 is [0]001
     ([3, 3, 0, 1], [1, 2, 2, 2])
     """
-    index = StateIndex(ring, cars)
-    size = index.size
+    return _successor_table(StateIndex(ring, cars), progress, jobs)
+
+
+def _successor_table(
+    index: StateIndex, progress: bool | None, jobs: int
+) -> tuple[npt.NDArray[np.integer[Any]], npt.NDArray[np.integer[Any]]]:
+    ring, cars, size = index.ring, index.cars, index.size
     succ = np.empty(size, dtype=np.int32 if size < 2**31 else np.int64)
     moves = np.empty(size, dtype=_moves_dtype(ring, cars))
     starts = range(0, size, CHUNK)
@@ -267,10 +353,11 @@ def explore(
     (3612, 27)
     """
     _check_memory(ring, cars, max_memory)
-    succ, moves = successor_table(ring, cars, progress=progress, jobs=jobs)
+    index = StateIndex(ring, cars)
+    succ, moves = _successor_table(index, progress, jobs)
     with Progress(succ.size, "basins", progress) as bar:
         graph = analyze_functional_graph(succ, bar)
-    return Exploration(ring, cars, StateIndex(ring, cars), succ, moves, graph)
+    return Exploration(ring, cars, index, succ, moves, graph)
 
 
 def analyze_state_space(
@@ -305,10 +392,10 @@ def state_graph(ring: Ring, cars: int, part: str | int = "all") -> Any:
     >>> sorted(g.edges)
     [('[0]01', '[1]00'), ('[0]10', '[0]01'), ('[1]00', '[0]10')]
     """
-    if state_space_size(ring, cars) > GRAPH_LIMIT:
+    if state_space_exceeds(ring, cars, GRAPH_LIMIT):
         raise MemoryLimitError(
-            f"S({ring.sites}, {cars}) has {state_space_size(ring, cars):,} states; networkx needs about "
-            f"500 bytes per edge, so state_graph stops at {GRAPH_LIMIT:,}"
+            f"S({ring.sites}, {cars}) has {format_log2(state_space_log2(ring, cars))} states; networkx "
+            f"needs about 500 bytes per edge, so state_graph stops at {GRAPH_LIMIT:,}"
         )
     e = explore(ring, cars)
     keep = _part_mask(e, part)

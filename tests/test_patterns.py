@@ -74,7 +74,7 @@ def test_recurrent_pattern_witness_is_recurrent() -> None:
     r = check_pattern(explore(ring, 3), "[1]01")
     assert r.absent_from is None and r.witness is not None
     assert analyze_orbit(ring, r.witness).transient == 0
-    assert int(np.iinfo(np.uint16).max) == RECURRENT
+    assert int(np.iinfo(np.uint32).max) == RECURRENT
 
 
 @pytest.mark.parametrize(("text", "message"), [("", "the pattern is empty"), ("2", "cannot read the pattern"),
