@@ -161,7 +161,7 @@ def state_space_size(ring: Ring, cars: int) -> int:
     bits = state_space_log2(ring, cars)
     if bits > SIZE_BITS_LIMIT:
         raise ModelError(f"S({ring.sites}, {cars}) has {format_log2(bits)} states, too many to count "
-                         f"exactly (at most 2^{SIZE_BITS_LIMIT.bit_length() - 1})")
+                         f"exactly (at most 2^{SIZE_BITS_LIMIT})")
     k, free, lo, hi = _booth_range(ring, cars)
     w = ring.t_wait + 1
     term: int = math.comb(k, lo) * w**lo * math.comb(free, cars - lo)

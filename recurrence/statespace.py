@@ -25,6 +25,7 @@ from recurrence._resources import available_memory
 from recurrence.batch import batch_step
 from recurrence.graph import RECURRENT, GraphAnalysis, analyze_functional_graph
 from recurrence.indexing import (
+    SIZE_BITS_LIMIT,
     StateIndex,
     format_bytes,
     format_count,
@@ -189,7 +190,8 @@ def check_sectors(ring: Ring, cars_list: Iterable[int], max_memory: int | None =
 
     Sectors run one after the other, so the run's peak is its largest sector's
     :func:`estimate_memory`.  Sectors too large to index (``2^62`` states or
-    more) are refused from a logarithmic estimate, without counting them.
+    more) are refused whatever the limit, from a logarithmic estimate when they
+    are too large to count.
 
     Parameters
     ----------
@@ -219,10 +221,13 @@ def check_sectors(ring: Ring, cars_list: Iterable[int], max_memory: int | None =
     counts = list(cars_list)
     for cars in counts:
         bits = state_space_log2(ring, cars)
-        if bits >= 62:
-            raise MemoryLimitError(
-                f"{_sector_name(ring, cars, counts)} has {format_log2(bits)} states and needs "
-                f"{format_log2(bits + 5.4)} bytes of memory; the limit is {format_bytes(limit)}")
+        if bits > SIZE_BITS_LIMIT:
+            raise MemoryLimitError(f"{_sector_name(ring, cars, counts)} has {format_log2(bits)} states, more "
+                                   f"than the 2^62 the state-space engine can index")
+        size = state_space_size(ring, cars)
+        if size >= 2**62:
+            raise MemoryLimitError(f"{_sector_name(ring, cars, counts)} has {format_count(size)} states, more "
+                                   f"than the 2^62 the state-space engine can index")
         need = estimate_memory(ring, cars)
         if worst is None or need > worst[0]:
             worst = (need, cars)

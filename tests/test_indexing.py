@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import math
 import random
 
 import numpy as np
@@ -10,7 +11,13 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from recurrence.indexing import StateIndex, state_space_size
+from recurrence.indexing import (
+    StateIndex,
+    format_count,
+    state_space_exceeds,
+    state_space_log2,
+    state_space_size,
+)
 from recurrence.model import EMPTY, ModelError, Ring, State
 from tests.strategies import rings
 
@@ -85,3 +92,46 @@ def test_bad_index_and_state() -> None:
         index.unrank(4)
     with pytest.raises(ModelError, match=r"not in S\(4, 1\)"):
         index.rank(State((0, 0, EMPTY, EMPTY)))
+
+
+@given(rings(max_sites=10), st.data())
+def test_closed_form_size_equals_the_table(ring: Ring, data: st.DataObject) -> None:
+    """The closed form against the completion table and the brute-force listing."""
+    cars = data.draw(st.integers(0, ring.sites))
+    size = state_space_size(ring, cars)
+    assert size == StateIndex(ring, cars).size
+    if size < 5000:
+        assert size == len(_brute_force(ring, cars))
+    assert not state_space_exceeds(ring, cars, size) and state_space_exceeds(ring, cars, size - 1)
+    if size > 1:  # the estimate bounds the size from above, within log2(K + 1) bits
+        log2 = state_space_log2(ring, cars)
+        assert math.log2(size) - 1e-9 <= log2 <= math.log2(size) + math.log2(len(ring.booths) + 1) + 1e-9
+
+
+@pytest.mark.parametrize(("sites", "booths", "t_wait", "cars"), [
+    (10**30, 1, 0, 2), (10**6, 10**3, 5, 3), (2000, 1, 1, 1000), (50, 50, 10**6, 7), (10**4, 10, 2, 9990)])
+def test_closed_form_on_large_rings(sites: int, booths: int, t_wait: int, cars: int) -> None:
+    """The sum over booth cars, term by term from math.comb, and the estimate beside it."""
+    ring = Ring.uniform(sites, booths, vmax=2, t_wait=t_wait)
+    free = sites - booths
+    expected = sum(math.comb(booths, j) * (t_wait + 1) ** j * math.comb(free, cars - j)
+                   for j in range(max(0, cars - free), min(booths, cars) + 1))
+    assert state_space_size(ring, cars) == expected
+    assert abs(state_space_log2(ring, cars) - math.log2(expected)) <= math.log2(booths + 1) + 1e-6
+
+
+def test_sizes_too_large_to_count_are_refused_in_one_line() -> None:
+    ring = Ring.uniform(10**6, 1, vmax=2, t_wait=1)
+    message = r"^S\(1000000, 500000\) has about .*×10\^301027 states, too many to count exactly \(at most 2\^65536\)$"
+    with pytest.raises(ModelError, match=message):
+        state_space_size(ring, 500_000)
+    assert state_space_exceeds(ring, 500_000, 10**100)
+    with pytest.raises(ModelError, match="needs a table of 500,001,500,001 exact integers"):
+        StateIndex(ring, 500_000)
+
+
+def test_format_count_is_exact_for_any_size() -> None:
+    assert format_count(999_999_999_999_999) == "999,999,999,999,999"
+    assert format_count(10**16) == "1.00×10^16"
+    assert format_count(2**100000) == "9.99×10^30102"  # 2^100000 = 9.990020930...×10^30102
+    assert format_count(10**5000 - 1) == "9.99×10^4999"

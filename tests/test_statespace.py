@@ -10,12 +10,13 @@ import networkx as nx
 import pytest
 
 from recurrence.cli import main
-from recurrence.indexing import StateIndex
+from recurrence.indexing import StateIndex, state_space_size
 from recurrence.model import Ring, format_state, parse_state
 from recurrence.orbits import analyze_orbit
 from recurrence.statespace import (
     MemoryLimitError,
     analyze_state_space,
+    check_sectors,
     estimate_memory,
     explore,
     state_graph,
@@ -130,3 +131,42 @@ def test_parallel_successor_table_equals_serial(monkeypatch: pytest.MonkeyPatch)
     parallel = statespace.successor_table(ring, 6, jobs=2)
     assert (serial[0] == parallel[0]).all() and (serial[1] == parallel[1]).all()
     assert serial[0].size > 6 * 997
+
+
+@pytest.mark.parametrize(("sites", "booths", "t_wait", "cars", "message"), [
+    (2000, 1, 1, 1000, r"S\(2000, 1000\) has 3\.07×10\^600 states, more than the 2\^62"),
+    (10**6, 1, 1, 5 * 10**5, r"S\(1000000, 500000\) has about .*×10\^301027 states, more than the 2\^62"),
+    (10000, 1, 1, 5000, r"S\(10000, 5000\) has 2\.38×10\^3008 states, more than the 2\^62"),
+    (10**30, 1, 1, 2, r"S\(10{30}, 2\) has 5\.00×10\^59 states"),
+    (100_000, 1, 1, 99_999, r"S\(100000, 99999\) has 199,999 states and needs about 7\d\d\.\d\d GiB"),
+    (3, 1, 2**62 + 10, 1, r"S\(3, 1\) has 4\.61×10\^18 states, more than the 2\^62"),
+])
+def test_huge_state_spaces_refused_before_any_table(sites: int, booths: int, t_wait: int, cars: int,
+                                                    message: str) -> None:
+    """Sizes and estimates in exact integers (no float overflow), and no index table is built:
+    a table for S(100000, 99999) alone would hold 10^10 integers."""
+    ring = Ring.uniform(sites, booths, vmax=2, t_wait=t_wait)
+    for run in (explore, analyze_state_space, state_graph):
+        with pytest.raises(MemoryLimitError, match=message if run is not state_graph else "states"):
+            run(ring, cars, **({} if run is state_graph else {"max_memory": 2**34}))
+
+
+def test_check_sectors_names_the_largest_sector() -> None:
+    ring = Ring.uniform(24, 2, vmax=3, t_wait=1)
+    sizes = {n: state_space_size(ring, n) for n in range(1, 25)}
+    largest = max(sizes, key=lambda n: estimate_memory(ring, n))
+    assert largest == 12 and sizes[12] == max(sizes.values())
+    with pytest.raises(MemoryLimitError, match=r"^the largest sector S\(24, 12\) has 6,054,958 states"):
+        check_sectors(ring, range(1, 25), max_memory=estimate_memory(ring, 12) - 1)
+    check_sectors(ring, range(1, 25), max_memory=estimate_memory(ring, 12))
+    check_sectors(ring, [], max_memory=0)
+
+
+def test_attractor_moves_and_periods_exact_beyond_int16(capsys: pytest.CaptureFixture[str]) -> None:
+    """The defect's example: int8 waits gave <V> = 2 with exit 0; the reference gives 3/257."""
+    argv = ["states", "--sites", "3", "--booths", "1", "--vmax", "2", "--t-wait", "255", "--cars", "1",
+            "--json", "--quiet"]
+    assert main(argv) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert [(a["period"], a["mean_speed"]) for a in data["attractors"]] == [(257, "3/257")]
+    assert data["ensemble_mean_speed"] == "3/257"
