@@ -111,7 +111,8 @@ def floyd(
     ----------
     max_steps : int, optional
         Raise :class:`StepLimitError` when the tortoise and the hare have not met
-        after this many applications of ``f``.
+        after this many applications of ``f`` (counted in rounds of three; the
+        first round always runs).
     progress : Progress, optional
         Advanced once per application of ``f`` while searching.
 

@@ -11,7 +11,16 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from recurrence.model import ModelError, Ring, State, parse_state, step
-from recurrence.orbits import analyze_orbit, brent, floyd, spacetime_diagram
+from recurrence.orbits import (
+    StepLimitError,
+    analyze_orbit,
+    brent,
+    default_max_steps,
+    floyd,
+    period_lower_bound,
+    spacetime_diagram,
+)
+from recurrence.statespace import MemoryLimitError
 from tests.strategies import ring_states
 
 
@@ -100,3 +109,64 @@ def test_random_orbits_are_reproducible() -> None:
     cars = sorted(rng.sample(range(15), 6))
     state = State.from_cars(15, cars)
     assert analyze_orbit(ring, state) == analyze_orbit(ring, state)
+
+
+@given(st.lists(st.integers(0, 40), min_size=1, max_size=40), st.data())
+def test_step_limit_bounds_are_proven(table: list[int], data: st.DataObject) -> None:
+    """When the limit stops Brent or Floyd, the bound it reports is at most the true μ + λ."""
+    n = len(table)
+    f = lambda x: table[x] % n  # noqa: E731
+    x0 = data.draw(st.integers(0, n - 1))
+    mu, lam = _walk(x0, f)
+    limit = data.draw(st.integers(1, 3 * (mu + lam) + 6))
+    for method in (brent, floyd):
+        try:
+            assert method(x0, f, max_steps=limit) == (mu, lam)
+        except StepLimitError as exc:
+            rounds = 3 if method is floyd else 1  # Floyd steps in rounds of three applications of f
+            assert exc.steps <= max(limit, rounds) and 1 <= exc.at_least <= mu + lam
+
+
+def test_orbit_refused_up_front_when_the_period_bound_exceeds_the_limit() -> None:
+    ring = Ring.uniform(3, 1, vmax=2, t_wait=10**9)
+    with pytest.raises(StepLimitError, match=r"period at least t_wait \+ 1 = 1,000,000,001") as info:
+        analyze_orbit(ring, parse_state(ring, "[1]00"), max_steps=10**7)
+    assert info.value.steps == 0
+    ring = Ring.uniform(3, 1, vmax=2, t_wait=300)
+    assert period_lower_bound(ring, 1) == 301 <= analyze_orbit(ring, parse_state(ring, "[1]00")).period
+    assert analyze_orbit(ring, parse_state(ring, "[1]11"), max_steps=10).period == 1  # full: no bound
+
+
+@given(ring_states(max_sites=8))
+def test_period_lower_bound_holds(rs: tuple[Ring, State]) -> None:
+    ring, state = rs
+    assert analyze_orbit(ring, state).period >= period_lower_bound(ring, state.n_cars)
+
+
+def test_orbit_stops_at_the_step_limit_with_what_it_found() -> None:
+    ring = Ring(400, (399,), vmax=2, t_wait=1)
+    state = parse_state(ring, "1" * 200 + "0" * 199 + "[0]")
+    with pytest.raises(StepLimitError, match=r"^no cycle found within the step limit of 50 steps of T; "
+                                             r"the transient plus the period is at least 18 ") as info:
+        analyze_orbit(ring, state, max_steps=50)
+    full = analyze_orbit(ring, state)
+    assert info.value.steps == 50 and info.value.at_least <= full.transient + full.period
+
+
+def test_orbit_memory_limit_reports_mu_and_lambda() -> None:
+    ring = Ring.uniform(12, 2, vmax=3, t_wait=2)
+    with pytest.raises(MemoryLimitError, match=r"transient mu = 2, period lambda = 3\), but its 3 cycle"):
+        analyze_orbit(ring, parse_state(ring, "[0]01110[1:1]00101"), max_memory=100)
+
+
+def test_orbit_cli_step_limit(capsys: pytest.CaptureFixture[str]) -> None:
+    from recurrence.cli import main
+
+    argv = ["orbit", "--sites", "3", "--booths", "1", "--vmax", "2", "--t-wait", "1000000000",
+            "--state", "[1]00"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "step limit of 10,000,000 steps" in err
+    assert main([*argv[:-4], "--t-wait", "255", "--state", "[1]00", "--json", "--max-steps", "1000"]) == 0
+    assert '"period": 257' in capsys.readouterr().out
+    assert default_max_steps(Ring(10**5, (), 1, 0)) == 1000
