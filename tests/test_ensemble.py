@@ -29,6 +29,7 @@ from recurrence.ensemble import (
     random_states,
     states_ensemble,
 )
+from recurrence.indexing import draw_booth_cars
 from recurrence.model import EMPTY, ModelError, Ring, State, format_state, parse_state, step
 from recurrence.orbits import analyze_orbit
 from tests.strategies import ring_states, rings
@@ -448,3 +449,48 @@ def test_cli_bad_states_file(capsys: pytest.CaptureFixture[str], tmp_path: objec
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and f"{path}, line 2: " in err
+
+
+@pytest.mark.parametrize(("ring", "cars"), [
+    (Ring.uniform(12, 3, vmax=2, t_wait=2), 5), (Ring.uniform(20, 10, vmax=2, t_wait=3), 9),
+    (Ring(6, (0,), vmax=1, t_wait=4), 5), (Ring(6, (0, 1, 2, 3, 4, 5), vmax=1, t_wait=1), 3),
+    (Ring(9, (), vmax=1, t_wait=0), 4)])
+def test_rejection_draw_of_booth_cars_follows_the_exact_weights(ring: Ring, cars: int) -> None:
+    """The sampler used on large rings, run on small ones: frequencies within 5 standard deviations
+    of the exact weights C(K, m) C(N - K, n - m) (t_wait + 1)^m, and never a count of weight 0."""
+    lo, weights = ens._booth_car_weights(ring, cars)
+    total, draws = sum(weights), 6000
+    rng = np.random.default_rng(5)
+    counts = Counter(draw_booth_cars(ring, cars, lambda q: ens._below(rng, q)) for _ in range(draws))
+    assert set(counts) <= {lo + k for k, w in enumerate(weights) if w}
+    for k, w in enumerate(weights):
+        p = Fraction(w, total)
+        assert abs(counts[lo + k] - draws * p) <= 5 * math.sqrt(draws * p * (1 - p)) + 1
+
+
+def test_random_states_of_very_large_rings_are_cheap() -> None:
+    """The cumulative weights of S(10^6, 5·10^5) would be 10^5 integers of 10^6 bits."""
+    ring = Ring.uniform(10**6, 10**5, vmax=3, t_wait=1)
+    (s,) = random_states(ring, 5 * 10**5, 1, seed=0)
+    assert s.n_cars == 5 * 10**5 and 40_000 < sum(s.cells[b] >= 0 for b in ring.booths) < 80_000
+
+
+def test_default_step_limit_and_its_refusal(capsys: pytest.CaptureFixture[str]) -> None:
+    assert ens.default_max_steps(100, 16) == 10**6
+    assert ens.default_max_steps(10**5, 16) == ens.WORK_BUDGET // (16 * 10**5)
+    argv = ["ensemble", "--sites", "10000000", "--booths", "1000000", "--vmax", "3", "--t-wait", "1",
+            "--density", "1/2"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "16 rows of 5,000,000 cars take about" in err
+    assert "--max-steps" in err
+
+
+def test_step_limit_below_the_period_bound_is_refused() -> None:
+    ring = Ring.uniform(6, 1, vmax=2, t_wait=500)
+    with pytest.raises(ModelError, match=r"period at least t_wait \+ 1 = 501, more than the step limit of 100"):
+        random_ensemble(ring, 2, 2, max_steps=100)
+    with pytest.raises(ModelError, match="period at least"):
+        batch_orbits(ring, random_states(ring, 2, 2), max_steps=100)
+    rows = batch_orbits(ring, random_states(ring, 6, 2), max_steps=10**3)  # a full ring: period 1
+    assert all(r.period == 1 for r in rows)
