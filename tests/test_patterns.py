@@ -97,3 +97,39 @@ def test_pattern_cli(capsys: pytest.CaptureFixture[str]) -> None:
     assert main([*argv[:9], "--pattern", "[3]"]) == 2
     assert "cannot read the pattern" in capsys.readouterr().err
 
+
+
+def test_pattern_cli_refuses_the_whole_run_up_front(capsys: pytest.CaptureFixture[str],
+                                                     monkeypatch: pytest.MonkeyPatch) -> None:
+    """The largest sector is refused before any sector is explored."""
+    import recurrence.cli as cli
+
+    explored: list[int] = []
+    monkeypatch.setattr(cli, "explore", lambda ring, n, **kw: explored.append(n))
+    argv = ["pattern", "--sites", "24", "--booths", "2", "--vmax", "3", "--t-wait", "1", "--pattern", "[1]01",
+            "--max-memory", "250M"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert explored == [] and len(err.splitlines()) == 1
+    assert "the largest sector S(24, 12) has 6,054,958 states and needs about 0.32 GiB" in err
+
+
+def test_pattern_cli_shows_the_sectors_finished_before_an_error(capsys: pytest.CaptureFixture[str],
+                                                                monkeypatch: pytest.MonkeyPatch) -> None:
+    import recurrence.cli as cli
+    from recurrence.statespace import explore
+
+    def failing(ring: Ring, n: int, **kw: object) -> object:
+        if n == 3:
+            raise ModelError("stopped at n = 3")
+        return explore(ring, n)
+
+    monkeypatch.setattr(cli, "explore", failing)
+    argv = ["pattern", "--sites", "6", "--booths", "1", "--vmax", "2", "--t-wait", "1", "--pattern", "[1]01"]
+    assert main(argv) == 2
+    out, err = capsys.readouterr()
+    assert "n =   1" in out and "n =   2: 1 states match, absent from T^1(S)" in out and "n =   3" not in out
+    assert "stopped at n = 3" in err
+    assert main([*argv, "--json"]) == 2
+    data = json.loads(capsys.readouterr().out)
+    assert [r["cars"] for r in data["results"]] == [1, 2] and data["stopped"] == "stopped at n = 3"

@@ -477,3 +477,36 @@ def test_readme_figure_is_committed() -> None:
     assert path.read_bytes().startswith(MAGIC["png"])
     with Image.open(path) as image:
         assert image.size == (2250, 810)  # 15 x 5.4 inches at the CLI's 150 dpi
+
+
+def test_cascade_and_diagram_refuse_the_whole_run_up_front(tmp_path: Path,
+                                                           capsys: pytest.CaptureFixture[str]) -> None:
+    out = str(tmp_path / "x.png")
+    argv = ["plot", "cascade", "--sites", "24", "--booths", "2", "--vmax", "3", "--t-wait", "1", "-o", out,
+            "--max-memory", "250M"]
+    assert main(argv) == 2
+    assert "the largest sector S(24, 12) has 6,054,958 states" in capsys.readouterr().err
+    argv = ["plot", "diagram", "--vmax", "3", "--t-wait", "1", "--booth-density", "1/10",
+            "--sample-sites", "1000000", "-o", out]
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "each of 1,000,000 car counts" in err
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_plan_ring_points_splits_by_the_exact_size() -> None:
+    from recurrence.indexing import state_space_size
+
+    ring = Ring.uniform(20, 2, vmax=3, t_wait=1)
+    exhaustive, sampled = plots.plan_ring_points(ring, max_states=50_000)
+    assert exhaustive == [n for n in range(1, 21) if state_space_size(ring, n) <= 50_000]
+    assert sampled == [n for n in range(1, 21) if n not in exhaustive] and sampled
+    with pytest.raises(ModelError, match="largest sector"):
+        plots.plan_ring_points(ring, max_states=10**6, max_memory=2**20)
+
+
+def test_random_state_of_a_very_large_ring() -> None:
+    """Float weights would overflow here; the exact draw does not."""
+    ring = Ring.uniform(10_000, 100, vmax=3, t_wait=1)
+    s = plots.random_state(ring, 5000, random.Random(0))
+    assert s.n_cars == 5000 and len(s.cells) == 10_000
