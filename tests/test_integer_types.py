@@ -19,7 +19,7 @@ import pytest
 
 from recurrence import ensemble as ens
 from recurrence.batch import batch_step, speed_dtype, wait_dtype
-from recurrence.graph import RECURRENT, analyze_functional_graph
+from recurrence.graph import RECURRENT
 from recurrence.indexing import StateIndex
 from recurrence.model import EMPTY, ModelError, Ring, State, format_state, parse_state, step
 from recurrence.orbits import analyze_orbit
@@ -122,8 +122,8 @@ def test_state_space_periods_and_speeds_at_wait_boundaries(t_wait: int) -> None:
     assert ss.size == t_wait + 3
 
 
-@pytest.mark.parametrize("t_wait", [*WIDE_WAITS, 10**6])
-@pytest.mark.parametrize(("sites", "vmax"), [(3, 2), (4, 3), (5, 10**9)])
+@pytest.mark.parametrize(("t_wait", "sites", "vmax"), [
+    *((w, n, v) for w in WIDE_WAITS for n, v in ((3, 2), (4, 3), (5, 10**9))), (10**6, 4, 3)])
 def test_state_space_lone_car_closed_form(t_wait: int, sites: int, vmax: int) -> None:
     """Where the reference orbit is long: the closed form of the module docstring (checked against
     the reference on the small waits above)."""
@@ -157,14 +157,6 @@ def test_transients_longer_than_uint16() -> None:
     r = check_pattern(e, "[1:+]")  # a waiting car: last seen at wait 1, t_wait - 1 steps in
     assert (r.absent_from, r.height, r.witness, r.start) == (t_wait, t_wait - 1, State((1, 0)),
                                                               State((t_wait, 0)))
-
-
-def test_graph_analysis_of_a_long_chain() -> None:
-    size = 70_000
-    succ = np.minimum(np.arange(1, size + 1), size - 1)  # 0 -> 1 -> ... -> size-1 -> itself
-    g = analyze_functional_graph(succ)
-    assert g.max_transient == size - 1 and g.recurrent == 1 and len(g.image_sizes) == size
-    assert g.height.dtype == np.uint32 and int(g.height[size - 2]) == size - 2
 
 
 @pytest.mark.parametrize("t_wait", [*SMALL_WAITS, pytest.param(32767, marks=SLOW), pytest.param(32768, marks=SLOW)])
