@@ -33,8 +33,12 @@ __all__ = [
     "floyd",
     "orbit_memory",
     "period_lower_bound",
+    "reference_setup_cost",
     "spacetime_diagram",
 ]
+
+SETUP_BUDGET = 2 * 10**9
+"""Most iterations the reference step may spend tabulating booth distances for a bounded run (minutes)."""
 
 
 class StepLimitError(ModelError):
@@ -75,6 +79,20 @@ def period_lower_bound(ring: Ring, cars: int) -> int:
     1
     """
     return ring.t_wait + 1 if ring.booths and 0 < cars < ring.sites else 1
+
+
+def reference_setup_cost(ring: Ring) -> int:
+    """Iterations :func:`recurrence.model.step` spends once per ring tabulating, for every site, the
+    distance to the next booth: ``Σ_x b(x)``, that is ``g (g + 1) / 2`` per gap ``g`` between booths
+    (``N²`` without booths).
+
+    >>> reference_setup_cost(Ring(10, (7,), 2, 0)), reference_setup_cost(Ring(10, (), 2, 0))
+    (55, 100)
+    """
+    if not ring.booths:
+        return ring.sites * ring.sites
+    gaps = [b - a for a, b in zip(ring.booths, [*ring.booths[1:], ring.booths[0] + ring.sites], strict=True)]
+    return sum(g * (g + 1) // 2 for g in gaps)
 
 
 def default_max_steps(ring: Ring) -> int:
@@ -277,7 +295,8 @@ def analyze_orbit(
     max_steps : int, optional
         Stop when the cycle is not found within this many steps of ``T``
         (default: no limit).  Refused up front when :func:`period_lower_bound`
-        exceeds it.
+        exceeds it, or when the ring is too large for the reference step
+        (:func:`reference_setup_cost` above :data:`SETUP_BUDGET`).
     max_memory : int, optional
         Refuse to keep a cycle whose states need more bytes than this
         (:func:`orbit_memory`; default 80% of the memory available).
@@ -314,6 +333,12 @@ def analyze_orbit(
     if max_steps is not None:
         if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1:
             raise ModelError(f"max_steps must be a positive integer, got {max_steps!r}")
+        setup = reference_setup_cost(ring)
+        if setup > SETUP_BUDGET:
+            raise StepLimitError(f"a ring of {ring.sites:,} sites with booths up to {_widest_gap(ring):,} sites "
+                                 f"apart is too large for the reference step (its booth-distance table alone "
+                                 f"takes {setup:,} Python iterations); evolve large rings with recurrence "
+                                 f"ensemble --states-file", 0, 1)
         bound = period_lower_bound(ring, state.n_cars)
         if bound > max_steps:
             raise StepLimitError(f"every cycle of this ring with n = {state.n_cars} has period at least "
@@ -335,6 +360,13 @@ def analyze_orbit(
         s = r.state
     per_booth = tuple(tuple(d[k] for d in departures) for k in range(len(ring.booths)))
     return Orbit(ring, state, mu, lam, tuple(cycle), tuple(moves), per_booth)
+
+
+def _widest_gap(ring: Ring) -> int:
+    if not ring.booths:
+        return ring.sites
+    ends = [*ring.booths[1:], ring.booths[0] + ring.sites]
+    return max(b - a for a, b in zip(ring.booths, ends, strict=True))
 
 
 def _check_cycle_memory(ring: Ring, mu: int, lam: int, max_memory: int | None) -> None:

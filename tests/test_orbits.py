@@ -18,6 +18,7 @@ from recurrence.orbits import (
     default_max_steps,
     floyd,
     period_lower_bound,
+    reference_setup_cost,
     spacetime_diagram,
 )
 from recurrence.statespace import MemoryLimitError
@@ -170,3 +171,17 @@ def test_orbit_cli_step_limit(capsys: pytest.CaptureFixture[str]) -> None:
     assert main([*argv[:-4], "--t-wait", "255", "--state", "[1]00", "--json", "--max-steps", "1000"]) == 0
     assert '"period": 257' in capsys.readouterr().out
     assert default_max_steps(Ring(10**5, (), 1, 0)) == 1000
+
+
+@given(ring_states(max_sites=12))
+def test_reference_setup_cost_counts_the_booth_distance_table(rs: tuple[Ring, State]) -> None:
+    ring, _ = rs
+    expected = sum(ring.booth_distance(x) or ring.sites for x in range(ring.sites))
+    assert reference_setup_cost(ring) == expected
+
+
+def test_orbit_of_a_ring_too_large_for_the_reference_is_refused_up_front() -> None:
+    ring = Ring.uniform(100_000, 1, vmax=3, t_wait=2)
+    state = State.from_cars(100_000, range(0, 100_000, 2))
+    with pytest.raises(StepLimitError, match=r"5,000,050,000 Python iterations\); evolve large rings with"):
+        analyze_orbit(ring, state, max_steps=1000)
