@@ -1,6 +1,6 @@
 """The tollbooth ring: parameters, states, text notation and the reference step ``T``.
 
-This module is the definition of the model (``shared/MODEL.md``).  Every faster
+This module is the definition of the model (``docs/model.md``).  Every faster
 path in the package (the batched numpy step, the state-space engine, the large
 ring engine) is tested for equality against :func:`step`, so :func:`step` is
 kept plain and obviously right rather than fast.
@@ -44,8 +44,9 @@ MAX_SITES = 1_000_000
 MAX_VMAX = MAX_SITES
 """The largest ``V_max`` accepted (a car never moves more than ``N - 1`` sites, so more changes nothing)."""
 
-MAX_T_WAIT = 127
-"""The largest ``t_wait`` accepted: every wait fits one signed byte, as the batched engines store it."""
+MAX_T_WAIT = 2**62
+"""The largest ``t_wait`` accepted: every wait fits the 64-bit integers of the array engines, which pick
+the narrowest type that holds ``0 … t_wait`` (``recurrence.batch.wait_dtype``)."""
 
 
 class ModelError(ValueError):
@@ -363,7 +364,7 @@ _TOKEN = re.compile(r"\s*(?:(0|1)|\[(0|1)(?::([0-9]+))?\])")
 
 
 def parse_state(ring: Ring, text: str) -> State:
-    """Parse the text notation of MODEL.md into a checked :class:`State`.
+    """Parse the text notation of docs/model.md into a checked :class:`State`.
 
     One token per site: ``0`` empty, ``1`` car; on booth sites ``[0]``,
     ``[1]`` (ready car) or ``[1:c]`` (wait ``0 < c <= t_wait``).  Whitespace
@@ -493,7 +494,7 @@ class StepResult:
 
 
 def step(ring: Ring, state: State) -> StepResult:
-    """The reference implementation of one timestep ``T`` (MODEL.md, "One timestep").
+    """The reference implementation of one timestep ``T`` (docs/model.md, "One step of T").
 
     Every speed is computed from the state at time ``t`` (parallel update):
 

@@ -1,6 +1,6 @@
 """Theorem 1 of Chau, Xu and Liu: the average speed ``⟨V⟩(ρ)`` as an exact piecewise formula.
 
-With ``L = 1/d_booth``, ``C = ⌈L/V_max⌉`` and ``t = t_wait`` (MODEL.md, "Theorem 1"):
+With ``L = 1/d_booth``, ``C = ⌈L/V_max⌉`` and ``t = t_wait`` (docs/model.md, "Theorem 1, as evaluated"):
 
 - case (a), ``t = 0``;
 - case (b), ``t > 0`` and ``L ≡ 1 (mod V_max)``;

@@ -64,17 +64,17 @@ CASES: list[tuple[str, list[str], str]] = [
     ("orbit-sites-zero", _with(ORBIT, "--sites", "0"), "sites must be at least 1"),
     ("orbit-booths-huge", _with(ORBIT, "--booths", "1000000000000"), "booth count must be at most"),
     ("orbit-vmax-huge", _with(ORBIT, "--vmax", HUGE), "vmax must be at most 1000000"),
-    ("orbit-t-wait-huge", _with(ORBIT, "--t-wait", HUGE), "t_wait must be at most 127"),
+    ("orbit-t-wait-huge", _with(ORBIT, "--t-wait", HUGE), "t_wait must be at most 4611686018427387904"),
     ("orbit-booth-site-huge", ["orbit", "--sites", "4", "--booth-sites", "1000000", "--vmax", "2",
                                "--t-wait", "0", "--state", "0000"], "booth site must be at most 999999"),
     ("theorem-vmax-huge", [*THEOREM[:2], HUGE, *THEOREM[3:], "--booth-density", "1/10"], "vmax must be at most"),
     ("theorem-t-wait-huge", ["theorem", "--vmax", "3", "--t-wait", HUGE, "--booth-density", "1/10"],
-     "t_wait must be at most 127"),
+     "t_wait must be at most 4611686018427387904"),
     ("theorem-sites-huge", [*THEOREM, "--sites", HUGE, "--booths", "1"], "sites must be at most"),
     ("theorem-booths-zero", [*THEOREM, "--sites", "10", "--booths", "0"], "booth count must be at least 1"),
     ("states-cars-huge", _with(STATES, "--cars", HUGE), "cars must be at most"),
     ("states-cars-negative", _with(STATES, "--cars", "-1"), "cars must be at least 0"),
-    ("states-t-wait-200", _with(STATES, "--t-wait", "200"), "t_wait must be at most 127"),
+
     ("states-vmax-huge", _with(STATES, "--vmax", HUGE), "vmax must be at most"),
     ("pattern-cars-huge", _with(PATTERN, "--cars", HUGE), "cars must be at most"),
     ("ensemble-samples-huge", _with(ENSEMBLE, "--samples", HUGE), "samples must be at most"),
@@ -96,7 +96,7 @@ CASES: list[tuple[str, list[str], str]] = [
     ("plot-basins-part-huge", _with(BASINS, "--part", HUGE), "attractor index must be at most"),
     ("verify-vmax-range-huge", _with(VERIFY, "--vmax", "1-1000000000000"), "vmax must be at most"),
     ("verify-vmax-range-long", _with(VERIFY, "--vmax", "1-100000"), "at most 1000 values of vmax"),
-    ("verify-t-wait-range-huge", _with(VERIFY, "--t-wait", f"0-{HUGE}"), "t_wait must be at most 127"),
+    ("verify-t-wait-range-huge", _with(VERIFY, "--t-wait", f"0-{HUGE}"), "t_wait must be at most 4611686018427387904"),
     ("verify-max-sites-huge", _with(VERIFY, "--max-sites", HUGE), "max sites must be at most"),
     ("verify-min-sites-huge", _with(VERIFY, "--min-sites", HUGE), "min sites must be at most"),
     ("verify-max-states-huge", _with(VERIFY, "--max-states", LONG), "max states must be at most"),
@@ -298,7 +298,8 @@ API: list[tuple[str, Callable[[], object], type[Exception], str]] = [
     ("ring-booths-none", lambda: Ring(12, None, 3, 2), TypeError, "booths must be a sequence"),  # type: ignore[arg-type]
     ("ring-booths-str", lambda: Ring(12, "05", 3, 2), TypeError, "booths must be a sequence"),  # type: ignore[arg-type]
     ("ring-sites-huge", lambda: Ring(10**30, (0,), 3, 2), ValueError, "sites must be at most"),
-    ("ring-t-wait-huge", lambda: Ring(12, (0,), 3, 128), ValueError, "t_wait must be at most 127"),
+    ("ring-t-wait-huge", lambda: Ring(12, (0,), 3, 2**62 + 1), ValueError,
+     "t_wait must be at most 4611686018427387904"),
     ("uniform-float-count", lambda: Ring.uniform(12, 2.0, 3, 2), TypeError, "booth count must be an integer"),  # type: ignore[arg-type]
     ("mean_speed-float-density", lambda: mean_speed(0.5, 3, 2, F(1, 10)), TypeError, "density must be a Fraction"),  # type: ignore[arg-type]
     ("mean_speed-str-density", lambda: mean_speed("1/2", 3, 2, F(1, 10)), TypeError, "density must be a Fraction"),  # type: ignore[arg-type]

@@ -109,3 +109,14 @@ def test_python_dash_m() -> None:
     run = subprocess.run([sys.executable, "-m", "recurrence", "theorem", "--vmax", "2", "--t-wait",
                           "0", "--booth-density", "1/2", "--json"], capture_output=True, text=True)
     assert run.returncode == 0 and json.loads(run.stdout)["case"] == "a"
+
+
+@pytest.mark.parametrize("argv", [
+    ["orbit", *EXAMPLE, "--state", "[0]01110[1:1]00101", "--json"],
+    ["states", *EXAMPLE, "--cars", "3", "--json", "--quiet", "--jobs", "1"],
+    ["pattern", *EXAMPLE, "--pattern", "[1]01", "--cars", "3", "--json", "--quiet"],
+    ["ensemble", *EXAMPLE, "--cars", "6", "--samples", "2", "--json", "--quiet"],
+])
+def test_every_json_spells_the_ring_one_way(capsys: pytest.CaptureFixture[str], argv: list[str]) -> None:
+    data = _json(capsys, argv)
+    assert data["ring"] == {"sites": 12, "booth_sites": [0, 6], "vmax": 3, "t_wait": 2}
