@@ -39,7 +39,6 @@ import hashlib
 import importlib
 import json
 import os
-import uuid
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -50,7 +49,6 @@ import numpy as np
 import numpy.typing as npt
 
 from recurrence import _ensemble_engine as engine
-from recurrence._progress import Progress
 from recurrence._resources import available_memory
 from recurrence.claims import Claim, resolve_claims
 from recurrence.ensemble import estimate_memory as engine_memory
@@ -62,6 +60,7 @@ from recurrence.sector import SecondImages, Sector, StateSpaceNeeded
 from recurrence.statespace import MemoryLimitError
 from recurrence.store import ResultStore
 from recurrence.sweep import (
+    RingCheck,
     Tally,
     Verdict,
     Verdicts,
@@ -72,7 +71,7 @@ from recurrence.sweep import (
     _where,
     claims_of_run,
     group_of,
-    run_rings,
+    sweep_rings,
 )
 from recurrence.theorem import regime, regimes
 
@@ -583,19 +582,13 @@ def _verify(grid: SampledGrid, claims: tuple[Claim, ...], store: ResultStore, jo
             max_memory: int | None, progress: bool | None, from_store: bool) -> Verdicts:
     rings = grid.rings()
     keys = {c.name: sampled_fingerprint(c, grid) for c in claims}
-    have = store.load(keys, rings, 0)
-    if not from_store:
-        todo = [(r, [c for c in claims if (c.name, r) not in have]) for r in rings]
-        todo = [(r, cs) for r, cs in todo if cs]
+
+    def plan(todo: list[tuple[Ring, list[Claim]]], run: str) -> RingCheck:
         _check_grid_memory(grid, [r for r, _ in todo], max_memory, jobs if scheduler is None else 1)
-        run = uuid.uuid4().hex
-        with Progress(len(rings), "rings", progress) as bar:
-            bar.advance(len(rings) - len(todo))
-            check = functools.partial(_sampled_ring, grid=grid, max_memory=max_memory, run=run)
-            for results in run_rings(todo, keys, check, store, jobs=jobs, scheduler=scheduler):
-                store.put_many(results)
-                have.update({(r.claim, r.ring): r for r in results})
-                bar.advance(1)
+        return functools.partial(_sampled_ring, grid=grid, max_memory=max_memory, run=run)
+
+    have = sweep_rings(rings, claims, keys, store, 0, plan, jobs=jobs, scheduler=scheduler, progress=progress,
+                       from_store=from_store)
     out = []
     for c in claims:
         results = [have[(c.name, r)] for r in rings if (c.name, r) in have]

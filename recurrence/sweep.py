@@ -526,24 +526,40 @@ def _verify(grid: Grid, claims: tuple[Claim, ...], store: ResultStore, jobs: int
             max_memory: int | None, progress: bool | None, from_store: bool) -> Verdicts:
     rings = grid.rings()
     keys = {c.name: claim_fingerprint(c) for c in claims}
-    have = store.load(keys, rings, grid.max_states)
-    if not from_store:
-        todo = [(r, [c for c in claims if (c.name, r) not in have]) for r in rings]
-        todo = [(r, cs) for r, cs in todo if cs]
+
+    def plan(todo: list[tuple[Ring, list[Claim]]], run: str) -> RingCheck:
         _check_grid_memory(todo, grid.max_states, max_memory)
-        run = uuid.uuid4().hex
-        with Progress(len(rings), "rings", progress) as bar:
-            bar.advance(len(rings) - len(todo))
-            check = functools.partial(_exhaustive, max_states=grid.max_states, max_memory=max_memory, run=run)
-            for results in run_rings(todo, keys, check, store, jobs=jobs, scheduler=scheduler):
-                store.put_many(results)
-                have.update({(r.claim, r.ring): r for r in results})
-                bar.advance(1)
+        return functools.partial(_exhaustive, max_states=grid.max_states, max_memory=max_memory, run=run)
+
+    have = sweep_rings(rings, claims, keys, store, grid.max_states, plan, jobs=jobs, scheduler=scheduler,
+                       progress=progress, from_store=from_store)
     out = []
     for c in claims:
         results = [have[(c.name, r)] for r in rings if (c.name, r) in have]
         out.append(_verdict(c, results, grid, len(rings) - len(results), keys[c.name]))
     return Verdicts(out, grid)
+
+
+def sweep_rings(rings: list[Ring], claims: Sequence[Claim], keys: dict[str, str], store: ResultStore,
+                key: int, plan: Callable[[list[tuple[Ring, list[Claim]]], str], RingCheck], *, jobs: int,
+                scheduler: str | None, progress: bool | None,
+                from_store: bool) -> dict[tuple[str, Ring], RingResult]:
+    """Every (claim, ring) result of a sweep: those in the store under ``keys`` and ``key``, and (unless
+    ``from_store``) the others computed and stored.  ``plan(todo, run)`` refuses up front what would not
+    fit, then gives the check of one ring."""
+    have = store.load(keys, rings, key)
+    if from_store:
+        return have
+    todo = [(r, [c for c in claims if (c.name, r) not in have]) for r in rings]
+    todo = [(r, cs) for r, cs in todo if cs]
+    check = plan(todo, uuid.uuid4().hex)
+    with Progress(len(rings), "rings", progress) as bar:
+        bar.advance(len(rings) - len(todo))
+        for results in run_rings(todo, keys, check, store, jobs=jobs, scheduler=scheduler):
+            store.put_many(results)
+            have.update({(r.claim, r.ring): r for r in results})
+            bar.advance(1)
+    return have
 
 
 def _check_grid_memory(todo: list[tuple[Ring, list[Claim]]], max_states: int, max_memory: int | None) -> None:
