@@ -1,4 +1,4 @@
-"""Benchmark of the batched exact orbit engine (issue 6) on rings of 10^4 sites.
+"""Benchmark of the batched exact orbit engine on rings of 10^4 sites.
 
 Cases (d_booth = 1/10, t_wait = 2, N = 10^4):
 
@@ -11,7 +11,7 @@ the same rows for the same number of steps: the batched step against the referen
 loop ``recurrence.model.step`` (the states reached are checked equal), and a table of how mu and
 lambda grow with N in case (ii).
 
-Run:  /work/venv/bin/python benchmarks/bench_ensemble.py [--quick] [--samples-scale F]
+Run:  python benchmarks/bench_ensemble.py [--quick] [--samples-scale F]
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Benchmark of the state-space engine (issue 3): ratios measured side by side in one run.
+"""Benchmark of the state-space engine: ratios measured side by side in one run.
 
 Run:  python benchmarks/bench_statespace.py [--ladder 20,24,28] [--skip-networkx]
 
