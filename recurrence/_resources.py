@@ -13,10 +13,19 @@ from __future__ import annotations
 import os
 import posixpath
 
-__all__ = ["available_memory", "usable_cpus"]
+__all__ = ["available_memory", "memory_limit", "usable_cpus"]
 
 _FALLBACK = 8 * 2**30
 """Bytes assumed when nothing can be read (no ``/proc``, no ``sysconf``)."""
+
+
+def memory_limit(max_memory: int | None) -> int:
+    """The bytes a run may take: ``max_memory`` when given, else 80% of :func:`available_memory`.
+
+    >>> memory_limit(2**20), 0 < memory_limit(None) < available_memory()
+    (1048576, True)
+    """
+    return available_memory() * 4 // 5 if max_memory is None else max_memory
 
 
 def available_memory() -> int:

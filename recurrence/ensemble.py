@@ -41,7 +41,7 @@ import numpy as np
 
 from recurrence import _ensemble_engine as engine
 from recurrence._exact import exact
-from recurrence._resources import available_memory
+from recurrence._resources import memory_limit
 from recurrence.indexing import draw_booth_cars, format_bytes, format_count, state_space_log2
 from recurrence.model import (
     EMPTY,
@@ -530,7 +530,7 @@ def estimate_memory(cars: int, sites: int, itemsize: int = 4) -> int:
 def _check_memory(ring: Ring, cars: int, sites: int, max_memory: int | None) -> None:
     """Refuse up front a batch whose working arrays would not fit in memory."""
     need = estimate_memory(cars, sites, engine.cell_dtype(ring)().itemsize)
-    limit = available_memory() * 4 // 5 if max_memory is None else max_memory
+    limit = memory_limit(max_memory)
     if need > limit:
         raise ModelError(f"the batch needs about {format_bytes(need)} of memory; the limit is "
                          f"{format_bytes(limit)} (use fewer samples or raise --max-memory)")

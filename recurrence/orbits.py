@@ -20,7 +20,7 @@ from fractions import Fraction
 from typing import Literal, TypeVar
 
 from recurrence._progress import Progress
-from recurrence._resources import available_memory
+from recurrence._resources import memory_limit
 from recurrence.indexing import format_bytes
 from recurrence.model import ModelError, ModelTypeError, Ring, State, _check_int, _show, format_state, step
 
@@ -380,7 +380,7 @@ def _check_cycle_memory(ring: Ring, mu: int, lam: int, max_memory: int | None) -
     from recurrence.statespace import MemoryLimitError
 
     need = orbit_memory(ring, lam)
-    limit = available_memory() * 4 // 5 if max_memory is None else max_memory
+    limit = memory_limit(max_memory)
     if need > limit:
         raise MemoryLimitError(f"the orbit closes (transient mu = {mu:,}, period lambda = {lam:,}), but its "
                                f"{lam:,} cycle states of {ring.sites:,} sites need about {format_bytes(need)} "

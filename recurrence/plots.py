@@ -36,7 +36,7 @@ from matplotlib.collections import LineCollection
 from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.figure import Figure
 
-from recurrence._resources import available_memory
+from recurrence._resources import memory_limit
 from recurrence.indexing import draw_booth_cars, format_bytes, format_count, format_log2, state_space_log2
 from recurrence.model import ModelError, Ring, State, step
 from recurrence.orbits import Orbit
@@ -431,7 +431,7 @@ def _check_sampled(
         return max_steps
     largest = max(counts)
     need = ens.estimate_memory(largest * samples, ring.sites * samples)
-    limit = available_memory() * 4 // 5 if max_memory is None else max_memory
+    limit = memory_limit(max_memory)
     if need > limit:
         raise ModelError(f"sampling {samples} states of {largest} cars on {ring.sites} sites needs about "
                          f"{format_bytes(need)} of memory; the limit is {format_bytes(limit)}")

@@ -105,6 +105,28 @@ def _grid_lines(grid: Grid) -> list[str]:
             "cases per piece of Theorem 1: " + ", ".join(f"{k} {v}" for k, v in grid.regime_counts().items())]
 
 
+def _name_width(verdicts: Verdicts) -> int:
+    """The width of the claim column: every name and a space, at least 18."""
+    return max([18, *(len(n) + 1 for n in verdicts)])
+
+
+def _unchecked_lines(verdicts: Verdicts) -> list[str]:
+    return [line for name, v in verdicts.items() if v.status == "unchecked"
+            for line in ("", f"{name} unchecked: {v.reason}")]
+
+
+def _unchecked_section(name: str, v: Verdict) -> list[str]:
+    return ["", f"## `{name}` is unchecked", "", f"{v.reason}."] if v.status == "unchecked" else []
+
+
+def _orbit_lines(w: Witness | None) -> list[str]:
+    """The space-time diagram of the smallest witness's orbit, indented (nothing without a state)."""
+    diagram = None if w is None else witness_diagram(w)
+    if not diagram:
+        return []
+    return ["  orbit of the smallest witness:", *("    " + row for row in diagram.splitlines())]
+
+
 def _upto(v: Verdict) -> str:
     return f"N = {v.total.largest_failing_sites}" if v.status == "failed" else ""
 
@@ -128,7 +150,7 @@ def verdicts_table(verdicts: Verdicts, *, diagrams: bool = True,
     if verdicts.mode == "sampled":
         return sampled_table(verdicts, diagrams=diagrams, witness_dir=witness_dir)
     assert isinstance(verdicts.grid, Grid)
-    width = max([18, *(len(n) + 1 for n in verdicts)])
+    width = _name_width(verdicts)
     head = (f"{'claim':<{width}} {'all':<10} " + " ".join(f"{g:<10}" for g in GROUPS)
             + f" {'skipped':<8} {'verdict':<9} fails up to")
     lines = [*_grid_lines(verdicts.grid), head]
@@ -137,9 +159,7 @@ def verdicts_table(verdicts: Verdicts, *, diagrams: bool = True,
         skipped = str(v.total.skipped) if v.total.skipped else "-"
         lines.append(f"{name:<{width}} {_cell(v.total):<10} {cells} {skipped:<8} {_WORD[v.status]:<9} "
                      f"{_upto(v)}".rstrip())
-    for name, v in verdicts.items():
-        if v.status == "unchecked":
-            lines += ["", f"{name} unchecked: {v.reason}"]
+    lines += _unchecked_lines(verdicts)
     for name, v in verdicts.items():
         if v.status != "failed":
             continue
@@ -149,10 +169,8 @@ def verdicts_table(verdicts: Verdicts, *, diagrams: bool = True,
             if t.witness is not None:
                 lines.append(f"  smallest witness, {g}: {_witness_line(t.witness)}")
                 lines.append(f"    {t.witness.note}")
-        diagram = witness_diagram(v.witness) if (v.witness is not None and diagrams) else None
-        if diagram:
-            lines.append("  orbit of the smallest witness:")
-            lines.extend("    " + row for row in diagram.splitlines())
+        if diagrams:
+            lines += _orbit_lines(v.witness)
     return "\n".join(lines)
 
 
@@ -175,8 +193,7 @@ def verdicts_markdown(verdicts: Verdicts) -> str:
         word = {"held": "held", "failed": "**fails**", "unchecked": "**unchecked**"}[v.status]
         out.append(f"| `{name}` | {_cell(v.total)} | {cells} | {v.total.skipped} | {word} | {_upto(v)} |")
     for name, v in verdicts.items():
-        if v.status == "unchecked":
-            out += ["", f"## `{name}` is unchecked", "", f"{v.reason}."]
+        out += _unchecked_section(name, v)
         if v.status != "failed":
             continue
         out += ["", f"## `{name}` fails", "", f"> {v.claim.quote}", "", f"Checked as: {v.claim.precise}.", ""]
@@ -225,16 +242,15 @@ def sampled_table(verdicts: Verdicts, *, diagrams: bool = True,
     prop2 unchecked: no case of the grid meets its hypothesis (pieces c2 and c3)
     """
     grid: Any = verdicts.grid
-    head = (f"{'claim':<18} {'all':<10} " + " ".join(f"{g:<10}" for g in GROUPS)
+    width = _name_width(verdicts)
+    head = (f"{'claim':<{width}} {'all':<10} " + " ".join(f"{g:<10}" for g in GROUPS)
             + f" {'attractors':<11} {'states':<10} {'verdict':<18} refuted up to")
     lines = [*grid.describe(), head]
     for row in _sampled_rows(verdicts):
         name, total, *cells, att, states, word, upto = row
-        lines.append(f"{name:<18} {total:<10} " + " ".join(f"{c:<10}" for c in cells)
+        lines.append(f"{name:<{width}} {total:<10} " + " ".join(f"{c:<10}" for c in cells)
                      + f" {att:<11} {states:<10} {word:<18} {upto}".rstrip())
-    for name, v in verdicts.items():
-        if v.status == "unchecked":
-            lines += ["", f"{name} unchecked: {v.reason}"]
+    lines += _unchecked_lines(verdicts)
     for name, v in verdicts.items():
         if v.status != "refuted":
             continue
@@ -243,11 +259,8 @@ def sampled_table(verdicts: Verdicts, *, diagrams: bool = True,
             t = v.groups.get(g, Tally())
             if t.witness is not None:
                 lines += _sampled_witness(name, g, t.witness, witness_dir)
-        w = v.witness
-        diagram = witness_diagram(w) if (w is not None and diagrams and w.ring.sites <= DIAGRAM_SITES) else None
-        if diagram:
-            lines.append("  orbit of the smallest witness:")
-            lines.extend("    " + row for row in diagram.splitlines())
+        if diagrams and v.witness is not None and v.witness.ring.sites <= DIAGRAM_SITES:
+            lines += _orbit_lines(v.witness)
     return "\n".join(lines)
 
 
@@ -268,8 +281,7 @@ def sampled_markdown(verdicts: Verdicts) -> str:
         bold = word if word == "no counterexample" else f"**{word.lower()}**"
         out.append(f"| `{name}` | {total} | " + " | ".join(cells) + f" | {att} | {states} | {bold} | {upto} |")
     for name, v in verdicts.items():
-        if v.status == "unchecked":
-            out += ["", f"## `{name}` is unchecked", "", f"{v.reason}."]
+        out += _unchecked_section(name, v)
         if v.status != "refuted":
             continue
         out += ["", f"## `{name}` is refuted", "", f"> {v.claim.quote}", "", f"Checked as: {v.claim.precise}.", ""]

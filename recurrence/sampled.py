@@ -49,7 +49,7 @@ import numpy as np
 import numpy.typing as npt
 
 from recurrence import _ensemble_engine as engine
-from recurrence._resources import available_memory
+from recurrence._resources import memory_limit
 from recurrence.claims import Claim, resolve_claims
 from recurrence.ensemble import estimate_memory as engine_memory
 from recurrence.ensemble import random_states
@@ -61,7 +61,6 @@ from recurrence.statespace import MemoryLimitError
 from recurrence.store import ResultStore
 from recurrence.sweep import (
     RingCheck,
-    Tally,
     Verdict,
     Verdicts,
     VerdictStatus,
@@ -70,8 +69,8 @@ from recurrence.sweep import (
     _run,
     _where,
     claims_of_run,
-    group_of,
     sweep_rings,
+    tally,
 )
 from recurrence.theorem import regime, regimes
 
@@ -277,7 +276,7 @@ def sampled_sectors(
     entries = _advance(tab, x0.take(closed), out.transient[closed])
     periods = out.period[closed]
     reps = _distinct(tab, entries, periods, out.cycle_moves[closed])
-    limit = _limit(max_memory)
+    limit = memory_limit(max_memory)
     budget = chunk_budget(limit) if chunk_bytes is None else chunk_bytes
     per_chunk = max(1, budget // (ring.sites * BYTES_PER_CELL))
     none, zero = np.zeros((ring.sites, 0), dtype=np.bool_), np.zeros((ring.sites, 0), dtype=np.int16)
@@ -500,14 +499,8 @@ def sampled_fingerprint(c: Claim, grid: SampledGrid) -> str:
 
 
 def _verdict(c: Claim, results: list[RingResult], grid: SampledGrid, missing: int, fingerprint: str) -> Verdict:
-    total, groups = Tally(), dict[str, Tally]()
-    reasons: list[str] = []
-    for r in results:
-        g = group_of(r.ring)
-        for o in r.outcomes:
-            total, groups[g] = total.add(o), groups.get(g, Tally()).add(o)
-            if o.reason is not None and o.reason not in reasons:
-                reasons.append(o.reason)
+    total, groups = tally(results)
+    reasons = list(dict.fromkeys(o.reason for r in results for o in r.outcomes if o.reason is not None))
     status: VerdictStatus = "no counterexample"
     reason = None
     if total.failed:
@@ -596,10 +589,6 @@ def _verify(grid: SampledGrid, claims: tuple[Claim, ...], store: ResultStore, jo
     return Verdicts(out, grid)
 
 
-def _limit(max_memory: int | None) -> int:
-    return int(0.8 * available_memory()) if max_memory is None else max_memory
-
-
 def chunk_budget(limit: int) -> int:
     """The bytes a chunk of cycle states may take under a memory limit: :data:`CHUNK_BYTES`, or a quarter
     of the limit when that is less.
@@ -623,7 +612,7 @@ def estimate_case_memory(ring: Ring, cars: int, samples: int, chunk_bytes: int =
 
 def _check_grid_memory(grid: SampledGrid, rings: list[Ring], max_memory: int | None, workers: int) -> None:
     """Refuse up front when the largest case, in each of ``workers`` processes at once, would not fit."""
-    limit = _limit(max_memory)
+    limit = memory_limit(max_memory)
     chunk = chunk_budget(limit // max(1, min(workers, len(rings))))
     worst = max(((estimate_case_memory(r, n, grid.samples, chunk), r, n) for r in rings for n in grid.cars(r)),
                 default=None, key=lambda x: x[0])

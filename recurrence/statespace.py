@@ -11,7 +11,7 @@ Garden-of-Eden and recurrent counts, the attractor table, the exact ensemble
 from __future__ import annotations
 
 import multiprocessing as mp
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
 from typing import Any
@@ -21,7 +21,7 @@ import numpy as np
 import numpy.typing as npt
 
 from recurrence._progress import Progress
-from recurrence._resources import available_memory
+from recurrence._resources import available_memory, memory_limit
 from recurrence.batch import batch_step
 from recurrence.graph import RECURRENT, GraphAnalysis, analyze_functional_graph
 from recurrence.indexing import (
@@ -49,6 +49,7 @@ __all__ = [
     "estimate_memory",
     "explore",
     "format_bytes",
+    "largest_sector",
     "state_graph",
     "state_space_size",
     "successor_table",
@@ -216,32 +217,44 @@ def check_sectors(ring: Ring, cars_list: Iterable[int], max_memory: int | None =
     recurrence.statespace.MemoryLimitError: the largest sector S(24, 12) has 6,054,958 states and needs
     about 0.32 GiB of memory; the limit is 0.24 GiB (raise it with --max-memory)
     """
-    limit = available_memory() * 4 // 5 if max_memory is None else max_memory
-    worst: tuple[int, int] | None = None  # (bytes, cars)
-    counts = list(cars_list)
-    for cars in counts:
-        bits = state_space_log2(ring, cars)
-        if bits > SIZE_BITS_LIMIT:
-            raise MemoryLimitError(f"{_sector_name(ring, cars, counts)} has {format_log2(bits)} states, more "
-                                   f"than the 2^62 the state-space engine can index")
-        size = state_space_size(ring, cars)
-        if size >= 2**62:
-            raise MemoryLimitError(f"{_sector_name(ring, cars, counts)} has {format_count(size)} states, more "
-                                   f"than the 2^62 the state-space engine can index")
-        need = estimate_memory(ring, cars)
-        if worst is None or need > worst[0]:
-            worst = (need, cars)
+    limit = memory_limit(max_memory)
+    cases = [(ring, cars) for cars in cars_list]
+    worst = largest_sector(cases)
     if worst is not None and worst[0] > limit:
-        need, cars = worst
+        need, _, cars = worst
         raise MemoryLimitError(
-            f"{_sector_name(ring, cars, counts)} has {format_count(state_space_size(ring, cars))} states "
+            f"{_sector_name(ring, cars, cases)} has {format_count(state_space_size(ring, cars))} states "
             f"and needs about {format_bytes(need)} of memory; the limit is {format_bytes(limit)} "
             f"(raise it with --max-memory)")
 
 
-def _sector_name(ring: Ring, cars: int, counts: list[int]) -> str:
+def largest_sector(cases: Sequence[tuple[Ring, int]]) -> tuple[int, Ring, int] | None:
+    """``(bytes, ring, cars)`` of the sector with the largest :func:`estimate_memory` among ``cases``
+    (``None`` for no case), after refusing any sector too large to index (``2^62`` states or more).
+
+    >>> need, ring, cars = largest_sector([(Ring.uniform(12, 2, 3, 2), n) for n in (2, 6, 10)])
+    >>> cars, need == estimate_memory(ring, 6)
+    (6, True)
+    """
+    worst: tuple[int, Ring, int] | None = None
+    for ring, cars in cases:
+        bits = state_space_log2(ring, cars)
+        if bits > SIZE_BITS_LIMIT:
+            raise MemoryLimitError(f"{_sector_name(ring, cars, cases)} has {format_log2(bits)} states, more "
+                                   f"than the 2^62 the state-space engine can index")
+        size = state_space_size(ring, cars)
+        if size >= 2**62:
+            raise MemoryLimitError(f"{_sector_name(ring, cars, cases)} has {format_count(size)} states, more "
+                                   f"than the 2^62 the state-space engine can index")
+        need = estimate_memory(ring, cars)
+        if worst is None or need > worst[0]:
+            worst = (need, ring, cars)
+    return worst
+
+
+def _sector_name(ring: Ring, cars: int, cases: Sequence[tuple[Ring, int]]) -> str:
     name = f"S({ring.sites}, {cars})"
-    return name if len(counts) == 1 else f"the largest sector {name}"
+    return name if len(cases) == 1 else f"the largest sector {name}"
 
 
 def _check_memory(ring: Ring, cars: int, max_memory: int | None) -> None:

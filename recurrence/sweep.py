@@ -36,14 +36,14 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
 from recurrence._progress import Progress
-from recurrence._resources import available_memory
+from recurrence._resources import memory_limit
 from recurrence.claims import Claim, ClaimError, resolve_claims
 from recurrence.fingerprint import claim_fingerprint
 from recurrence.model import ModelError, Ring
 from recurrence.orbits import analyze_orbit, spacetime_diagram
 from recurrence.records import Outcome, RingResult, Witness, ring_from_json, ring_to_json
 from recurrence.sector import Sector
-from recurrence.statespace import MemoryLimitError, estimate_memory, explore, state_space_size
+from recurrence.statespace import MemoryLimitError, explore, largest_sector, state_space_size
 from recurrence.store import ResultStore
 from recurrence.theorem import regime, regimes
 
@@ -395,12 +395,18 @@ class Verdict:
                 "source": self.claim.source, "fingerprint": self.fingerprint}
 
 
-def _verdict(c: Claim, results: Sequence[RingResult], grid: Grid, missing: int, fingerprint: str) -> Verdict:
+def tally(results: Iterable[RingResult]) -> tuple[Tally, dict[str, Tally]]:
+    """Every outcome of the results, overall and per spacing group (:func:`group_of`)."""
     total, groups = Tally(), dict[str, Tally]()
     for r in results:
         g = group_of(r.ring)
         for o in r.outcomes:
             total, groups[g] = total.add(o), groups.get(g, Tally()).add(o)
+    return total, groups
+
+
+def _verdict(c: Claim, results: Sequence[RingResult], grid: Grid, missing: int, fingerprint: str) -> Verdict:
+    total, groups = tally(results)
     status: VerdictStatus
     reason = None
     if total.failed:
@@ -564,19 +570,18 @@ def sweep_rings(rings: list[Ring], claims: Sequence[Claim], keys: dict[str, str]
 
 def _check_grid_memory(todo: list[tuple[Ring, list[Claim]]], max_states: int, max_memory: int | None) -> None:
     """Refuse up front when the largest sector to be explored would not fit."""
-    limit = int(0.8 * available_memory()) if max_memory is None else max_memory
-    worst: tuple[int, Ring, int] | None = None
+    limit = memory_limit(max_memory)
+    cases: list[tuple[Ring, int]] = []
     broken: dict[str, str] = {}
     for ring, claims in todo:
         for cars in range(1, ring.sites + 1):
             if state_space_size(ring, cars) > max_states:
                 continue
             if any([c.level == "sector" and _applies(c, ring, cars, broken) for c in claims]):
-                need = estimate_memory(ring, cars)
-                if worst is None or need > worst[0]:
-                    worst = (need, ring, cars)
+                cases.append((ring, cars))
     if broken:
         raise ClaimError(next(iter(broken.values())))
+    worst = largest_sector(cases)
     if worst is not None and worst[0] > limit:
         need, ring, cars = worst
         raise MemoryLimitError(

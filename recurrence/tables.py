@@ -29,8 +29,9 @@ from typing import Any
 
 from recurrence._exact import exact
 from recurrence._progress import Progress
+from recurrence._resources import memory_limit
 from recurrence.model import ModelError, Ring, format_state
-from recurrence.statespace import MemoryLimitError, estimate_memory, explore, state_space_size
+from recurrence.statespace import MemoryLimitError, explore, largest_sector, state_space_size
 from recurrence.theorem import ring_theorem_speed
 
 __all__ = ["COLUMNS", "Scan", "ScanRow", "scan"]
@@ -193,13 +194,11 @@ def _sectors(rings: Ring | Iterable[Ring], cars: Iterable[int] | None) -> list[t
 
 
 def _check_sectors(todo: list[tuple[Ring, int]], max_memory: int | None) -> None:
-    from recurrence._resources import available_memory
-
-    if not todo:
+    worst = largest_sector(todo)
+    if worst is None:
         return
-    limit = int(0.8 * available_memory()) if max_memory is None else max_memory
-    ring, n = max(todo, key=lambda case: estimate_memory(*case))
-    need = estimate_memory(ring, n)
+    need, ring, n = worst
+    limit = memory_limit(max_memory)
     if need > limit:
         raise MemoryLimitError(
             f"the scan's largest sector S({ring.sites}, {n}) has {state_space_size(ring, n):,} states and needs "

@@ -75,7 +75,7 @@ def test_exact_at_forty_sites(booths: int, t_wait: int) -> None:
 
 
 def test_ladder_sizes() -> None:
-    """The sizes NOTES.md quotes for the benchmark ladder."""
+    """The sizes of the benchmark ladder of benchmarks/bench_statespace.py (2 booths, t_wait = 1, half filled)."""
     assert [state_space_size(Ring.uniform(n, 2, 3, 1), n // 2) for n in (20, 24, 28)] == \
         [413_270, 6_054_958, 89_890_900]
 
