@@ -3,8 +3,9 @@
 States are laid out site-major (shape ``(N, M)``: one contiguous row per site,
 ``M`` states), so the Python loop runs over the ``N`` sites and every
 operation covers all ``M`` states in one contiguous row (a state-major layout
-strides through memory at every site and is several times slower).  The rule is the one of :func:`recurrence.model.step`, which this
-module is tested against on every state of every small ring.
+strides through memory at every site and is several times slower).  The rule
+is the one of :func:`recurrence.model.step`, which this module is tested
+against on every state of every small ring.
 """
 
 from __future__ import annotations

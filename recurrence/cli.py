@@ -562,8 +562,6 @@ def _add_states(sub: Any) -> None:
 
 def _run_states(args: argparse.Namespace) -> int:
     ring = ring_from_args(args)
-    if args.jobs < 1:
-        raise UsageError(f"--jobs must be at least 1, got {args.jobs}")
     ss = analyze_state_space(ring, args.cars, max_memory=args.max_memory,
                              progress=False if args.quiet else None, jobs=args.jobs)
     if args.json:
@@ -975,8 +973,6 @@ def _compute_verdicts(args: argparse.Namespace) -> Verdicts:
     if not args.sampled and any(getattr(args, name) is not None for name in _SAMPLED_ONLY):
         raise UsageError("--sites, --spacing, --samples, --seed, --density and --max-steps need --sampled")
     grid, claims = _sampled_grid(args) if args.sampled else _grid(args), _chosen_claims(args)
-    if args.jobs < 1:
-        raise UsageError(f"--jobs must be at least 1, got {args.jobs}")
     path = Path(args.store) if args.store is not None else default_store_path()
     _check_outputs(path, args.report, args.claims_from)
     run: Callable[..., Verdicts] = verify
