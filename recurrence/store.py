@@ -61,6 +61,13 @@ def store_files(path: str | os.PathLike[str]) -> tuple[Path, ...]:
     return tuple(Path(f"{real}{suffix}") for suffix in ("", "-wal", "-shm", "-journal"))
 
 
+def _remove_lock_files(files: Iterable[Path]) -> None:
+    """Remove the shared-memory files and the empty journals among ``files`` that exist (a reader's leftovers)."""
+    for f in files:
+        if f.exists() and (f.name.endswith("-shm") or f.stat().st_size == 0):
+            f.unlink()
+
+
 def default_store_path() -> Path:
     """``$XDG_CACHE_HOME/recurrence/results.sqlite`` (``~/.cache`` when unset)."""
     base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
@@ -158,9 +165,7 @@ class ResultStore:
         except sqlite3.Error as exc:
             raise StoreError(f"{self.path} is not a usable results store: {exc}") from None
         finally:
-            for f in extra:  # created by this read only: no other connection was open before it
-                if f.exists() and (f.name.endswith("-shm") or f.stat().st_size == 0):
-                    f.unlink()
+            _remove_lock_files(extra)  # created by this read only: no other connection was open before it
         return entries, meta, columns
 
     def _connect_readonly(self, *, immutable: bool = False) -> sqlite3.Connection:
@@ -287,9 +292,7 @@ class ResultStore:
     def close(self) -> None:
         self._db.close()
         if self.readonly and not self.memory:
-            for f in self._created:  # made by this reader's connection, which was the only one
-                if f.exists() and (f.name.endswith("-shm") or f.stat().st_size == 0):
-                    f.unlink()
+            _remove_lock_files(self._created)  # made by this reader's connection, which was the only one
 
     def __enter__(self) -> ResultStore:
         return self

@@ -45,6 +45,8 @@ SPACETIME = ["plot", "spacetime", *TINY, "--state", "[1]100", "-o", "s.png"]
 CASCADE = ["plot", "cascade", *TINY, "-o", "c.png"]
 BASINS = ["plot", "basins", *TINY, "--cars", "2", "-o", "b.png"]
 VERIFY = ["verify", "--quick", "--quiet", "--store", "s.db"]
+SAMPLED = ["verify", "--sampled", "--quiet", "--store", "s.db"]
+SCAN = ["scan", "--sites", "6", "--booths", "2", "--vmax", "2", "--t-wait", "1", "--quiet"]
 HUGE = "99999999999999999999"
 LONG = "9" * 5000
 
@@ -169,6 +171,31 @@ CASES: list[tuple[str, list[str], str]] = [
     ("ensemble-states-file-directory", [*ENSEMBLE[:-5], "--states-file", "."], "cannot read ."),
     # a figure of too many pixels
     ("plot-pixels", _with(SPACETIME, "--dpi", "10000"), "pixels, more than 100,000,000"),
+    # scan
+    ("scan-sites-zero", _with(SCAN, "--sites", "0"), "sites must be at least 1"),
+    ("scan-sites-empty-item", _with(SCAN, "--sites", "6,,8"), "expected integers like 1-4"),
+    ("scan-booths-zero", _with(SCAN, "--booths", "0"), "booth count must be at least 1"),
+    ("scan-booths-not-dividing", _with(SCAN, "--booths", "4"), "does not divide"),
+    ("scan-vmax-zero", _with(SCAN, "--vmax", "0"), "vmax must be at least 1"),
+    ("scan-t-wait-negative", _with(SCAN, "--t-wait", "-1"), "expected integers like 1-4"),
+    ("scan-cars-empty-item", _with(SCAN, "--cars", "1,,2"), "expected integers like 1-4"),
+    ("scan-csv-empty", _with(SCAN, "--csv", ""), "argument --csv: expected a file name"),
+    ("scan-max-memory-inf", _with(SCAN, "--max-memory", "infG"), "expected a size like 3G"),
+    ("scan-too-large", _with(SCAN, "--max-memory", "1K"), "the scan's largest sector S(6, 3)"),
+    # verify: claims files, and the sampled sweep's options
+    ("verify-claims-from-missing", _with(VERIFY, "--claims-from", "nothere.py"), "cannot read the claims file"),
+    ("verify-list-claims-missing", [*VERIFY, "--list-claims", "--claims-from", "nothere.py"],
+     "cannot read the claims file"),
+    ("verify-samples-without-sampled", _with(VERIFY, "--samples", "3"), "need --sampled"),
+    ("verify-sampled-max-sites", [*SAMPLED, "--max-sites", "5"], "is for the exhaustive sweep"),
+    ("verify-sampled-samples-zero", [*SAMPLED, "--samples", "0"], "samples must be at least 1"),
+    ("verify-sampled-seed-negative", [*SAMPLED, "--seed", "-1"], "seed must be at least 0"),
+    ("verify-sampled-spacing-zero", [*SAMPLED, "--spacing", "0"], "spacing must be at least 1"),
+    ("verify-sampled-density-two", [*SAMPLED, "--density", "2"], "a density must be in (0, 1]"),
+    ("verify-sampled-max-steps-zero", [*SAMPLED, "--max-steps", "0"], "max steps must be at least 1"),
+    # orbit: a state file and the step limit
+    ("orbit-state-file-missing", [*ORBIT[:-2], "--state-file", "nothere.txt"], "cannot read nothere.txt"),
+    ("orbit-max-steps-zero", [*ORBIT, "--max-steps", "0"], "--max-steps must be at least 1"),
 ]
 
 
