@@ -6,7 +6,8 @@ car-major: ``pos[r, i]`` is the site of car ``i`` of row ``r`` and
 positions strictly increasing, so two rows hold the same state exactly when
 their ``pos`` and ``wait`` rows are equal element by element.
 
-:func:`step` applies the rule ``T`` (docs/model.md) to every row at once; :func:`orbits` runs
+:func:`step` applies the ring's rule ``T`` (docs/model.md; its car-major kernel of
+:mod:`recurrence.rules`) to every row at once; :func:`orbits` runs
 Brent's cycle detection on every row, retiring rows as they close.
 """
 
@@ -21,6 +22,7 @@ import numpy.typing as npt
 
 from recurrence.batch import narrowest_int
 from recurrence.model import EMPTY, ModelError, Ring, State
+from recurrence.rules import check_reference_batch, geometry, rule_of
 
 __all__ = ["Batch", "Outcome", "Tables", "cell_dtype", "decode", "encode", "equal_rows", "orbits",
            "step"]
@@ -51,11 +53,11 @@ def cell_dtype(ring: Ring) -> type[np.signedinteger[Any]]:
 
 @dataclass(frozen=True)
 class Tables:
-    """Per-site tables of one ring, precomputed once.
+    """The ring's :func:`~recurrence.rules.geometry` in the batch's integer type, and its rule.
 
     ``cap[x] = min(V_max, b(x))`` (``b`` the distance to the nearest booth
     strictly ahead, ``V_max`` when there is none) and ``arrive[x]`` the wait a
-    car gets when it moves onto ``x`` (``t_wait`` on booths, ``0`` elsewhere).
+    car gets when it moves onto ``x`` (its booth's wait on booths, ``0`` elsewhere).
     """
 
     sites: int
@@ -63,6 +65,7 @@ class Tables:
     arrive: Pos
     vmax: int
     dtype: type[np.signedinteger[Any]]
+    ring: Ring
 
     @classmethod
     def of(cls, ring: Ring) -> Tables:
@@ -70,18 +73,9 @@ class Tables:
         if sites >= 2**30:
             raise ModelError(f"rings of {sites} sites are too large for the batched engine")
         dtype = cell_dtype(ring)
-        cap = np.full(sites, min(ring.vmax, sites), dtype=dtype)
-        if ring.booths:
-            booths = np.asarray(ring.booths, dtype=np.int64)
-            x = np.arange(sites, dtype=np.int64)
-            # nearest booth strictly ahead: first booth > x, else the first booth + N
-            ahead = np.concatenate([booths, booths[:1] + sites])
-            k = np.searchsorted(booths, x, side="right")
-            cap = np.minimum(cap, (ahead[k] - x).astype(dtype))
-        arrive = np.zeros(2 * sites, dtype=dtype)  # also indexed by x + v < 2N
-        arrive[list(ring.booths)] = ring.t_wait
-        arrive[[b + sites for b in ring.booths]] = ring.t_wait
-        return cls(sites, cap, arrive, int(cap.max(initial=0)), dtype)
+        geo = geometry(ring)
+        cap, arrive = geo.caps.astype(dtype), geo.arrive.astype(dtype)
+        return cls(sites, cap, arrive, int(cap.max(initial=0)), dtype, ring)
 
 
 @dataclass
@@ -156,67 +150,18 @@ def step(tab: Tables, batch: Batch) -> tuple[Batch, Pos, IntArray]:
 
 
 def _speeds(tab: Tables, pos: Pos, wait: Pos) -> Pos:
-    """Rules 1-3 for every car of every row (``0 < n < N``, so every row has a leader).
-
-    Each car's own bound ``e`` is ``0`` when it waits, ``min(cap, gap)`` for a
-    leader and ``cap`` otherwise; its speed is the minimum of ``e`` from the car
-    up to its cluster's leader (the green wave settled backwards).
-    """
-    n = pos.shape[1]
+    """Every car's speed by the rule's car-major kernel, or its reference (``0 < n < N``)."""
     gap = np.empty_like(pos)
     np.subtract(pos[:, 1:], pos[:, :-1], out=gap[:, :-1])
     gap[:, -1] = pos[:, 0] + (tab.sites - 1) - pos[:, -1]
     gap[:, :-1] -= 1
-    follower = gap == 0
-    own: Pos = np.minimum(np.take(tab.cap, pos), gap + follower * tab.dtype(tab.vmax))
-    own *= wait == 0
-    followers = int(np.count_nonzero(follower))
-    if followers == 0:
-        return own
-    if followers * 5 < follower.size:
-        return _pointer_jump(own, follower)
-    return _segmented_scan(own, follower, tab.vmax, n)
-
-
-def _pointer_jump(own: Pos, follower: npt.NDArray[np.bool_]) -> Pos:
-    """Suffix minima by pointer doubling over the followers only (few followers).
-
-    Invariant: ``val[i] = min(own[i .. ptr[i]-1])``; a follower whose pointer
-    reaches its leader is final.  ``ceil(log2(longest cluster))`` rounds.
-    """
-    n = own.shape[1]
-    val = own.ravel()  # a copy-free view; ``own`` is ours
-    todo = np.flatnonzero(follower.ravel())
-    ptr = todo + 1
-    ptr[todo % n == n - 1] -= n  # the car ahead of the last car is car 0 of the row
-    nxt = np.arange(val.size, dtype=np.int64)
-    nxt[todo] = ptr
-    is_leader = ~follower.ravel()
-    while todo.size:
-        ahead = nxt[todo]
-        val[todo] = np.minimum(val[todo], val[ahead])
-        nxt[todo] = nxt[ahead]
-        todo = todo[~is_leader[ahead]]
-    return own
-
-
-def _segmented_scan(own: Pos, follower: npt.NDArray[np.bool_], vmax: int, n: int) -> Pos:
-    """Suffix minima by one ``minimum.accumulate`` over the reversed cars (many followers).
-
-    Every cluster is lifted by an offset that decreases cluster by cluster in
-    the reversed order, so the running minimum restarts at each leader.  The
-    cars behind a row's last leader belong to the cluster of car 0's leader,
-    across the end of the array: they take at most car 0's speed.
-    """
-    dtype = np.int32 if (vmax + 1) * (n + 1) < 2**31 else np.int64
-    cluster: IntArray = np.cumsum(~follower[:, ::-1], axis=1, dtype=dtype)
-    lift = (n - cluster) * (vmax + 1)
-    rev: IntArray = np.add(own[:, ::-1], lift)
-    np.minimum.accumulate(rev, axis=1, out=rev)
-    rev -= lift
-    speeds = np.ascontiguousarray(rev[:, ::-1], dtype=own.dtype)
-    tail = cluster[:, ::-1] == 0
-    np.minimum(speeds, speeds[:, :1] + (~tail) * own.dtype.type(vmax + 1), out=speeds)
+    rule = rule_of(tab.ring)
+    if rule.car_major is not None:
+        return rule.car_major(np.take(tab.cap, pos), gap, wait == 0, tab.vmax)
+    check_reference_batch(tab.ring, pos.shape[0], "car-major")
+    speeds = np.zeros_like(pos)
+    for r, state in enumerate(decode(tab.ring, Batch(pos, wait))):
+        speeds[r] = rule.speeds(tab.ring, state, state.cars)
     return speeds
 
 

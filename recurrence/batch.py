@@ -15,7 +15,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from recurrence.model import ModelError, Ring
+from recurrence.model import EMPTY, ModelError, Ring, State
+from recurrence.rules import check_reference_batch, geometry, rule_of
 
 __all__ = [
     "WAIT_LIMIT",
@@ -95,34 +96,25 @@ def speed_dtype(ring: Ring) -> type[np.signedinteger[Any]]:
 
 
 def booth_mask(ring: Ring) -> npt.NDArray[np.bool_]:
-    """Per site, whether it is a booth.
+    """Per site, whether it is a booth (the ring's :func:`~recurrence.rules.geometry`).
 
     >>> booth_mask(Ring(4, (1, 3), vmax=1, t_wait=0)).tolist()
     [False, True, False, True]
     """
-    mask = np.zeros(ring.sites, dtype=np.bool_)
-    mask[list(ring.booths)] = True
-    return mask
+    return geometry(ring).booth
 
 
 def booth_caps(ring: Ring) -> npt.NDArray[np.int64]:
-    """Per site, ``min(V_max, b)`` with ``b`` the distance to the nearest booth ahead.
+    """Per site, ``min(V_max, N, b)`` with ``b`` the distance to the nearest booth ahead.
 
-    Without booths a ``V_max`` above :data:`WAIT_LIMIT` would be stored as ``N``
-    (no speed reaches either); the model accepts no such ``V_max``.
+    No car moves ``N`` sites or more, so a larger ``V_max`` is stored as ``N``.
 
     >>> booth_caps(Ring(6, (3,), vmax=2, t_wait=0)).tolist()
     [2, 2, 1, 2, 2, 2]
     >>> booth_caps(Ring(3, (), vmax=10**6, t_wait=0)).tolist()
-    [1000000, 1000000, 1000000]
+    [3, 3, 3]
     """
-    top = ring.vmax if ring.vmax <= WAIT_LIMIT else ring.sites
-    caps = np.full(ring.sites, top, dtype=np.int64)
-    for x in range(ring.sites):
-        b = ring.booth_distance(x)
-        if b is not None:
-            caps[x] = min(ring.vmax, b)
-    return caps
+    return geometry(ring).caps
 
 
 def batch_step(
@@ -175,26 +167,17 @@ def batch_speeds(
 def _speeds(
     ring: Ring, occupied: npt.NDArray[np.bool_], wait: WaitArray
 ) -> npt.NDArray[np.integer[Any]]:
-    """Every site's car speed (0 on empty sites), settled from cluster leaders backwards."""
-    n, vmax = ring.sites, min(ring.vmax, ring.sites)
-    dtype = speed_dtype(ring)
-    caps = np.minimum(booth_caps(ring), vmax).astype(dtype)[:, None]
-    # room[x]: empty sites directly ahead of x, capped at V_max (0 when x+1 holds a car)
-    room = np.full(occupied.shape, vmax, dtype=dtype)
-    for k in range(min(vmax, n), 0, -1):
-        room[np.roll(occupied, -k, axis=0)] = k - 1
-    # own[x]: the speed x would have as a leader, or its cap as a follower (0 when waiting)
-    follower = np.roll(occupied, -1, axis=0)
-    own = np.where(follower, caps, np.minimum(room, caps))
-    own[(wait > 0) & occupied] = 0
-    own[~occupied] = 0
-    speed = own.copy()
-    for _ in range(2):  # two passes settle every cluster, including one across site N-1 -> 0
-        for x in range(n - 1, -1, -1):
-            ahead = (x + 1) % n
-            speed[x] = np.where(follower[x], np.minimum(own[x], speed[ahead]), own[x])
-    speed[~occupied] = 0
-    speed[:, occupied.all(axis=0)] = 0  # a full ring has no leader and does not move
+    """Every site's car speed (0 on empty sites) by the rule's site-major kernel, or its reference."""
+    kernel = rule_of(ring).site_major
+    if kernel is not None:
+        return kernel(geometry(ring), occupied, wait)
+    check_reference_batch(ring, occupied.shape[1], "site-major")
+    speed = np.zeros(occupied.shape, dtype=speed_dtype(ring))
+    for j in range(occupied.shape[1]):
+        cells = np.where(occupied[:, j], wait[:, j], EMPTY).tolist()
+        state = State(tuple(cells))
+        cars = state.cars
+        speed[list(cars), j] = rule_of(ring).speeds(ring, state, cars)
     return speed
 
 
@@ -204,7 +187,7 @@ def _move(
     wait: WaitArray,
     speed: npt.NDArray[np.integer[Any]],
 ) -> SiteArrays:
-    """Move every car by its speed; set or count down the waits on booths."""
+    """Move every car by its speed; set or count down the waits on booths (rule 4, every rule's)."""
     new_occ = np.zeros_like(occupied)
     arrived = np.zeros_like(occupied)
     for v in range(0, min(ring.vmax, ring.sites) + 1):
@@ -215,8 +198,8 @@ def _move(
             arrived |= landed
     dtype = wait_dtype(ring)
     new_wait = np.zeros(wait.shape, dtype=dtype)
-    for b in ring.booths:
+    for b, t_b in zip(ring.booths, ring.waits, strict=True):
         stayed = occupied[b] & (speed[b] == 0)
         down = np.maximum(wait[b].astype(dtype, copy=False) - 1, 0)
-        new_wait[b] = np.where(arrived[b], dtype(ring.t_wait), np.where(stayed, down, 0))
+        new_wait[b] = np.where(arrived[b], dtype(t_b), np.where(stayed, down, 0))
     return new_occ, new_wait

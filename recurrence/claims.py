@@ -93,6 +93,10 @@ class Claim:
         The hypothesis in words, shown when no case of a grid meets it.
     source : str
         Where the claim was defined (``"built-in"`` or a file).
+    rules : tuple of str
+        The rules ``T`` it speaks of (names of :data:`recurrence.rules.RULES`; the paper's,
+        ``("tollbooth",)``, by default).  On a ring of another rule it applies to no case, and a
+        grid of such rings leaves it ``unchecked``.
 
     Examples
     --------
@@ -114,6 +118,7 @@ class Claim:
     level: Literal["sector", "ring"] = field(default="sector", kw_only=True)
     hypothesis: str = field(default="", kw_only=True)
     source: str = field(default="built-in", kw_only=True)
+    rules: tuple[str, ...] = field(default=("tollbooth",), kw_only=True)
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not _NAME.match(self.name):
@@ -125,6 +130,14 @@ class Claim:
             raise ClaimError(f"claim {self.name}: applies and check must be callables")
         if self.level not in ("sector", "ring"):
             raise ClaimError(f"claim {self.name}: level must be 'sector' or 'ring', got {self.level!r}")
+        from recurrence.rules import RULES
+
+        rules: object = self.rules
+        if isinstance(rules, str) or not isinstance(rules, tuple | list) or not rules \
+                or any(r not in RULES for r in rules):
+            raise ClaimError(f"claim {self.name}: rules must be a non-empty tuple of rule names "
+                             f"({', '.join(sorted(RULES))}), got {rules!r}")
+        object.__setattr__(self, "rules", tuple(rules))
 
 
 def _first_column(mask: BoolArray) -> int | None:
@@ -149,7 +162,7 @@ def _piece(ring: Ring, cars: int) -> tuple[str, int, int]:
 
 
 def _theorem_applies(ring: Ring, cars: int) -> bool:
-    return ring.is_uniform and cars >= 1
+    return ring.is_uniform and ring.equal_waits and cars >= 1
 
 
 def _applies_prop1(ring: Ring, cars: int) -> bool:
@@ -522,7 +535,7 @@ def _from_file(c: Claim, file: Path) -> Claim:
     if c.source != "built-in":
         return c
     return Claim(c.name, c.quote, c.precise, c.applies, c.check, level=c.level, hypothesis=c.hypothesis,
-                 source=str(file))
+                 source=str(file), rules=c.rules)
 
 
 def resolve_claims(names: Iterable[str] | None = None, extra: Iterable[Claim] = ()) -> tuple[Claim, ...]:

@@ -20,7 +20,7 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any, NoReturn
 
-from recurrence import __version__
+from recurrence import __version__, predictions
 from recurrence._exact import exact, parse_fraction
 from recurrence._resources import usable_cpus
 from recurrence.claims import CLAIM_NAMES, Claim, load_claims, resolve_claims
@@ -358,7 +358,30 @@ _SITES = _integer("sites", 1, MAX_SITES)
 _CARS = _integer("cars", 0, MAX_SITES)
 _VMAX = _integer("vmax", 1, MAX_VMAX)
 _T_WAIT = _integer("t_wait", 0, MAX_T_WAIT)
-_BOOTHS = _integer("booth count", 1, MAX_SITES)
+_BOOTHS = _integer("booth count", 0, MAX_SITES)
+_T_WAITS = _integers("t_wait", 0, MAX_T_WAIT, most=MAX_SITES)
+
+
+def _rule(text: str) -> str:
+    """An argparse type: the name of a rule of :data:`recurrence.rules.RULES`."""
+    from recurrence.rules import RULES
+
+    if text not in RULES:
+        raise argparse.ArgumentTypeError(f"unknown rule {text!r} (known: {', '.join(sorted(RULES))})")
+    return text
+
+
+def _rules(text: str) -> tuple[str, ...]:
+    """An argparse type: comma-separated rule names, each once."""
+    names = tuple(_rule(x.strip()) for x in text.split(","))
+    if len(set(names)) != len(names):
+        raise argparse.ArgumentTypeError(f"a rule is given more than once in {text!r}")
+    return names
+
+
+def _waits_of(t_wait: tuple[int, ...]) -> int | tuple[int, ...]:
+    """``--t-wait W`` as one integer, ``--t-wait W1,W2,...`` as one wait per booth."""
+    return t_wait[0] if len(t_wait) == 1 else t_wait
 _SEED = _integer("seed", 0, MAX_SEED)
 _RING_SIZES = _integers("ring size", 1, MAX_SITES, empty=True)
 
@@ -368,18 +391,35 @@ def add_ring_arguments(parser: argparse.ArgumentParser, *, required: bool = True
     g = parser.add_argument_group("ring")
     g.add_argument("--sites", type=_SITES, required=required, metavar="N", help="number of sites N")
     booths = g.add_mutually_exclusive_group(required=required)
-    booths.add_argument("--booths", type=_BOOTHS, metavar="K", help="K uniform booths at k*N/K")
+    booths.add_argument("--booths", type=_BOOTHS, metavar="K", help="K uniform booths at k*N/K (0: no booths)")
     booths.add_argument("--booth-sites", type=_integers("booth site", 0, MAX_SITES - 1, empty=True, most=MAX_SITES),
                         metavar="i,j,...", help="explicit booth sites (empty: no booths)")
     g.add_argument("--vmax", type=_VMAX, required=required, metavar="V", help=f"1 <= V_max <= {MAX_VMAX}")
-    g.add_argument("--t-wait", type=_T_WAIT, required=required, metavar="W", help=f"0 <= t_wait <= {MAX_T_WAIT}")
+    g.add_argument("--t-wait", type=_T_WAITS, required=required, metavar="W[,W2,...]",
+                   help=f"0 <= t_wait <= {MAX_T_WAIT}: one for every booth, or one per booth in the order of "
+                        "--booth-sites (of k*N/K for --booths)")
+    g.add_argument("--rule", type=_rule, default="tollbooth", metavar="NAME",
+                   help="the rule T: tollbooth (the paper's, default) or fi (no green wave)")
 
 
 def ring_from_args(args: argparse.Namespace) -> Ring:
     """The :class:`Ring` described by :func:`add_ring_arguments` options."""
     if args.booths is not None:
-        return Ring.uniform(args.sites, args.booths, args.vmax, args.t_wait)
-    return Ring(args.sites, args.booth_sites, args.vmax, args.t_wait)
+        return Ring.uniform(args.sites, args.booths, args.vmax, _waits_of(args.t_wait), args.rule)
+    return Ring(args.sites, args.booth_sites, args.vmax, _waits_of(args.t_wait), args.rule)
+
+
+def ring_words(ring: Ring) -> str:
+    """The ring in words for a report's first line: the paper's parameters, then what differs from them.
+
+    >>> ring_words(Ring(12, (0, 6), 3, 2))
+    'N = 12, booths at [0, 6], V_max = 3, t_wait = 2'
+    >>> ring_words(Ring(12, (0, 6), 3, (1, 2), rule="fi"))
+    'N = 12, booths at [0, 6], V_max = 3, t_wait = [1, 2], rule fi'
+    """
+    waits = ring.t_wait if ring.equal_waits else list(ring.waits)
+    rule = "" if ring.rule == "tollbooth" else f", rule {ring.rule}"
+    return f"N = {ring.sites}, booths at {list(ring.booths)}, V_max = {ring.vmax}, t_wait = {waits}{rule}"
 
 
 def print_json(data: Any) -> None:
@@ -429,25 +469,26 @@ def _run_orbit(args: argparse.Namespace) -> int:
     orbit = analyze_orbit(ring, parse_state(ring, _state_text(args)), args.method, max_steps=max_steps,
                           max_memory=args.max_memory, progress=False if args.quiet else None)
     theorem = ring_theorem_speed(ring, orbit.cars)
+    prediction = predictions.describe(ring, orbit.cars)
     throughput = {str(b): exact(v) for b, v in orbit.booth_throughput.items()}
     if args.json:
         data = {
             "ring": ring_to_json(ring),
             "transient": orbit.transient, "period": orbit.period, "cars": orbit.cars,
             "density": exact(orbit.density), "mean_speed": exact(orbit.mean_speed),
-            "flux": exact(orbit.flux), "theorem": exact(theorem), "booth_throughput": throughput,
+            "flux": exact(orbit.flux), "theorem": exact(theorem),
+            "prediction": predictions.to_json(ring, orbit.cars), "booth_throughput": throughput,
             "cycle": [format_state(ring, s) for s in orbit.cycle],
         }
         if args.diagram:
             data["diagram"] = spacetime_diagram(orbit).splitlines()
         print_json(data)
         return 0
-    print(f"ring: N = {ring.sites}, booths at {list(ring.booths)}, "
-          f"V_max = {ring.vmax}, t_wait = {ring.t_wait}")
+    print(f"ring: {ring_words(ring)}")
     print(f"cars n = {orbit.cars}, density rho = {orbit.density}")
     print(f"transient mu = {orbit.transient}, period lambda = {orbit.period}")
     print(f"<V> = {exact(orbit.mean_speed)}, flux J = {exact(orbit.flux)}")
-    print(f"Theorem 1: {exact(theorem) if theorem is not None else 'n/a (booths not uniform)'}")
+    print(prediction)
     print("booth throughput (cars per timestep): "
           + ", ".join(f"{b}: {v}" for b, v in throughput.items()))
     print("cycle: " + " -> ".join(format_state(ring, s) for s in orbit.cycle))
@@ -567,8 +608,7 @@ def _run_states(args: argparse.Namespace) -> int:
     if args.json:
         print_json(_states_json(ss))
         return 0
-    print(f"ring: N = {ring.sites}, booths at {list(ring.booths)}, V_max = {ring.vmax}, "
-          f"t_wait = {ring.t_wait}; n = {ss.cars} cars, rho = {ss.density}")
+    print(f"ring: {ring_words(ring)}; n = {ss.cars} cars, rho = {ss.density}")
     print(f"|S| = {ss.size:,}")
     print("image cascade |T^k(S)|: " + ", ".join(f"{x:,}" for x in ss.image_sizes))
     print(f"Garden-of-Eden states: {ss.garden_of_eden:,}; recurrent states: {ss.recurrent:,}; "
@@ -582,8 +622,7 @@ def _run_states(args: argparse.Namespace) -> int:
     if len(ss.attractors) > 40:
         print(f"  ... {len(ss.attractors) - 40} more (use --json for all)")
     print("in-degree histogram: " + ", ".join(f"{k}: {v:,}" for k, v in ss.in_degree_histogram.items()))
-    print(f"ensemble <V> = {exact(ss.ensemble_mean_speed)}; "
-          f"Theorem 1: {exact(ss.theorem) if ss.theorem is not None else 'n/a'}")
+    print(f"ensemble <V> = {exact(ss.ensemble_mean_speed)}; {predictions.describe(ring, ss.cars)}")
     return 0
 
 
@@ -604,7 +643,8 @@ def _states_json(ss: StateSpace) -> dict[str, Any]:
         "in_degree_histogram": {str(k): v for k, v in ss.in_degree_histogram.items()},
         "transient_histogram": {str(k): v for k, v in ss.transient_histogram.items()},
         "ensemble_mean_speed": exact(ss.ensemble_mean_speed),
-        "theorem": exact(ss.theorem),
+        "theorem": exact(ring_theorem_speed(ss.ring, ss.cars)),
+        "prediction": predictions.to_json(ss.ring, ss.cars),
     }
 
 
@@ -787,14 +827,15 @@ def _run_ensemble(args: argparse.Namespace) -> int:
     opts: dict[str, Any] = {"max_steps": args.max_steps, "max_memory": args.max_memory,
                             "progress": progress}
     if args.scan is not None:
-        if not ring.is_uniform or args.states_file is not None:
-            raise UsageError("--scan needs uniform booths (--booths) and --cars or --density")
+        if not ring.is_uniform or not ring.equal_waits or args.states_file is not None:
+            raise UsageError("--scan needs uniform booths (--booths), one t_wait and --cars or --density")
         if args.max_steps is None:
             largest = max(args.scan, default=ring.sites)
             opts["max_steps"] = ens.default_max_steps(int(_ensemble_density(args) * largest), args.samples)
         scan = ens.finite_size_scan(args.scan, spacing=ring.sites // len(ring.booths),
                                     vmax=ring.vmax, t_wait=ring.t_wait, density=_ensemble_density(args),
-                                    samples=args.samples, seed=args.seed, weighting=args.weighting, **opts)
+                                    samples=args.samples, seed=args.seed, weighting=args.weighting,
+                                    rule=ring.rule, **opts)
         if args.json:
             print_json({"scan": [r.to_json(args.witnesses) for r in scan]})
         else:
@@ -894,6 +935,9 @@ def _add_verify(sub: Any) -> None:
     p.add_argument("--max-states", type=_integer("max states", None, 2**62), default=None, metavar="M",
                    help="skip sectors S(N, n) larger than this (default 250000)")
     p.add_argument("--quick", action="store_true", help="a grid of seconds: N <= 7, sectors <= 20000 states")
+    p.add_argument("--rule", type=_rule, default=None, metavar="NAME",
+                   help="the rule of every ring of the grid (default tollbooth, the paper's; a claim speaks "
+                        "of the rules it declares and is unchecked on the others)")
     p.add_argument("--claims", metavar="NAMES",
                    help="comma-separated claims to compute, 'all' for every built-in one (default: every "
                         "built-in claim, or every claim of --claims-from); built-in: " + ", ".join(CLAIM_NAMES))
@@ -913,7 +957,7 @@ def _add_verify(sub: Any) -> None:
     p.set_defaults(handler=_run_verify)
 
 
-_EXHAUSTIVE_ONLY = ("max_sites", "max_states")
+_EXHAUSTIVE_ONLY = ("max_sites", "max_states", "rule")
 _SAMPLED_ONLY = ("sites", "spacing", "samples", "seed", "density", "max_steps")
 
 
@@ -953,7 +997,7 @@ def _sampled_grid(args: argparse.Namespace) -> Any:
 def _grid(args: argparse.Namespace) -> Grid:
     max_sites = args.max_sites if args.max_sites is not None else (7 if args.quick else 12)
     max_states = args.max_states if args.max_states is not None else (20_000 if args.quick else 250_000)
-    return Grid(max_sites, args.min_sites, args.vmax, args.t_wait, max_states)
+    return Grid(max_sites, args.min_sites, args.vmax, args.t_wait, max_states, args.rule or "tollbooth")
 
 
 def _chosen_claims(args: argparse.Namespace) -> tuple[Claim, ...]:
@@ -1049,8 +1093,12 @@ def _add_scan(sub: Any) -> None:
     p.add_argument("--booths", type=_BOOTHS, required=True, metavar="K", help="K uniform booths on each ring")
     p.add_argument("--vmax", type=_range_list("vmax", 1, MAX_VMAX), required=True, metavar="LIST")
     p.add_argument("--t-wait", type=_range_list("t_wait", 0, MAX_T_WAIT), required=True, metavar="LIST")
+    p.add_argument("--rule", type=_rules, default=("tollbooth",), metavar="LIST",
+                   help="rules, e.g. tollbooth,fi (default: tollbooth, the paper's)")
     p.add_argument("--cars", type=_range_list("cars", 0, MAX_SITES), metavar="LIST",
                    help="car counts (default 1..N of each ring)")
+    p.add_argument("--compare", action="store_true",
+                   help="print one line per car count with each rule's attractor <V> side by side")
     p.add_argument("--csv", type=_path, metavar="FILE", help="write the table as CSV to FILE ('-' for standard output)")
     p.add_argument("--json", action="store_true", help="print the table as JSON")
     add_resource_arguments(p)
@@ -1060,13 +1108,16 @@ def _add_scan(sub: Any) -> None:
 def _run_scan(args: argparse.Namespace) -> int:
     from recurrence.tables import scan
 
-    rings = [Ring.uniform(n, args.booths, v, t) for n in args.sites for v in args.vmax for t in args.t_wait]
+    rings = [Ring.uniform(n, args.booths, v, t, rule) for n in args.sites for v in args.vmax for t in args.t_wait
+             for rule in args.rule]
     return _emit_scan(args, scan(rings, args.cars, max_memory=args.max_memory,
                                  progress=False if args.quiet else None))
 
 
 def _emit_scan(args: argparse.Namespace, table: Any) -> int:
-    if args.csv == "-":
+    if getattr(args, "compare", False):
+        print(table.compare(), end="")
+    elif args.csv == "-":
         sys.stdout.write(table.to_csv())
     elif args.csv is not None:
         _write(args.csv, table.to_csv())

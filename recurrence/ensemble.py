@@ -40,6 +40,7 @@ from typing import Any, Literal
 import numpy as np
 
 from recurrence import _ensemble_engine as engine
+from recurrence import predictions
 from recurrence._exact import exact
 from recurrence._resources import memory_limit
 from recurrence.indexing import draw_booth_cars, format_bytes, format_count, state_space_log2
@@ -58,7 +59,8 @@ from recurrence.model import (
 )
 from recurrence.orbits import StepLimitError, period_lower_bound
 from recurrence.records import ring_to_json
-from recurrence.theorem import regime, ring_theorem_speed
+from recurrence.rules import geometry
+from recurrence.theorem import ring_theorem_speed
 
 __all__ = [
     "EnsembleResult",
@@ -271,19 +273,29 @@ class EnsembleResult:
         return ring_theorem_speed(self.ring, self.cars)
 
     @property
+    def prediction(self) -> predictions.Prediction | None:
+        """What a known result predicts here (:func:`recurrence.predictions.predict`; ``None``: nothing)."""
+        return predictions.predict(self.ring, self.cars)
+
+    @property
+    def predicted(self) -> Fraction | None:
+        """The predicted ``⟨V⟩`` alone."""
+        p = self.prediction
+        return None if p is None else p.mean_speed
+
+    @property
     def regime(self) -> str | None:
-        """The name of Theorem 1's piece for this density, e.g. ``"c3"``."""
-        if self.theorem is None:
-            return None
-        d = self.ring.booth_density
-        return regime(self.density, self.ring.vmax, self.ring.t_wait, d).name
+        """The name of Theorem 1's piece for this density, e.g. ``"c3"`` (``None`` where it does not apply)."""
+        p = self.prediction
+        return None if p is None else p.piece
 
     @property
     def mismatches(self) -> tuple[RowOrbit, ...]:
-        """Closed rows whose ``⟨V⟩`` differs from Theorem 1 (none when it does not apply)."""
-        if self.theorem is None:
+        """Closed rows whose ``⟨V⟩`` differs from the prediction (none when there is none)."""
+        want = self.predicted
+        if want is None:
             return ()
-        return tuple(r for r in self.closed_rows if r.mean_speed != self.theorem)
+        return tuple(r for r in self.closed_rows if r.mean_speed != want)
 
     @property
     def transient(self) -> Spread | None:
@@ -331,7 +343,8 @@ def _json(res: EnsembleResult, witnesses: int) -> dict[str, Any]:
         "speed_min": exact(rng[0]) if rng else None, "speed_max": exact(rng[1]) if rng else None,
         "speed_variance": exact(res.speed_variance),
         "theorem": exact(res.theorem), "regime": res.regime,
-        "agree": res.closed - len(res.mismatches) if res.theorem is not None else None,
+        "prediction": predictions.to_json(ring, res.cars),
+        "agree": res.closed - len(res.mismatches) if res.predicted is not None else None,
         "mismatches": len(res.mismatches),
         "transient": res.transient.to_json() if res.transient else None,
         "period": res.period.to_json() if res.period else None,
@@ -473,8 +486,7 @@ def _validate(ring: Ring, states: Sequence[State]) -> None:
     given: object = states
     if isinstance(given, str | bytes) or not isinstance(given, Sequence):
         raise ModelTypeError(f"states must be a sequence of State, got {_show(given)}")
-    limit = np.zeros(ring.sites, dtype=np.int64)
-    limit[list(ring.booths)] = ring.t_wait
+    limit = geometry(ring).limit
     for i, s in enumerate(states):
         if not isinstance(s, State):
             raise ModelTypeError(f"state {i} is not a State: {_show(s)}")
@@ -693,7 +705,7 @@ def _random_batch(
                                     rng.choice(others, size=cars - m, replace=False)])
         pos[r] = np.sort(sites)
         on_booth = is_booth[pos[r]]
-        wait[r, on_booth] = rng.integers(0, ring.t_wait + 1, size=int(on_booth.sum()))
+        wait[r, on_booth] = rng.integers(0, geometry(ring).limit[pos[r][on_booth]] + 1)
     return engine.Batch(pos, wait)
 
 
@@ -721,6 +733,8 @@ def _booth_car_sampler(ring: Ring, cars: int) -> Callable[[np.random.Generator],
     Small spaces draw from the cumulative weights; large ones (whose weights
     would be integers of millions of bits) by :func:`~recurrence.indexing.draw_booth_cars`.
     """
+    if not ring.equal_waits:
+        raise ModelError("random states weighted by state need one t_wait for every booth (use weighting='site')")
     if state_space_log2(ring, cars) > _CUMULATIVE_BITS:
         return lambda rng: draw_booth_cars(ring, cars, lambda q: _below(rng, q))
     lo, weights = _booth_car_weights(ring, cars)
@@ -838,6 +852,7 @@ def finite_size_scan(
     sizes: Iterable[int], *, spacing: int, vmax: int, t_wait: int, density: Fraction,
     samples: int, seed: int = 0, weighting: Weighting = "state",
     max_steps: int | None = None, max_memory: int | None = None, progress: bool | None = False,
+    rule: str = "tollbooth",
 ) -> tuple[EnsembleResult, ...]:
     """Random ensembles on uniform rings of growing ``N`` at fixed ``d_booth``, ``V_max``,
     ``t_wait`` and ``ρ``: how ``⟨V⟩`` approaches Theorem 1 and how ``μ``, ``λ`` grow with ``N``.
@@ -856,6 +871,8 @@ def finite_size_scan(
     samples, seed, weighting, max_steps, max_memory, progress
         As for :func:`random_ensemble`; size ``N`` runs with its own seed derived
         from ``(seed, N)``.
+    rule : str
+        The rule of every ring (the paper's by default).
 
     Returns
     -------
@@ -882,7 +899,7 @@ def finite_size_scan(
     [(20, 4, {Fraction(5, 3): 3}, Fraction(5, 3)), (40, 8, {Fraction(5, 3): 3}, Fraction(5, 3))]
     """
     out = []
-    for ring, cars in _scan_rings(sizes, spacing, vmax, t_wait, density):
+    for ring, cars in _scan_rings(sizes, spacing, vmax, t_wait, density, rule):
         sub_seed = int(np.random.SeedSequence([seed, ring.sites]).generate_state(1)[0])
         out.append(random_ensemble(ring, cars, samples, seed=sub_seed, weighting=weighting,
                                    max_steps=max_steps, max_memory=max_memory, progress=progress))
@@ -890,7 +907,7 @@ def finite_size_scan(
 
 
 def _scan_rings(
-    sizes: Iterable[int], spacing: int, vmax: int, t_wait: int, density: Fraction
+    sizes: Iterable[int], spacing: int, vmax: int, t_wait: int, density: Fraction, rule: str
 ) -> list[tuple[Ring, int]]:
     rho = _check_fraction("density", density)
     if not 0 <= rho <= 1:
@@ -908,7 +925,7 @@ def _scan_rings(
         cars = rho * n_sites
         if cars.denominator != 1:
             raise ModelError(f"density {rho} gives {cars} cars on {n_sites} sites, not an integer")
-        out.append((Ring.uniform(n_sites, n_sites // spacing, vmax, t_wait), int(cars)))
+        out.append((Ring.uniform(n_sites, n_sites // spacing, vmax, t_wait, rule), int(cars)))
     return out
 
 
@@ -935,8 +952,9 @@ def format_ensemble(result: EnsembleResult, *, witnesses: int = 3) -> str:
     period lambda: min 2, median 2, max 2, mean 2
     """
     res, ring = result, result.ring
+    waits = ring.t_wait if ring.equal_waits else list(ring.waits)
     lines = [f"ring: N = {ring.sites}, {_booth_text(ring)}, V_max = {ring.vmax}, "
-             f"t_wait = {ring.t_wait}",
+             f"t_wait = {waits}" + ("" if ring.rule == "tollbooth" else f", rule {ring.rule}"),
              f"cars: n = {res.cars}, rho = {res.density}; {res.samples} samples"
              + (f" (seed {res.seed}, weighting {res.weighting})" if res.seed is not None else ""),
              f"orbits: {res.closed} closed, {res.open} open (max steps: "
@@ -946,17 +964,21 @@ def format_ensemble(result: EnsembleResult, *, witnesses: int = 3) -> str:
         lo, hi = res.speed_range
         lines.append(f"<V> over the closed rows: mean {res.mean_speed}, min {lo}, max {hi}, "
                      f"variance {res.speed_variance}")
-    if res.theorem is None:
-        lines.append("Theorem 1: n/a (booths not uniform, or no car)")
+    p = res.prediction
+    if p is None:
+        lines.append("Theorem 1: n/a (booths not uniform, or no car)" if ring.rule == "tollbooth"
+                     and ring.equal_waits else predictions.describe(ring, res.cars))
     else:
-        lines.append(f"Theorem 1: {res.theorem} (regime {res.regime}); agrees on "
+        piece = f" (regime {p.piece})" if p.piece else ""
+        lines.append(f"{p.source}: {p.mean_speed}{piece}; agrees on "
                      f"{res.closed - len(res.mismatches)} of {res.closed} closed rows")
     for name, spread in (("transient mu", res.transient), ("period lambda", res.period)):
         if spread is not None:
             lines.append(f"{name}: min {spread.min}, median {spread.median}, max {spread.max}, "
                          f"mean {spread.mean}")
     lines += _witness_lines(ring, "open rows", res.open_rows, witnesses)
-    lines += _witness_lines(ring, "rows disagreeing with Theorem 1", res.mismatches, witnesses)
+    lines += _witness_lines(ring, f"rows disagreeing with {p.source if p else 'Theorem 1'}", res.mismatches,
+                            witnesses)
     return "\n".join(lines)
 
 
@@ -1001,11 +1023,12 @@ def format_scan(results: Sequence[EnsembleResult]) -> str:
     first = results[0]
     lines = [f"finite-size scan: d_booth = {first.ring.booth_density}, V_max = {first.ring.vmax}, "
              f"t_wait = {first.ring.t_wait}, rho = {first.density}; "
-             f"Theorem 1: {exact(first.theorem) or 'n/a'}",
+             + (f"Theorem 1: {exact(first.theorem) or 'n/a'}" if first.ring.rule == "tollbooth"
+                else predictions.describe(first.ring, first.cars)),
              f"{'N':>6}  {'n':>5}  {'closed':>6}  {'open':>4}  {'speeds':>6}  {'mean <V>':>8}  "
              f"{'- Theorem':>9}  {'mu min/med/max':<15}  lambda min/med/max"]
     for r in results:
-        diff = r.mean_speed - r.theorem if r.mean_speed is not None and r.theorem is not None \
+        diff = r.mean_speed - r.predicted if r.mean_speed is not None and r.predicted is not None \
             else None
         lines.append(f"{r.ring.sites:>6}  {r.cars:>5}  {r.closed:>6}  {r.open:>4}  "
                      f"{len(r.speeds):>6}  {exact(r.mean_speed) or '-':>8}  {exact(diff) or '-':>9}  "

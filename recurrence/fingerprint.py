@@ -41,8 +41,9 @@ if TYPE_CHECKING:
 __all__ = ["ENGINE_MODULES", "claim_fingerprint", "code_digest", "engine_digest"]
 
 ENGINE_MODULES = (
-    "recurrence.model", "recurrence.indexing", "recurrence.batch", "recurrence.graph", "recurrence.statespace",
-    "recurrence.patterns", "recurrence.theorem", "recurrence.sector", "recurrence.records", "recurrence.sweep",
+    "recurrence.model", "recurrence.rules", "recurrence.indexing", "recurrence.batch", "recurrence.graph",
+    "recurrence.statespace", "recurrence.patterns", "recurrence.theorem", "recurrence.predictions",
+    "recurrence.sector", "recurrence.records", "recurrence.sweep",
 )
 """The modules whose source every fingerprint covers: the rule, the engine, the sector view, the records and
 the sweep that turns checks into outcomes."""
@@ -67,6 +68,8 @@ def claim_fingerprint(claim: Claim) -> str:
     """The fingerprint under which a claim's results are stored: 32 hex digits."""
     h = hashlib.sha256(engine_digest().encode())
     h.update(f"{claim.name}|{claim.level}".encode())
+    if claim.rules != ("tollbooth",):  # the paper's rule alone keeps the fingerprints claims had before rules
+        h.update(("|rules=" + ",".join(claim.rules)).encode())
     h.update(code_digest(claim.applies).encode())
     h.update(code_digest(claim.check).encode())
     return h.hexdigest()[:32]

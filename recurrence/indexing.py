@@ -29,6 +29,7 @@ or more.
 from __future__ import annotations
 
 import math
+from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -128,7 +129,7 @@ def state_space_log2(ring: Ring, cars: int) -> float:
 
     The largest term of the sum, found by the ratio of consecutive terms
     (which decreases in ``j``), plus ``log2`` of the number of terms: an upper
-    estimate within ``log2(K + 1)`` bits.
+    estimate within ``log2(K + 1)`` bits (with per-booth waits the largest wait stands for every booth).
 
     Examples
     --------
@@ -164,6 +165,9 @@ def state_space_size(ring: Ring, cars: int) -> int:
         raise ModelError(f"S({ring.sites}, {cars}) has {format_log2(bits)} states, too many to count "
                          f"exactly (at most 2^{SIZE_BITS_LIMIT})")
     k, free, lo, hi = _booth_range(ring, cars)
+    if not ring.equal_waits:  # booth b holds a car in t_b + 1 ways: sum_j e_j(t_b + 1) C(N - K, n - j)
+        e = _elementary(ring.waits)
+        return sum(e[j] * math.comb(free, cars - j) for j in range(lo, hi + 1))
     w = ring.t_wait + 1
     term: int = math.comb(k, lo) * w**lo * math.comb(free, cars - lo)
     total = term
@@ -171,6 +175,20 @@ def state_space_size(ring: Ring, cars: int) -> int:
         term = term * (k - j) * (cars - j) * w // ((j + 1) * (free - cars + j + 1))
         total += term
     return total
+
+
+def _elementary(waits: tuple[int, ...]) -> list[int]:
+    """``e_j`` of the weights ``t_b + 1``: the ways to put a car and its wait on ``j`` of the booths.
+
+    >>> _elementary((0, 1))  # 1, 1 + 2, 1 * 2
+    [1, 3, 2]
+    """
+    e = [1]
+    for w, count in Counter(t + 1 for t in waits).items():  # times (1 + w x)^count
+        factor = [math.comb(count, i) * w**i for i in range(count + 1)]
+        e = [sum(e[i] * factor[j - i] for i in range(max(0, j - count), min(j, len(e) - 1) + 1))
+             for j in range(len(e) + count)]
+    return e
 
 
 def _ratio(ring: Ring, cars: int, m: int) -> tuple[int, int]:
@@ -209,6 +227,8 @@ def draw_booth_cars(ring: Ring, cars: int, below: Callable[[int], int]) -> int:
     True
     """
     _check_cars(ring, cars)
+    if not ring.equal_waits:
+        raise ModelError("the exact draw of random states needs one t_wait for every booth")
     _, _, lo, hi = _booth_range(ring, cars)
     mode = _mode(ring, cars)
     right, left = _window(ring, cars, mode, lo, hi)
@@ -349,7 +369,7 @@ class StateIndex:
 
     def weight(self, x: int) -> int:
         """Number of cell values a car may take at site ``x``."""
-        return self.ring.t_wait + 1 if x in self.ring.booth_set else 1
+        return self.ring.wait_at(x) + 1 if x in self.ring.booth_set else 1
 
     def rank(self, state: State) -> int:
         """The index of ``state`` (exact, any size)."""
@@ -427,6 +447,6 @@ def _completions(ring: Ring, cars: int) -> tuple[tuple[int, ...], ...]:
     rows = [[1] + [0] * cars]
     for i in reversed(range(ring.sites)):
         nxt = rows[-1]
-        w = ring.t_wait + 1 if i in ring.booth_set else 1
+        w = ring.wait_at(i) + 1 if i in ring.booth_set else 1
         rows.append([nxt[k] + (w * nxt[k - 1] if k else 0) for k in range(cars + 1)])
     return tuple(tuple(row) for row in reversed(rows))

@@ -57,7 +57,7 @@ class ModelTypeError(ModelError, TypeError):
     """An argument of the wrong type: a :class:`TypeError` that is also a :class:`ModelError`."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, init=False)
 class Ring:
     """A single-lane ring with tollbooth sites.
 
@@ -69,8 +69,20 @@ class Ring:
         The booth sites, distinct, each in ``0 … N-1`` (stored sorted).
     vmax : int
         ``1 <= V_max <= MAX_VMAX``, the largest number of sites a car moves in one timestep.
+    t_wait : int or sequence of int
+        The timesteps a car that arrived on a booth must stay, ``0 … MAX_T_WAIT``: one for every
+        booth, or one per booth in the order ``booths`` is given.  Waits that are all equal are the
+        same ring as that one integer.
+    rule : str
+        The rule ``T`` (a name of :data:`recurrence.rules.RULES`); ``"tollbooth"``, the paper's, by default.
+
+    Attributes
+    ----------
     t_wait : int
-        ``0 <= t_wait <= MAX_T_WAIT``, the timesteps a car that arrived on a booth must stay.
+        The largest wait of any booth (every booth's, when they are equal; ``0`` without booths
+        unless one integer was given).
+    waits : tuple of int
+        Each booth's wait, in the order of :attr:`booths`.
 
     Raises
     ------
@@ -84,39 +96,49 @@ class Ring:
     ((7,), True)
     >>> Ring.uniform(12, 2, vmax=3, t_wait=2).booths
     (0, 6)
+    >>> Ring(12, (6, 0), 3, (1, 2)).waits, Ring(12, (6, 0), 3, (2, 2)) == Ring.uniform(12, 2, 3, 2)
+    ((2, 1), True)
     """
 
     sites: int
     booths: tuple[int, ...]
     vmax: int
     t_wait: int
+    waits: tuple[int, ...]
+    rule: str
 
-    def __post_init__(self) -> None:
-        _check_int("sites", self.sites, minimum=1, maximum=MAX_SITES)
-        _check_int("vmax", self.vmax, minimum=1, maximum=MAX_VMAX)
-        _check_int("t_wait", self.t_wait, minimum=0, maximum=MAX_T_WAIT)
-        given: object = self.booths
+    def __init__(self, sites: int, booths: Iterable[int], vmax: int, t_wait: int | Sequence[int],
+                 rule: str = "tollbooth") -> None:
+        _check_int("sites", sites, minimum=1, maximum=MAX_SITES)
+        _check_int("vmax", vmax, minimum=1, maximum=MAX_VMAX)
+        given: object = booths
         if isinstance(given, str | bytes) or not isinstance(given, Iterable):
             raise ModelTypeError(f"booths must be a sequence of site indices, got {_show(given)}")
-        booths = tuple(given)
-        for b in booths:
+        listed = tuple(given)
+        for b in listed:
             if isinstance(b, bool) or not isinstance(b, int):
                 raise ModelTypeError(f"booth site {_show(b)} is not an integer")
-            if not 0 <= b < self.sites:
-                raise ModelError(f"booth site {b} is out of range 0..{self.sites - 1}")
-        if len(set(booths)) != len(booths):
-            repeated = min(b for b, k in Counter(booths).items() if k > 1)
+            if not 0 <= b < sites:
+                raise ModelError(f"booth site {b} is out of range 0..{sites - 1}")
+        if len(set(listed)) != len(listed):
+            repeated = min(b for b, k in Counter(listed).items() if k > 1)
             raise ModelError(f"booth site {repeated} is given more than once")
-        object.__setattr__(self, "booths", tuple(sorted(booths)))
+        waits = _waits(t_wait, len(listed))
+        order = sorted(range(len(listed)), key=listed.__getitem__)
+        for name, value in (("sites", sites), ("booths", tuple(listed[i] for i in order)), ("vmax", vmax),
+                            ("t_wait", max(waits, default=t_wait if isinstance(t_wait, int) else 0)),
+                            ("waits", tuple(waits[i] for i in order)), ("rule", _check_rule(rule))):
+            object.__setattr__(self, name, value)
 
     @classmethod
-    def uniform(cls, sites: int, booth_count: int, vmax: int, t_wait: int) -> Ring:
-        """The paper's placement: ``K`` booths at sites ``k·L``, ``L = N/K``.
+    def uniform(cls, sites: int, booth_count: int, vmax: int, t_wait: int | Sequence[int],
+                rule: str = "tollbooth") -> Ring:
+        """The paper's placement: ``K`` booths at sites ``k·L``, ``L = N/K`` (none when ``K = 0``).
 
         Raises
         ------
         ModelError
-            If ``K < 1`` or ``K`` does not divide ``N``.
+            If ``K < 0`` or ``K`` does not divide ``N``.
 
         Examples
         --------
@@ -126,13 +148,38 @@ class Ring:
         Traceback (most recent call last):
         ...
         recurrence.model.ModelError: booth count 3 does not divide the 10 sites
+        >>> Ring.uniform(10, 0, vmax=1, t_wait=0).booths
+        ()
         """
         _check_int("sites", sites, minimum=1, maximum=MAX_SITES)
-        _check_int("booth count", booth_count, minimum=1)
+        _check_int("booth count", booth_count, minimum=0)
+        if booth_count == 0:
+            return cls(sites, (), vmax, t_wait, rule)
         if sites % booth_count:
             raise ModelError(f"booth count {booth_count} does not divide the {sites} sites")
         spacing = sites // booth_count
-        return cls(sites, tuple(range(0, sites, spacing)), vmax, t_wait)
+        return cls(sites, tuple(range(0, sites, spacing)), vmax, t_wait, rule)
+
+    @property
+    def equal_waits(self) -> bool:
+        """Whether every booth has the same wait (so :attr:`t_wait` is each booth's).
+
+        >>> Ring(6, (0, 3), 1, (1, 1)).equal_waits, Ring(6, (0, 3), 1, (0, 1)).equal_waits
+        (True, False)
+        """
+        return all(w == self.t_wait for w in self.waits)
+
+    def wait_at(self, x: int) -> int:
+        """The wait a car gets on arriving at site ``x``: its booth's, ``0`` off booths.
+
+        >>> [Ring(6, (0, 3), 1, (4, 5)).wait_at(x) for x in (0, 1, 3)]
+        [4, 0, 5]
+        """
+        return self._wait_of.get(x % self.sites, 0)
+
+    @cached_property
+    def _wait_of(self) -> dict[int, int]:
+        return dict(zip(self.booths, self.waits, strict=True))
 
     @cached_property
     def booth_set(self) -> frozenset[int]:
@@ -195,6 +242,40 @@ class Ring:
             d = 1 if (x + 1) % self.sites in self.booth_set else d + 1
             dist[x] = d
         return tuple(dist)
+
+
+def _waits(t_wait: object, booths: int) -> tuple[int, ...]:
+    """One checked wait per booth from one integer or a sequence of one per booth.
+
+    >>> _waits(2, 3), _waits([1, 0], 2)
+    ((2, 2, 2), (1, 0))
+    >>> _waits([1], 2)
+    Traceback (most recent call last):
+    ...
+    recurrence.model.ModelError: t_wait gives 1 waits for 2 booths (give one, or one per booth)
+    """
+    if isinstance(t_wait, str | bytes) or not isinstance(t_wait, int | Sequence):
+        raise ModelTypeError(f"t_wait must be an integer or one integer per booth, got {_show(t_wait)}")
+    if not isinstance(t_wait, Sequence):
+        return (_check_int("t_wait", t_wait, minimum=0, maximum=MAX_T_WAIT),) * booths
+    if len(t_wait) != booths:
+        raise ModelError(f"t_wait gives {len(t_wait)} waits for {booths} booths (give one, or one per booth)")
+    return tuple(_check_int("t_wait", w, minimum=0, maximum=MAX_T_WAIT) for w in t_wait)
+
+
+def _check_rule(rule: object) -> str:
+    """``rule`` if it names a rule of :data:`recurrence.rules.RULES`.
+
+    >>> _check_rule("nagel")
+    Traceback (most recent call last):
+    ...
+    recurrence.model.ModelError: unknown rule 'nagel' (known: fi, tollbooth)
+    """
+    from recurrence.rules import RULES
+
+    if not isinstance(rule, str) or rule not in RULES:
+        raise ModelError(f"unknown rule {_show(rule)} (known: {', '.join(sorted(RULES))})")
+    return rule
 
 
 def _show(value: object) -> str:
@@ -420,9 +501,10 @@ def _token_cell(ring: Ring, x: int, m: re.Match[str]) -> int:
         raise ModelError(f"site {x} is empty but carries a wait ({_show(m.group(0).strip())[1:-1]})")
     if c == 0:
         raise ModelError(f"site {x}: a ready car is written [1], not [1:0]")
-    if c is None or c > ring.t_wait:
+    if c is None or c > ring.wait_at(x):
+        own = "" if ring.equal_waits else " of its booth"
         raise ModelError(f"site {x}: wait {c if c is not None else _show(wait)} is larger than "
-                         f"t_wait = {ring.t_wait}")
+                         f"t_wait = {ring.wait_at(x)}{own}")
     return c
 
 
@@ -466,7 +548,7 @@ def _check_state(ring: object, state: object) -> None:
     if len(state.cells) != ring.sites:
         raise ModelError(f"the state has {len(state.cells)} sites but the ring has {ring.sites}")
     for x, c in enumerate(state.cells):
-        limit = ring.t_wait if x in ring.booth_set else 0
+        limit = ring.wait_at(x)
         if c != EMPTY and not 0 <= c <= limit:
             raise ModelError(f"site {x}: wait {c} is not allowed (at most {limit} there)")
 
@@ -494,16 +576,17 @@ class StepResult:
 
 
 def step(ring: Ring, state: State) -> StepResult:
-    """The reference implementation of one timestep ``T`` (docs/model.md, "One step of T").
+    """The reference implementation of one timestep ``T`` of the ring's rule (docs/model.md, "One step of T").
 
-    Every speed is computed from the state at time ``t`` (parallel update):
+    Every speed is computed from the state at time ``t`` (parallel update) by the
+    rule's reference speeds (:mod:`recurrence.rules`); for the paper's rule:
 
     1. a car on a booth with wait ``c > 0`` does not move;
     2. otherwise a cluster leader (gap ``g >= 1``) moves ``min(V_max, g, b)``;
     3. otherwise a car moves ``min(v_j, b)``, ``v_j`` the speed of the car ahead
        (green wave), where ``b`` is the distance to the nearest booth ahead;
-    4. a car that moved onto a booth gets wait ``t_wait``; a car that stayed on
-       a booth gets ``max(c - 1, 0)``.
+    4. (every rule) a car that moved onto booth ``b`` gets its wait ``t_b``; a car
+       that stayed on a booth gets ``max(c - 1, 0)``.
 
     Examples
     --------
@@ -514,40 +597,9 @@ def step(ring: Ring, state: State) -> StepResult:
     >>> format_state(ring, r.state), r.speeds
     ('0011010[1]01', (2, 2, 1, 1, 2))
     """
+    from recurrence.rules import reference_move, rule_of
+
     _check_state(ring, state)
     cars = state.cars
-    speeds = _speeds(ring, state, cars)
-    cells = [EMPTY] * ring.sites
-    for x, v in zip(cars, speeds, strict=True):
-        y = (x + v) % ring.sites
-        if y not in ring.booth_set:
-            cells[y] = 0
-        elif v > 0:
-            cells[y] = ring.t_wait
-        else:
-            cells[y] = max(state.cells[x] - 1, 0)
-    return StepResult(State(tuple(cells)), speeds)
-
-
-def _speeds(ring: Ring, state: State, cars: Sequence[int]) -> tuple[int, ...]:
-    """Speeds of ``cars`` (sorted sites), settled from each cluster leader backwards."""
-    n, sites = len(cars), ring.sites
-    if n == 0:
-        return ()
-    if n == sites:
-        return (0,) * n
-    gaps = [(cars[(i + 1) % n] - cars[i] - 1) % sites if n > 1 else sites - 1 for i in range(n)]
-    leader = next(i for i in range(n) if gaps[i] >= 1)
-    speed = [0] * n
-    for k in range(n):  # from a leader backwards around the ring
-        i = (leader - k) % n
-        x = cars[i]
-        b = ring.booth_distance(x)
-        limit = ring.vmax if b is None else min(ring.vmax, b)
-        if x in ring.booth_set and state.cells[x] > 0:
-            speed[i] = 0
-        elif gaps[i] >= 1:
-            speed[i] = min(limit, gaps[i])
-        else:
-            speed[i] = min(speed[(i + 1) % n], limit)
-    return tuple(speed)
+    speeds = rule_of(ring).speeds(ring, state, cars)
+    return StepResult(reference_move(ring, state, cars, speeds), speeds)

@@ -40,6 +40,7 @@ from recurrence._resources import memory_limit
 from recurrence.indexing import draw_booth_cars, format_bytes, format_count, format_log2, state_space_log2
 from recurrence.model import ModelError, Ring, State, step
 from recurrence.orbits import Orbit
+from recurrence.predictions import formula_speed
 from recurrence.theorem import critical_densities, mean_speed, regimes, theorem_case
 
 if TYPE_CHECKING:
@@ -149,15 +150,14 @@ class RingPoint:
     def theorem(self) -> Fraction | None:
         """Theorem 1's ``⟨V⟩`` for the ring's ``V_max``, ``t_wait`` and ``d_booth``.
 
-        ``None`` when ``d_booth`` is not of the form ``1/L`` (no booth, or ``K ∤ N``).
-        The value is the uniform-placement formula even for a non-uniform ring
-        of the same booth density, which is what the paper's remark about
-        booth arrangements compares against.
+        ``None`` when ``d_booth`` is not of the form ``1/L`` (no booth, or ``K ∤ N``),
+        for another rule than the paper's and for per-booth waits
+        (:func:`recurrence.predictions.formula_speed`).  The value is the
+        uniform-placement formula even for a non-uniform ring of the same booth
+        density, which is what the paper's remark about booth arrangements
+        compares against.
         """
-        d = self.ring.booth_density
-        if d == 0 or d.numerator != 1:
-            return None
-        return mean_speed(self.density, self.ring.vmax, self.ring.t_wait, d)
+        return formula_speed(self.ring, self.cars)
 
     @property
     def agrees(self) -> bool | None:
@@ -299,6 +299,8 @@ def random_state(ring: Ring, cars: int, rng: random.Random) -> State:
     if not 0 <= cars <= n_sites:
         raise ModelError(f"cannot place {cars} cars on {n_sites} sites")
     k = len(booths)
+    if not ring.equal_waits:
+        raise ModelError("random states need one t_wait for every booth")
     if state_space_log2(ring, cars) > 52:  # float weights would be inexact or overflow: draw exactly
         j = draw_booth_cars(ring, cars, rng.randrange)
     else:

@@ -5,7 +5,10 @@ A :class:`Witness` is a counterexample a user can replay by hand; an
 :class:`RingResult` is one claim on every car count of one ring, keyed by the
 fingerprint of the code that computed it (:mod:`recurrence.fingerprint`).
 Every record has ``to_json()`` and ``from_json()``; a ring is always spelled
-``{"sites", "booth_sites", "vmax", "t_wait"}`` (:func:`ring_to_json`).
+``{"sites", "booth_sites", "vmax", "t_wait", "rule"}`` (:func:`ring_to_json`):
+``"t_wait"`` is one integer when every booth has the same wait and a list of one
+per booth otherwise.  A ring written before rules were named (no ``"rule"``) is
+read as the paper's rule.
 """
 
 from __future__ import annotations
@@ -31,16 +34,22 @@ def ring_to_json(ring: Ring) -> dict[str, Any]:
     """The one JSON spelling of a ring.
 
     >>> ring_to_json(Ring.uniform(12, 2, vmax=3, t_wait=2))
-    {'sites': 12, 'booth_sites': [0, 6], 'vmax': 3, 't_wait': 2}
+    {'sites': 12, 'booth_sites': [0, 6], 'vmax': 3, 't_wait': 2, 'rule': 'tollbooth'}
+    >>> ring_to_json(Ring(12, (0, 6), vmax=3, t_wait=(1, 2), rule="fi"))["t_wait"]
+    [1, 2]
     """
-    return {"sites": ring.sites, "booth_sites": list(ring.booths), "vmax": ring.vmax, "t_wait": ring.t_wait}
+    waits: int | list[int] = ring.t_wait if ring.equal_waits else list(ring.waits)
+    return {"sites": ring.sites, "booth_sites": list(ring.booths), "vmax": ring.vmax, "t_wait": waits,
+            "rule": ring.rule}
 
 
 def ring_from_json(data: object) -> Ring:
     """The inverse of :func:`ring_to_json`.
 
-    >>> ring_from_json({"sites": 10, "booth_sites": [7], "vmax": 2, "t_wait": 0}).booths
-    (7,)
+    >>> ring_from_json({"sites": 10, "booth_sites": [7], "vmax": 2, "t_wait": 0}).rule
+    'tollbooth'
+    >>> ring_from_json({"sites": 6, "booth_sites": [0, 3], "vmax": 2, "t_wait": [1, 0], "rule": "fi"}).waits
+    (1, 0)
     >>> ring_from_json({"sites": 10})
     Traceback (most recent call last):
     ...
@@ -51,7 +60,10 @@ def ring_from_json(data: object) -> Ring:
         booths = d["booth_sites"]
         if not isinstance(booths, list):
             raise RecordError("a ring record's 'booth_sites' must be a list")
-        return Ring(d["sites"], tuple(booths), d["vmax"], d["t_wait"])
+        waits = d["t_wait"]
+        if isinstance(waits, list):
+            waits = tuple(waits)
+        return Ring(d["sites"], tuple(booths), d["vmax"], waits, d.get("rule", "tollbooth"))
     except KeyError:
         raise RecordError("a ring record needs 'sites', 'booth_sites', 'vmax' and 't_wait'") from None
 

@@ -36,7 +36,6 @@ from recurrence.indexing import (
     table_entries,
 )
 from recurrence.model import ModelError, Ring, State, _check_int, format_state
-from recurrence.theorem import ring_theorem_speed
 
 __all__ = [
     "Attractor",
@@ -104,7 +103,6 @@ class StateSpace:
     transient_histogram: dict[int, int]
     in_degree_histogram: dict[int, int]
     ensemble_mean_speed: Fraction | None
-    theorem: Fraction | None
 
     @property
     def density(self) -> Fraction:
@@ -157,7 +155,7 @@ class Exploration:
             ensemble = total / g.size
         return StateSpace(self.ring, self.cars, g.size, g.image_sizes, g.garden_of_eden, g.recurrent,
                           attractors, g.max_transient, g.transient_histogram, g.in_degree_histogram,
-                          ensemble, ring_theorem_speed(self.ring, self.cars))
+                          ensemble)
 
 
 def estimate_memory(ring: Ring, cars: int) -> int:
@@ -392,8 +390,8 @@ def analyze_state_space(
     The second worked example's ring with its six cars:
 
     >>> ss = analyze_state_space(Ring.uniform(12, 2, vmax=3, t_wait=2), 6)
-    >>> ss.size, ss.recurrent, len(ss.attractors), ss.ensemble_mean_speed, ss.theorem
-    (3612, 27, 9, Fraction(2, 3), Fraction(2, 3))
+    >>> ss.size, ss.recurrent, len(ss.attractors), ss.ensemble_mean_speed
+    (3612, 27, 9, Fraction(2, 3))
     """
     return explore(ring, cars, max_memory=max_memory, progress=progress, jobs=jobs).summary()
 

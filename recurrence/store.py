@@ -1,8 +1,8 @@
 """The results store: one SQLite row per (claim, fingerprint, ring, sector limit), so a sweep resumes.
 
 A row holds a :class:`~recurrence.records.RingResult`: one claim on every car
-count of one ring, under the fingerprint of the code that computed it
-(:mod:`recurrence.fingerprint`).  A result of other code is never read back,
+count of one ring (filed under :func:`ring_key`, which names its rule and waits),
+under the fingerprint of the code that computed it (:mod:`recurrence.fingerprint`).  A result of other code is never read back,
 and adding or changing one claim leaves the others' rows in use.  The database
 runs in WAL mode with one commit per ring, so a sweep killed at any moment
 loses at most the rings in flight.
@@ -26,7 +26,7 @@ from typing import Any
 from recurrence.model import ModelError, Ring
 from recurrence.records import RecordError, RingResult
 
-__all__ = ["ResultStore", "StoreError", "default_store_path", "store_files"]
+__all__ = ["ResultStore", "StoreError", "default_store_path", "ring_key", "store_files"]
 
 SCHEMA = "2"
 APPLICATION = "recurrence results"
@@ -37,6 +37,27 @@ _TABLE = """CREATE TABLE IF NOT EXISTS claim_results (
 _OURS = {"claim_results", "meta"}
 _EARLIER = {"results", "meta"}  # the first release's layout, keyed by a hand-set engine version
 _EARLIER_COLUMNS = ("engine", "sites", "booths", "vmax", "t_wait", "max_states", "record")
+
+
+def ring_key(ring: Ring) -> tuple[int, str, int, int]:
+    """The columns ``(sites, booths, vmax, t_wait)`` a ring is filed under.
+
+    A ring of the paper's rule with one wait for every booth has the key it had
+    before rules and per-booth waits existed, so an earlier store keeps serving
+    its results; any other ring adds what differs to the ``booths`` text, and
+    ``t_wait`` holds its largest wait.
+
+    >>> ring_key(Ring(12, (0, 6), 3, 2))
+    (12, '0,6', 3, 2)
+    >>> ring_key(Ring(12, (0, 6), 3, (1, 2), rule="fi"))
+    (12, '0,6;waits=1,2;rule=fi', 3, 2)
+    """
+    booths = ",".join(map(str, ring.booths))
+    if not ring.equal_waits:
+        booths += ";waits=" + ",".join(map(str, ring.waits))
+    if ring.rule != "tollbooth":
+        booths += f";rule={ring.rule}"
+    return ring.sites, booths, ring.vmax, ring.t_wait
 
 
 class StoreError(ModelError):
@@ -229,7 +250,7 @@ class ResultStore:
         StoreError
             If a stored record is not valid JSON of a ring result.
         """
-        wanted = {(r.sites, ",".join(map(str, r.booths)), r.vmax, r.t_wait): r for r in rings}
+        wanted = {ring_key(r): r for r in rings}
         out: dict[tuple[str, Ring], RingResult] = {}
         for name, fingerprint in fingerprints.items():
             for key, record in self._rows(name, fingerprint, max_states):
@@ -266,8 +287,7 @@ class ResultStore:
         """Store results (replacing any under the same key) in one transaction."""
         if self.readonly:
             raise StoreError(f"the results store {self.path} is open read-only")
-        rows = [(r.claim, r.fingerprint, r.ring.sites, ",".join(map(str, r.ring.booths)), r.ring.vmax,
-                 r.ring.t_wait, r.max_states, json.dumps(r.to_json())) for r in results]
+        rows = [(r.claim, r.fingerprint, *ring_key(r.ring), r.max_states, json.dumps(r.to_json())) for r in results]
         try:
             with self._db:
                 self._db.executemany("INSERT OR REPLACE INTO claim_results VALUES (?, ?, ?, ?, ?, ?, ?, ?)", rows)

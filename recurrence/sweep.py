@@ -98,6 +98,7 @@ class Grid:
     vmax: tuple[int, ...] = (1, 2, 3, 4)
     t_wait: tuple[int, ...] = (0, 1, 2, 3)
     max_states: int = 250_000
+    rule: str = "tollbooth"
 
     def __post_init__(self) -> None:
         for what in ("max_sites", "min_sites", "max_states"):
@@ -118,6 +119,7 @@ class Grid:
             raise ModelError(f"every t_wait of the grid must be at least 0, got {list(self.t_wait)}")
         if self.max_states < 1:
             raise ModelError(f"max states must be at least 1, got {self.max_states}")
+        Ring(1, (), 1, 0, self.rule)  # the rule's name is checked where every ring's is
         if self.case_count() > MAX_CASES:
             raise ModelError(f"the grid has more than {MAX_CASES:,} (ring, car count) cases; narrow --max-sites, "
                              "--vmax or --t-wait")
@@ -141,7 +143,7 @@ class Grid:
     def rings(self) -> list[Ring]:
         """The grid's rings, smallest first."""
         return [
-            Ring.uniform(n, k, v, t)
+            Ring.uniform(n, k, v, t, self.rule)
             for n in range(self.min_sites, self.max_sites + 1)
             for k in range(1, n + 1) if n % k == 0
             for v in self.vmax
@@ -166,6 +168,7 @@ class Grid:
     def as_json(self) -> dict[str, Any]:
         return {"sites": [self.min_sites, self.max_sites], "booths": "every divisor of N",
                 "vmax": list(self.vmax), "t_wait": list(self.t_wait), "cars": "1..N",
+                **({} if self.rule == "tollbooth" else {"rule": self.rule}),
                 "max_states": self.max_states, "regime_cases": self.regime_counts()}
 
 
@@ -265,7 +268,7 @@ def _where(c: Claim, ring: Ring, cars: int | None) -> str:
 
 
 def _applies(c: Claim, ring: Ring, cars: int, broken: dict[str, str]) -> bool:
-    if c.name in broken:
+    if c.name in broken or ring.rule not in c.rules:
         return False
     try:
         return bool(c.applies(ring, cars))
@@ -413,6 +416,9 @@ def _verdict(c: Claim, results: Sequence[RingResult], grid: Grid, missing: int, 
         status = "failed"
     elif missing:
         status, reason = "unchecked", f"{missing} of the grid's {len(grid.rings())} rings are not in the store"
+    elif total.checked == 0 and getattr(grid, "rule", "tollbooth") not in c.rules:
+        status = "unchecked"
+        reason = (f"it speaks of rule {', '.join(c.rules)}; the grid's rings run rule {grid.rule}")
     elif total.checked == 0:
         status = "unchecked"
         reason = (f"every one of its {total.skipped} cases was skipped (sectors above {grid.max_states:,} states)"

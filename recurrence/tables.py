@@ -31,13 +31,13 @@ from recurrence._exact import exact
 from recurrence._progress import Progress
 from recurrence._resources import memory_limit
 from recurrence.model import ModelError, Ring, format_state
+from recurrence.predictions import predicted_speed
 from recurrence.statespace import MemoryLimitError, explore, largest_sector, state_space_size
-from recurrence.theorem import ring_theorem_speed
 
 __all__ = ["COLUMNS", "Scan", "ScanRow", "scan"]
 
 RULE = "tollbooth"
-"""The name of the paper's rule (the only one implemented so far)."""
+"""The name of the paper's rule (the default of every ring)."""
 
 
 @dataclass(frozen=True)
@@ -59,7 +59,8 @@ class ScanRow:
     ensemble_mean_speed : Fraction or None
         ``⟨V⟩`` averaged over all of ``S(N, n)`` (the same on every row of the sector).
     prediction : Fraction or None
-        Theorem 1 at ``ρ = n/N`` for uniform booths, else ``None``.
+        The known result's ``⟨V⟩`` at ``ρ = n/N`` (:func:`recurrence.predictions.predict`: Theorem 1
+        for the paper's rule on uniform booths, Fukui–Ishibashi for ``fi`` without booths), else ``None``.
     state : str
         A state of the attractor in text notation (its smallest index).
     """
@@ -67,7 +68,7 @@ class ScanRow:
     sites: int
     booth_sites: tuple[int, ...]
     vmax: int
-    t_wait: int
+    t_wait: int | tuple[int, ...]
     rule: str
     cars: int
     density: Fraction
@@ -83,6 +84,8 @@ class ScanRow:
         """The row with exact values as ``Fraction`` (``booth_sites`` as a list)."""
         d = asdict(self)
         d["booth_sites"] = list(self.booth_sites)
+        if isinstance(self.t_wait, tuple):
+            d["t_wait"] = list(self.t_wait)
         return d
 
     def to_json(self) -> dict[str, Any]:
@@ -120,15 +123,50 @@ class Scan(Sequence[ScanRow]):
         return json.dumps({"columns": list(COLUMNS), "rows": [r.to_json() for r in self.rows]}, indent=2)
 
     def to_csv(self) -> str:
-        """CSV text with a header; exact values as ``p/q``, booth sites space-separated."""
+        """CSV text with a header; exact values as ``p/q``, booth sites (and per-booth waits) space-separated."""
         out = io.StringIO()
         writer = csv.writer(out, lineterminator="\n")
         writer.writerow(COLUMNS)
         for r in self.rows:
             d = r.to_json()
             d["booth_sites"] = " ".join(map(str, r.booth_sites))
+            if isinstance(r.t_wait, tuple):
+                d["t_wait"] = " ".join(map(str, r.t_wait))
             writer.writerow(["" if d[c] is None else d[c] for c in COLUMNS])
         return out.getvalue()
+
+    def compare(self) -> str:
+        """The rules side by side: per ring and car count, each rule's distinct attractor ``⟨V⟩`` and its ensemble mean.
+
+        >>> rings = [Ring.uniform(6, 2, vmax=2, t_wait=1, rule=r) for r in ("tollbooth", "fi")]
+        >>> print(scan(rings, cars=[2, 3]).compare())
+        N = 6, booths at [0, 3], V_max = 2, t_wait = 1
+          n  rho   tollbooth <V>  (ensemble)  fi <V>  (ensemble)
+          2  1/3   1              1           1       1
+          3  1/2   1              1           2/3    2/3
+        <BLANKLINE>
+        """
+        rules = list(dict.fromkeys(r.rule for r in self.rows))
+        groups: dict[tuple[Any, ...], dict[int, dict[str, list[ScanRow]]]] = {}
+        for r in self.rows:
+            key = (r.sites, r.booth_sites, r.vmax, r.t_wait)
+            groups.setdefault(key, {}).setdefault(r.cars, {}).setdefault(r.rule, []).append(r)
+        lines: list[str] = []
+        for (sites, booths, vmax, t_wait), by_cars in groups.items():
+            t = list(t_wait) if isinstance(t_wait, tuple) else t_wait
+            table = [["n", "rho"] + [c for rule in rules for c in (f"{rule} <V>", "(ensemble)")]]
+            for cars, by_rule in sorted(by_cars.items()):
+                row = [str(cars), str(Fraction(cars, sites))]
+                for rule in rules:
+                    found = by_rule.get(rule, [])
+                    speeds = sorted({x.mean_speed for x in found if x.mean_speed is not None})
+                    row += [", ".join(map(str, speeds)) or "-",
+                            exact(found[0].ensemble_mean_speed) or "-" if found else "-"]
+                table.append(row)
+            widths = [max(len(r[i]) for r in table) for i in range(len(table[0]))]
+            lines.append(f"N = {sites}, booths at {list(booths)}, V_max = {vmax}, t_wait = {t}")
+            lines += ["  " + "  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)).rstrip() for r in table]
+        return "\n".join(lines) + "\n"
 
     def to_pandas(self) -> Any:
         """A ``pandas.DataFrame``: exact columns of ``Fraction`` objects, and ``<name>_float`` beside each.
@@ -208,8 +246,9 @@ def _check_sectors(todo: list[tuple[Ring, int]], max_memory: int | None) -> None
 
 def _rows(ring: Ring, n: int, max_memory: int | None) -> list[ScanRow]:
     summary = explore(ring, n, max_memory=max_memory).summary()
-    prediction = ring_theorem_speed(ring, n)
-    return [ScanRow(ring.sites, ring.booths, ring.vmax, ring.t_wait, RULE, n, Fraction(n, ring.sites), a.period,
+    prediction = predicted_speed(ring, n)
+    waits = ring.t_wait if ring.equal_waits else ring.waits
+    return [ScanRow(ring.sites, ring.booths, ring.vmax, waits, ring.rule, n, Fraction(n, ring.sites), a.period,
                     a.mean_speed, a.flux, a.basin_size, summary.ensemble_mean_speed, prediction,
                     format_state(ring, a.state))
             for a in summary.attractors]

@@ -215,8 +215,9 @@ def mean_speed(density: Fraction, vmax: int, t_wait: int, booth_density: Fractio
 def ring_theorem_speed(ring: Ring, cars: int) -> Fraction | None:
     """Theorem 1 for a uniform ring with ``cars`` cars; ``None`` if it does not apply.
 
-    The formula applies to uniform booth placements with at least one booth
-    and at least one car.
+    The formula applies to the paper's rule on uniform booth placements with at
+    least one booth, one wait for every booth and at least one car
+    (:func:`recurrence.predictions.predict` says which known result applies to any ring).
 
     >>> ring_theorem_speed(Ring.uniform(12, 2, vmax=3, t_wait=2), 6)
     Fraction(2, 3)
@@ -224,7 +225,7 @@ def ring_theorem_speed(ring: Ring, cars: int) -> Fraction | None:
     True
     """
     _check_int("cars", cars, minimum=0, maximum=_check_ring(ring).sites)
-    if not ring.is_uniform or cars == 0:
+    if not ring.is_uniform or cars == 0 or ring.rule != "tollbooth" or not ring.equal_waits:
         return None
     return mean_speed(Fraction(cars, ring.sites), ring.vmax, ring.t_wait, ring.booth_density)
 

@@ -21,7 +21,6 @@ from recurrence.statespace import (
     explore,
     state_graph,
 )
-from recurrence.theorem import ring_theorem_speed
 from tests.small_rings import ring_id, small_rings
 
 
@@ -47,7 +46,6 @@ def test_attractor_table_equals_single_state_orbits(ring: Ring) -> None:
         table, ensemble = _naive_table(ring, cars)
         assert Counter((a.period, a.mean_speed, a.basin_size) for a in ss.attractors) == table
         assert ss.ensemble_mean_speed == ensemble
-        assert ss.theorem == ring_theorem_speed(ring, cars)
         assert ss.recurrent == sum(a.period for a in ss.attractors) == ss.image_sizes[-1]
         assert ss.garden_of_eden == ss.in_degree_histogram.get(0, 0)
         for a in ss.attractors:  # the representative lies on a cycle of that period
