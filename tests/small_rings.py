@@ -22,3 +22,14 @@ def small_rings(max_sites: int = 8) -> Iterator[Ring]:
 
 def ring_id(ring: Ring) -> str:
     return f"N{ring.sites}-B{'.'.join(map(str, ring.booths)) or 'none'}-V{ring.vmax}-t{ring.t_wait}"
+
+
+def per_booth_rings(max_sites: int = 7) -> Iterator[Ring]:
+    """Rings of two or more booths (uniform and irregular) whose booths have different waits, V_max 1–3."""
+    for sites in range(3, max_sites + 1):
+        layouts = {(0, 1), (1, sites - 1), *(tuple(range(0, sites, sites // k)) for k in range(2, sites + 1)
+                                              if sites % k == 0)}
+        for booths in sorted(layouts):
+            for waits in (tuple(i % 3 for i in range(len(booths))), tuple(2 - i % 2 for i in range(len(booths)))):
+                for vmax in range(1, 4):
+                    yield Ring(sites, booths, vmax, waits)

@@ -119,4 +119,4 @@ def test_python_dash_m() -> None:
 ])
 def test_every_json_spells_the_ring_one_way(capsys: pytest.CaptureFixture[str], argv: list[str]) -> None:
     data = _json(capsys, argv)
-    assert data["ring"] == {"sites": 12, "booth_sites": [0, 6], "vmax": 3, "t_wait": 2}
+    assert data["ring"] == {"sites": 12, "booth_sites": [0, 6], "vmax": 3, "t_wait": 2, "rule": "tollbooth"}

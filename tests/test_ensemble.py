@@ -15,6 +15,7 @@ from hypothesis import strategies as st
 
 from recurrence import _ensemble_engine as engine
 from recurrence import ensemble as ens
+from recurrence import rules
 from recurrence.cli import main
 from recurrence.ensemble import (
     EnsembleResult,
@@ -103,8 +104,8 @@ def test_both_green_wave_routes_equal_reference(density: float) -> None:
     own = np.minimum(np.take(tab.cap, batch.pos), gap + follower * tab.vmax).astype(batch.pos.dtype)
     own *= batch.wait == 0
     expected = np.array([step(ring, s).speeds for s in states])
-    assert (engine._pointer_jump(own.copy(), follower) == expected).all()
-    assert (engine._segmented_scan(own.copy(), follower, tab.vmax, own.shape[1]) == expected).all()
+    assert (rules._pointer_jump(own.copy(), follower) == expected).all()
+    assert (rules._segmented_scan(own.copy(), follower, tab.vmax, own.shape[1]) == expected).all()
 
 
 def test_wide_dtype_on_rings_of_16384_sites_or_more() -> None:
