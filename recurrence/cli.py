@@ -507,7 +507,7 @@ def _add_theorem(sub: Any) -> None:
     p.add_argument("--t-wait", type=_T_WAIT, required=True, metavar="W")
     p.add_argument("--booth-density", type=_fraction("booth density"), metavar="P/Q", help="d_booth = 1/L")
     p.add_argument("--sites", type=_SITES, metavar="N", help="with --booths: d_booth = K/N")
-    p.add_argument("--booths", type=_BOOTHS, metavar="K")
+    p.add_argument("--booths", type=_integer("booth count", 1, MAX_SITES), metavar="K")
     p.add_argument("--density", type=_fraction("density"), metavar="P/Q", help="evaluate <V> at this density")
     p.add_argument("--json", action="store_true")
     p.set_defaults(handler=_run_theorem)
@@ -1090,7 +1090,8 @@ def _add_scan(sub: Any) -> None:
                                    "ensemble <V> and Theorem 1's prediction.")
     p.add_argument("--sites", type=_range_list("sites", 1, MAX_SITES), required=True, metavar="LIST",
                    help="ring sizes, e.g. 10,12 or 8-12")
-    p.add_argument("--booths", type=_BOOTHS, required=True, metavar="K", help="K uniform booths on each ring")
+    p.add_argument("--booths", type=_BOOTHS, required=True, metavar="K",
+                   help="K uniform booths on each ring (0: no booths)")
     p.add_argument("--vmax", type=_range_list("vmax", 1, MAX_VMAX), required=True, metavar="LIST")
     p.add_argument("--t-wait", type=_range_list("t_wait", 0, MAX_T_WAIT), required=True, metavar="LIST")
     p.add_argument("--rule", type=_rules, default=("tollbooth",), metavar="LIST",
@@ -1117,7 +1118,8 @@ def _run_scan(args: argparse.Namespace) -> int:
 def _emit_scan(args: argparse.Namespace, table: Any) -> int:
     if getattr(args, "compare", False):
         print(table.compare(), end="")
-    elif args.csv == "-":
+        return 0
+    if args.csv == "-":
         sys.stdout.write(table.to_csv())
     elif args.csv is not None:
         _write(args.csv, table.to_csv())

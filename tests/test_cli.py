@@ -120,3 +120,62 @@ def test_python_dash_m() -> None:
 def test_every_json_spells_the_ring_one_way(capsys: pytest.CaptureFixture[str], argv: list[str]) -> None:
     data = _json(capsys, argv)
     assert data["ring"] == {"sites": 12, "booth_sites": [0, 6], "vmax": 3, "t_wait": 2, "rule": "tollbooth"}
+
+
+# --- rules, rings without booths, per-booth waits --------------------------------------------------
+
+
+@pytest.mark.parametrize("argv", [
+    ["orbit", "--sites", "8", "--booths", "0", "--vmax", "2", "--t-wait", "0", "--state", "11001000", "--json"],
+    ["states", "--sites", "8", "--booths", "0", "--vmax", "2", "--t-wait", "0", "--cars", "3", "--json", "--quiet"],
+    ["ensemble", "--sites", "8", "--booths", "0", "--vmax", "2", "--t-wait", "0", "--cars", "3", "--samples", "2",
+     "--json", "--quiet"],
+    ["pattern", "--sites", "8", "--booth-sites", "", "--vmax", "2", "--t-wait", "0", "--pattern", "11",
+     "--cars", "3", "--json", "--quiet"],
+])
+@pytest.mark.parametrize("rule", ["tollbooth", "fi"])
+def test_rings_without_booths_on_every_rule(capsys: pytest.CaptureFixture[str], argv: list[str], rule: str) -> None:
+    data = _json(capsys, [*argv, "--rule", rule])
+    assert data["ring"] == {"sites": 8, "booth_sites": [], "vmax": 2, "t_wait": 0, "rule": rule}
+    if "prediction" in data:
+        # fi: Fukui–Ishibashi min(2, (1 - 3/8)/(3/8)) = 5/3; the paper's rule has no prediction without booths
+        want = {"source": "Fukui–Ishibashi", "mean_speed": "5/3", "piece": None} if rule == "fi" else \
+            {"source": None, "mean_speed": None, "piece": None, "none": "Theorem 1 needs booths"}
+        assert data["prediction"] == want
+
+
+def test_per_booth_waits_on_the_command_line(capsys: pytest.CaptureFixture[str]) -> None:
+    argv = ["orbit", "--sites", "6", "--booth-sites", "3,0", "--vmax", "2", "--t-wait", "2,0",
+            "--state", "[0]01[0]01", "--json"]
+    data = _json(capsys, argv)
+    assert data["ring"]["t_wait"] == [0, 2] and data["theorem"] is None  # waits in the order of the booths
+    assert data["prediction"]["none"] == "Theorem 1 needs one t_wait for every booth"
+    one = _json(capsys, ["orbit", *EXAMPLE[:-1], "2,2", "--state", "[0]01110[1:1]00101", "--json"])
+    assert one == _json(capsys, ["orbit", *EXAMPLE, "--state", "[0]01110[1:1]00101", "--json"])
+
+
+def test_scan_compares_rules_side_by_side(capsys: pytest.CaptureFixture[str]) -> None:
+    argv = ["scan", "--sites", "4", "--booths", "1", "--vmax", "2", "--t-wait", "0", "--rule", "tollbooth,fi",
+            "--compare", "--quiet"]
+    assert main(argv) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0] == "N = 4, booths at [0], V_max = 2, t_wait = 0"
+    assert lines[1].split() == ["n", "rho", "tollbooth", "<V>", "(ensemble)", "fi", "<V>", "(ensemble)"]
+    # one car: 0 -> 2 -> 0 (b = 4, then 2), <V> = 2 under both rules; three cars: fi moves only the car with
+    # the empty site ahead (1/3), the green wave moves the whole cluster one site (1); a full ring stays
+    assert [line.split() for line in lines[2:]] == [
+        ["1", "1/4", "2", "2", "2", "2"], lines[3].split(), ["3", "3/4", "1", "1", "1/3", "1/3"],
+        ["4", "1", "0", "0", "0", "0"]]
+
+
+def test_verify_on_another_rule_leaves_the_paper_claims_unchecked(
+    capsys: pytest.CaptureFixture[str], tmp_path: object
+) -> None:
+    argv = ["verify", "--max-sites", "4", "--rule", "fi", "--claims", "theorem1,prop1", "--json", "--quiet",
+            "--store", f"{tmp_path}/s.db", "--jobs", "1"]
+    assert main(argv) == 1
+    data = json.loads(capsys.readouterr().out)
+    for name in ("theorem1", "prop1"):
+        verdict = data["claims"][name]
+        assert verdict["status"] == "unchecked"
+        assert verdict["reason"] == "it speaks of rule tollbooth; the grid's rings run rule fi"

@@ -66,3 +66,15 @@ def test_a_witness_made_by_hand_is_checked() -> None:
     with pytest.raises(ValueError, match="4 sites but the ring has 2"):
         Witness(Ring.uniform(2, 1, 2, 1), 1, State((0, -1, -1, -1)), "n")
     assert Witness(ring, np.int64(1), State((0, -1, -1, -1)), "n").to_json()["cars"] == 1
+
+
+def test_a_ring_spells_its_rule_and_per_booth_waits() -> None:
+    ring = Ring(12, (6, 0), 3, (1, 2), rule="fi")
+    data = ring_to_json(ring)
+    assert data == {"sites": 12, "booth_sites": [0, 6], "vmax": 3, "t_wait": [2, 1], "rule": "fi"}
+    assert ring_from_json(data) == ring
+    assert ring_to_json(Ring(12, (0, 6), 3, (2, 2)))["t_wait"] == 2  # equal waits: one integer
+
+
+def test_a_ring_written_before_rules_is_the_paper_rule() -> None:
+    assert ring_from_json({"sites": 12, "booth_sites": [0, 6], "vmax": 3, "t_wait": 2}) == Ring.uniform(12, 2, 3, 2)

@@ -210,3 +210,29 @@ def test_reading_leaves_no_lock_files(real_store: Path) -> None:
     before = sorted(p.name for p in real_store.parent.iterdir())
     verify(TINY, store=real_store, from_store=True)
     assert sorted(p.name for p in real_store.parent.iterdir()) == before
+
+
+def test_rule_and_per_booth_waits_enter_the_key(tmp_path: Path) -> None:
+    from recurrence.store import ring_key
+
+    rings = [Ring(6, (0, 3), 2, 1), Ring(6, (0, 3), 2, 1, rule="fi"), Ring(6, (0, 3), 2, (1, 0))]
+    assert len({ring_key(r) for r in rings}) == 3
+    assert ring_key(rings[0]) == (6, "0,3", 2, 1)  # the key a store written before rules holds
+    results = [RingResult("prop1", "f", r, 100, (Outcome(1, "ok"),)) for r in rings]
+    with ResultStore(tmp_path / "r.sqlite") as store:
+        store.put_many(results)
+        found = store.load({"prop1": "f"}, rings, 100)
+    assert found == {("prop1", r): res for r, res in zip(rings, results, strict=True)}
+
+
+def test_a_record_written_before_rules_is_read_as_the_paper_rule(tmp_path: Path) -> None:
+    ring = Ring(6, (0, 3), 2, 1)
+    result = RingResult("prop1", "f", ring, 100, (Outcome(1, "ok"),))
+    with ResultStore(tmp_path / "r.sqlite") as store:
+        store.put_many([result])
+    old = result.to_json()
+    del old["ring"]["rule"]
+    with sqlite3.connect(tmp_path / "r.sqlite") as db:
+        db.execute("UPDATE claim_results SET record = ?", (json.dumps(old),))
+    with ResultStore(tmp_path / "r.sqlite", readonly=True) as store:
+        assert store.load({"prop1": "f"}, [ring], 100) == {("prop1", ring): result}
