@@ -957,7 +957,7 @@ def _add_verify(sub: Any) -> None:
     p.set_defaults(handler=_run_verify)
 
 
-_EXHAUSTIVE_ONLY = ("max_sites", "max_states", "rule")
+_EXHAUSTIVE_ONLY = ("max_sites", "max_states")
 _SAMPLED_ONLY = ("sites", "spacing", "samples", "seed", "density", "max_steps")
 
 
@@ -991,7 +991,7 @@ def _sampled_grid(args: argparse.Namespace) -> Any:
         parse_fraction(d.strip(), "density") for d in args.density.split(",") if d.strip())
     return SampledGrid(args.sites or (100, 1000), args.spacing or (3, 5, 10), args.vmax, args.t_wait,
                        32 if args.samples is None else args.samples, 0 if args.seed is None else args.seed,
-                       densities, 10**6 if args.max_steps is None else args.max_steps)
+                       densities, 10**6 if args.max_steps is None else args.max_steps, args.rule or "tollbooth")
 
 
 def _grid(args: argparse.Namespace) -> Grid:

@@ -144,6 +144,7 @@ class SampledGrid:
     seed: int = 0
     densities: tuple[Fraction, ...] | None = None
     max_steps: int | None = 10**6
+    rule: str = "tollbooth"
     _rings: tuple[Ring, ...] = field(default=(), init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -153,7 +154,7 @@ class SampledGrid:
         _ints([self.seed], "seed", 0)
         if self.max_steps is not None:
             _ints([self.max_steps], "max_steps", 1)
-        rings = tuple(Ring.uniform(n, n // s, v, t) for n in sorted(set(self.sites)) for s in sorted(set(self.spacing))
+        rings = tuple(Ring.uniform(n, n // s, v, t, self.rule) for n in sorted(set(self.sites)) for s in sorted(set(self.spacing))
                       if n % s == 0 for v in self.vmax for t in self.t_wait)
         if not rings:
             raise ModelError(f"no ring size of {list(self.sites)} is a multiple of a spacing of {list(self.spacing)}")
@@ -216,14 +217,16 @@ class SampledGrid:
 
     def as_json(self) -> dict[str, Any]:
         return {"sites": sorted(set(self.sites)), "spacing": sorted(set(self.spacing)), "booths": "N/L uniform",
-                "vmax": list(self.vmax), "t_wait": list(self.t_wait), **self.parameters()}
+                "vmax": list(self.vmax), "t_wait": list(self.t_wait), **self.parameters(),
+                **({} if self.rule == "tollbooth" else {"rule": self.rule})}
 
     def describe(self) -> list[str]:
         """The lines the verdict table opens with."""
         dens = ("the lowest, middle and highest n inside each piece of Theorem 1" if self.densities is None
                 else "rho = " + ", ".join(str(d) for d in self.densities))
         return [f"sampled grid: N {sorted(set(self.sites))}, spacing L {sorted(set(self.spacing))} (K = N/L), "
-                f"V_max {list(self.vmax)}, t_wait {list(self.t_wait)}; {len(self._rings)} rings",
+                f"V_max {list(self.vmax)}, t_wait {list(self.t_wait)}"
+                + ("" if self.rule == "tollbooth" else f", rule {self.rule}") + f"; {len(self._rings)} rings",
                 f"per ring: {dens}; {self.samples} random states of S(N, n) per case (seed {self.seed}), "
                 f"max steps {self.max_steps if self.max_steps is not None else 'none'}"]
 
@@ -507,6 +510,8 @@ def _verdict(c: Claim, results: list[RingResult], grid: SampledGrid, missing: in
         status = "refuted"
     elif missing:
         status, reason = "unchecked", f"{missing} of the grid's {len(grid.rings())} rings are not in the store"
+    elif total.checked == 0 and grid.rule not in c.rules:
+        status, reason = "unchecked", f"it speaks of rule {', '.join(c.rules)}; the grid's rings run rule {grid.rule}"
     elif total.checked == 0 or (c.level == "sector" and total.attractors == 0):
         status = "unchecked"
         reason = ("; ".join(reasons) if reasons else "no case of the grid meets its hypothesis"

@@ -182,7 +182,7 @@ CASES: list[tuple[str, list[str], str]] = [
                            "--state", "[0]00[0]00"], "t_wait gives 3 waits for 2 booths"),
     ("orbit-wait-above-own-booth", ["orbit", "--sites", "6", "--booth-sites", "0,3", "--vmax", "2", "--t-wait",
                                     "2,0", "--state", "[0]00[1:1]00"], "wait 1 is larger than t_wait = 0 of its booth"),
-    ("verify-rule-sampled", [*VERIFY, "--sampled", "--rule", "fi"], "--rule is for the exhaustive sweep"),
+    ("verify-rule-unknown", [*VERIFY, "--rule", "nagel"], "unknown rule 'nagel'"),
     ("scan-booths-not-dividing", _with(SCAN, "--booths", "4"), "does not divide"),
     ("scan-vmax-zero", _with(SCAN, "--vmax", "0"), "vmax must be at least 1"),
     ("scan-t-wait-negative", _with(SCAN, "--t-wait", "-1"), "expected integers like 1-4"),
