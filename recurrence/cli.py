@@ -18,12 +18,11 @@ import threading
 from collections.abc import Callable, Iterator, Sequence
 from fractions import Fraction
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn
 
 from recurrence import __version__, predictions
 from recurrence._exact import exact, parse_fraction
 from recurrence._resources import usable_cpus
-from recurrence.claims import CLAIM_NAMES, Claim, load_claims, resolve_claims
 from recurrence.model import (
     MAX_SITES,
     MAX_T_WAIT,
@@ -34,12 +33,8 @@ from recurrence.model import (
     format_state,
     parse_state,
 )
-from recurrence.orbits import analyze_orbit, spacetime_diagram
-from recurrence.patterns import PatternResult, check_pattern, parse_pattern
 from recurrence.records import ring_to_json
-from recurrence.statespace import StateSpace, analyze_state_space, explore
 from recurrence.store import ResultStore, default_store_path, store_files
-from recurrence.sweep import Grid, Verdicts, verify
 from recurrence.theorem import (
     critical_densities,
     mean_speed,
@@ -48,6 +43,12 @@ from recurrence.theorem import (
     ring_theorem_speed,
     theorem_case,
 )
+
+if TYPE_CHECKING:  # the engines are imported by the commands that run them: --version and --help stay quick
+    from recurrence.claims import Claim
+    from recurrence.patterns import PatternResult
+    from recurrence.statespace import StateSpace
+    from recurrence.sweep import Grid, Verdicts
 
 __all__ = [
     "MAX_INPUT",
@@ -460,7 +461,7 @@ def _state_text(args: argparse.Namespace) -> str:
 
 
 def _run_orbit(args: argparse.Namespace) -> int:
-    from recurrence.orbits import default_max_steps
+    from recurrence.orbits import analyze_orbit, default_max_steps, spacetime_diagram
 
     ring = ring_from_args(args)
     max_steps = default_max_steps(ring) if args.max_steps is None else args.max_steps
@@ -602,6 +603,7 @@ def _add_states(sub: Any) -> None:
 
 
 def _run_states(args: argparse.Namespace) -> int:
+    from recurrence.statespace import analyze_state_space
     ring = ring_from_args(args)
     ss = analyze_state_space(ring, args.cars, max_memory=args.max_memory,
                              progress=False if args.quiet else None, jobs=args.jobs)
@@ -714,6 +716,8 @@ def _add_plot(sub: Any) -> None:
 
 
 def _run_plot(args: argparse.Namespace) -> int:
+    from recurrence.orbits import analyze_orbit
+    from recurrence.statespace import analyze_state_space
     suffix = args.output.rsplit(".", 1)[-1].lower() if "." in args.output else ""
     if suffix not in _PLOT_FORMATS:
         raise UsageError(f"cannot tell the format of {args.output!r}: end it in .png, .svg or .pdf")
@@ -940,7 +944,7 @@ def _add_verify(sub: Any) -> None:
                         "of the rules it declares and is unchecked on the others)")
     p.add_argument("--claims", metavar="NAMES",
                    help="comma-separated claims to compute, 'all' for every built-in one (default: every "
-                        "built-in claim, or every claim of --claims-from); built-in: " + ", ".join(CLAIM_NAMES))
+                        "built-in claim, or every claim of --claims-from); --list-claims names the built-in ones")
     p.add_argument("--claims-from", action="append", default=[], metavar="FILE.py",
                    help="load every Claim defined at module level in this Python file (repeatable)")
     p.add_argument("--list-claims", action="store_true",
@@ -995,12 +999,14 @@ def _sampled_grid(args: argparse.Namespace) -> Any:
 
 
 def _grid(args: argparse.Namespace) -> Grid:
+    from recurrence.sweep import Grid
     max_sites = args.max_sites if args.max_sites is not None else (7 if args.quick else 12)
     max_states = args.max_states if args.max_states is not None else (20_000 if args.quick else 250_000)
     return Grid(max_sites, args.min_sites, args.vmax, args.t_wait, max_states, args.rule or "tollbooth")
 
 
 def _chosen_claims(args: argparse.Namespace) -> tuple[Claim, ...]:
+    from recurrence.claims import load_claims, resolve_claims
     files = list({str(Path(p).resolve()): p for p in args.claims_from}.values())  # each file once
     extra = [c for path in files for c in load_claims(path)]
     names = None if args.claims is None else [n for n in args.claims.split(",") if n.strip()]
@@ -1014,6 +1020,7 @@ def _run_verify(args: argparse.Namespace) -> int:
 
 
 def _compute_verdicts(args: argparse.Namespace) -> Verdicts:
+    from recurrence.sweep import verify
     if not args.sampled and any(getattr(args, name) is not None for name in _SAMPLED_ONLY):
         raise UsageError("--sites, --spacing, --samples, --seed, --density and --max-steps need --sampled")
     grid, claims = _sampled_grid(args) if args.sampled else _grid(args), _chosen_claims(args)
@@ -1148,7 +1155,8 @@ def _add_pattern(sub: Any) -> None:
 
 
 def _run_pattern(args: argparse.Namespace) -> int:
-    from recurrence.statespace import check_sectors
+    from recurrence.patterns import check_pattern, parse_pattern
+    from recurrence.statespace import check_sectors, explore
 
     ring = ring_from_args(args)
     pattern = parse_pattern(args.pattern, ring)
@@ -1177,6 +1185,7 @@ def _run_pattern(args: argparse.Namespace) -> int:
 
 
 def _print_pattern_row(ring: Ring, diagram: bool, n: int, r: PatternResult) -> None:
+    from recurrence.orbits import analyze_orbit, spacetime_diagram
     verdict = ("never occurs" if r.matching == 0 else
                "survives into the recurrent states" if r.absent_from is None else
                f"absent from T^{r.absent_from}(S)")

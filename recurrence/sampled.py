@@ -154,8 +154,8 @@ class SampledGrid:
         _ints([self.seed], "seed", 0)
         if self.max_steps is not None:
             _ints([self.max_steps], "max_steps", 1)
-        rings = tuple(Ring.uniform(n, n // s, v, t, self.rule) for n in sorted(set(self.sites)) for s in sorted(set(self.spacing))
-                      if n % s == 0 for v in self.vmax for t in self.t_wait)
+        rings = tuple(Ring.uniform(n, n // s, v, t, self.rule) for n in sorted(set(self.sites))
+                      for s in sorted(set(self.spacing)) if n % s == 0 for v in self.vmax for t in self.t_wait)
         if not rings:
             raise ModelError(f"no ring size of {list(self.sites)} is a multiple of a spacing of {list(self.spacing)}")
         object.__setattr__(self, "_rings", rings)
