@@ -4,6 +4,8 @@ The public API, re-exported lazily from the modules that define it (importing
 ``recurrence`` loads none of them, nor numpy, sympy or matplotlib, until a name is used):
 
 - :mod:`recurrence.model`: :class:`Ring`, :class:`State`, the text notation and the reference step ``T``;
+- :mod:`recurrence.rules`: each rule ``T`` (the paper's and ``fi``), its reference speeds and fast kernels;
+- :mod:`recurrence.predictions`: what a known result (Theorem 1, Fukui–Ishibashi) predicts for a ring;
 - :mod:`recurrence.orbits`: Floyd and Brent cycle detection, exact orbits, space-time diagrams;
 - :mod:`recurrence.theorem`: Theorem 1 of the paper, exactly and symbolically;
 - :mod:`recurrence.claims`, :mod:`recurrence.sector`, :mod:`recurrence.sweep`: claims as predicates on
@@ -23,6 +25,8 @@ __version__ = "0.2.0"
 _EXPORTS: dict[str, str] = {
     **dict.fromkeys(["EMPTY", "ModelError", "Ring", "State", "StepResult", "format_state", "parse_state", "step"],
                     "recurrence.model"),
+    **dict.fromkeys(["RULES", "Rule"], "recurrence.rules"),
+    **dict.fromkeys(["Prediction", "predict"], "recurrence.predictions"),
     **dict.fromkeys(["Orbit", "analyze_orbit", "brent", "floyd", "spacetime_diagram"], "recurrence.orbits"),
     **dict.fromkeys(["check_continuity", "critical_densities", "mean_speed", "regime", "regimes",
                      "ring_theorem_speed", "symbolic_mean_speed", "theorem_case"], "recurrence.theorem"),
@@ -40,6 +44,7 @@ _EXPORTS: dict[str, str] = {
 __all__ = [
     "CLAIMS",
     "EMPTY",
+    "RULES",
     "Claim",
     "ClaimError",
     "EnsembleResult",
@@ -47,10 +52,12 @@ __all__ = [
     "ModelError",
     "Orbit",
     "Outcome",
+    "Prediction",
     "ResultStore",
     "Ring",
     "RingResult",
     "RowOrbit",
+    "Rule",
     "SampledGrid",
     "Scan",
     "ScanRow",
@@ -72,6 +79,7 @@ __all__ = [
     "load_claims",
     "mean_speed",
     "parse_state",
+    "predict",
     "random_ensemble",
     "random_states",
     "regime",
@@ -115,7 +123,9 @@ if TYPE_CHECKING:
     )
     from recurrence.model import EMPTY, ModelError, Ring, State, StepResult, format_state, parse_state, step
     from recurrence.orbits import Orbit, analyze_orbit, brent, floyd, spacetime_diagram
+    from recurrence.predictions import Prediction, predict
     from recurrence.records import Outcome, RingResult, Witness
+    from recurrence.rules import RULES, Rule
     from recurrence.sampled import SampledGrid, verify_sampled
     from recurrence.sector import Sector
     from recurrence.store import ResultStore
