@@ -33,6 +33,11 @@ class Progress:
         if self._bar is not None:
             self._bar.update(count)
 
+    def note(self, text: str) -> None:
+        """Show ``text`` after the count (what the work is doing now); drawn with the next update."""
+        if self._bar is not None:
+            self._bar.set_postfix_str(text, refresh=False)
+
     def __enter__(self) -> Progress:
         return self
 

@@ -27,7 +27,6 @@ References
 from __future__ import annotations
 
 import math
-import sys
 from bisect import bisect_right
 from collections import Counter
 from collections.abc import Callable, Iterable, Iterator, Sequence
@@ -42,10 +41,10 @@ import numpy as np
 from recurrence import _ensemble_engine as engine
 from recurrence import predictions
 from recurrence._exact import exact
+from recurrence._progress import Progress
 from recurrence._resources import memory_limit
 from recurrence.indexing import draw_booth_cars, format_bytes, format_count, state_space_log2
 from recurrence.model import (
-    EMPTY,
     ModelError,
     ModelTypeError,
     Ring,
@@ -54,7 +53,9 @@ from recurrence.model import (
     _check_fraction,
     _check_int,
     _check_ring,
+    _check_state,
     _show,
+    format_state,
     parse_state,
 )
 from recurrence.orbits import StepLimitError, period_lower_bound
@@ -354,7 +355,7 @@ def _json(res: EnsembleResult, witnesses: int) -> dict[str, Any]:
 
 
 def _row_json(ring: Ring, row: RowOrbit) -> dict[str, Any]:
-    return {"row": row.index, "state": _text(ring, row.initial),
+    return {"row": row.index, "state": format_state(ring, row.initial),
             "transient": row.transient, "period": row.period,
             "mean_speed": exact(row.mean_speed), "steps": row.steps}
 
@@ -463,7 +464,7 @@ def batch_orbits(
 
 def _run(
     ring: Ring, batch: engine.Batch, initial: Sequence[State], max_steps: int | None,
-    bar: _Bar | None,
+    bar: engine.Progress | None,
 ) -> list[RowOrbit]:
     out = engine.orbits(engine.Tables.of(ring), batch, max_steps, bar)
     rows = []
@@ -481,33 +482,18 @@ def _run(
 
 
 def _validate(ring: Ring, states: Sequence[State]) -> None:
-    """The checks of :func:`~recurrence.model.format_state`, vectorized (large rings)."""
+    """Every state checked as :func:`~recurrence.model.format_state` checks one, its index named."""
     _check_ring(ring)
     given: object = states
     if isinstance(given, str | bytes) or not isinstance(given, Sequence):
         raise ModelTypeError(f"states must be a sequence of State, got {_show(given)}")
-    limit = geometry(ring).limit
     for i, s in enumerate(states):
         if not isinstance(s, State):
             raise ModelTypeError(f"state {i} is not a State: {_show(s)}")
-        if len(s.cells) != ring.sites:
-            raise ModelError(f"state {i}: the state has {len(s.cells)} sites "
-                             f"but the ring has {ring.sites}")
-        cells = np.asarray(s.cells, dtype=np.int64)
-        bad = np.flatnonzero((cells != EMPTY) & ((cells < 0) | (cells > limit)))
-        if bad.size:
-            x = int(bad[0])
-            raise ModelError(f"state {i}: site {x}: wait {s.cells[x]} is not allowed "
-                             f"(at most {limit[x]} there)")
-
-
-def _text(ring: Ring, state: State) -> str:
-    """:func:`~recurrence.model.format_state`, with the booth set built once (large rings)."""
-    booths = ring.booth_set
-    return "".join(
-        ("[0]" if c == EMPTY else "[1]" if c == 0 else f"[1:{c}]") if x in booths
-        else ("0" if c == EMPTY else "1")
-        for x, c in enumerate(state.cells))
+        try:
+            _check_state(ring, s)
+        except ModelError as exc:
+            raise ModelError(f"state {i}: {exc}") from None
 
 
 def _by_cars(states: Sequence[State]) -> dict[tuple[int, ...], list[State]]:
@@ -597,35 +583,20 @@ def _check_period_bound(ring: Ring, cars: int, max_steps: int | None) -> None:
                              f"(raise it with --max-steps)", 0, bound)
 
 
-class _Bar:
-    """A tqdm bar counting batched steps; the postfix shows the phase and the rows still running."""
-
-    def __init__(self) -> None:
-        from tqdm import tqdm
-
-        self._bar = tqdm(desc="orbits", unit=" steps", leave=False, dynamic_ncols=True)
-        self._last: tuple[str, int] | None = None
-
-    def __call__(self, phase: str, live: int) -> None:
-        self._bar.update(1)
-        if (phase, live) != self._last:
-            self._last = (phase, live)
-            self._bar.set_postfix_str(f"{phase}: {live} rows running", refresh=False)
-
-    def close(self) -> None:
-        self._bar.close()
-
-
 @contextmanager
-def _progress_bar(show: bool | None) -> Iterator[_Bar | None]:
-    if show is None:
-        show = sys.stderr.isatty()
-    bar = _Bar() if show else None
-    try:
-        yield bar
-    finally:
-        if bar is not None:
-            bar.close()
+def _progress_bar(show: bool | None) -> Iterator[engine.Progress]:
+    """The shared progress bar (:class:`~recurrence._progress.Progress`) counting batched steps, noting
+    the phase and the rows still running; ``show=None``: only on a terminal."""
+    last: list[tuple[str, int]] = []
+
+    with Progress(None, "orbits", enabled=show) as bar:
+        def report(phase: str, live: int) -> None:
+            bar.advance(1)
+            if last != [(phase, live)]:
+                last[:] = [(phase, live)]
+                bar.note(f"{phase}: {live} rows running")
+
+        yield report
 
 
 # --- random initial ensembles --------------------------------------------------------------------
@@ -996,7 +967,7 @@ def _witness_lines(ring: Ring, what: str, rows: Sequence[RowOrbit], limit: int) 
     for r in rows[:limit]:
         orbit = (f"<V> = {r.mean_speed}, mu = {r.transient}, lambda = {r.period}" if r.closed
                  else f"open after {r.steps} steps")
-        out.append(f"  row {r.index} ({orbit}): {_text(ring, r.initial)}")
+        out.append(f"  row {r.index} ({orbit}): {format_state(ring, r.initial)}")
     return out
 
 

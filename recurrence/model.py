@@ -540,17 +540,23 @@ def format_state(ring: Ring, state: State, *, align: bool = False) -> str:
 
 
 def _check_state(ring: object, state: object) -> None:
-    """Refuse a ``state`` that is not a :class:`State` of ``ring``."""
+    """Refuse a ``state`` that is not a :class:`State` of ``ring`` (the one check of a state, for any size).
+
+    >>> _check_state(Ring(4, (0,), 1, 1), State((2, -1, -1, -1)))
+    Traceback (most recent call last):
+    ...
+    recurrence.model.ModelError: site 0: wait 2 is not allowed (at most 1 there)
+    """
     ring = _check_ring(ring)
     if not isinstance(state, State):
         hint = " (parse text with parse_state)" if isinstance(state, str) else ""
         raise ModelTypeError(f"state must be a State, got {_show(state)}{hint}")
     if len(state.cells) != ring.sites:
         raise ModelError(f"the state has {len(state.cells)} sites but the ring has {ring.sites}")
-    for x, c in enumerate(state.cells):
-        limit = ring.wait_at(x)
-        if c != EMPTY and not 0 <= c <= limit:
-            raise ModelError(f"site {x}: wait {c} is not allowed (at most {limit} there)")
+    if max(state.cells, default=EMPTY) > 0:  # cells are at least EMPTY: only a wait can exceed its site's limit
+        for x, c in enumerate(state.cells):
+            if c > 0 and c > ring.wait_at(x):
+                raise ModelError(f"site {x}: wait {c} is not allowed (at most {ring.wait_at(x)} there)")
 
 
 @dataclass(frozen=True)

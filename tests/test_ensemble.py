@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import random
@@ -324,10 +325,33 @@ def test_bad_waits_are_named() -> None:
         batch_step(ring, ["0[0]000"])  # type: ignore[list-item]
 
 
-@pytest.mark.parametrize("ring", RINGS[:6], ids=lambda r: f"N{r.sites}")
-def test_witness_text_equals_format_state(ring: Ring) -> None:
-    for s in _batch(ring, seed=1):
-        assert ens._text(ring, s) == format_state(ring, s)
+def test_the_progress_bar_counts_steps_and_notes_the_phase(monkeypatch: pytest.MonkeyPatch) -> None:
+    seen: list[object] = []
+
+    class Recorder:
+        def __init__(self, total: int | None, what: str, enabled: bool | None = None) -> None:
+            seen.append((what, enabled))
+
+        def __enter__(self) -> Recorder:
+            return self
+
+        def __exit__(self, *exc: object) -> None:
+            seen.append("closed")
+
+        def advance(self, count: int) -> None:
+            seen.append(count)
+
+        def note(self, text: str) -> None:
+            seen.append(text)
+
+    monkeypatch.setattr(ens, "Progress", Recorder)
+    ring = Ring.uniform(12, 2, vmax=3, t_wait=2)
+    rows = batch_orbits(ring, [parse_state(ring, "[0]01110[1:1]00101")], progress=True)
+    assert rows[0].period == 3 and seen[0] == ("orbits", True) and seen[-1] == "closed"
+    assert 0 < seen.count(1) <= rows[0].steps  # one advance per batched step, the first step unreported
+    notes = [x for x in seen if isinstance(x, str) and x != "closed"]
+    assert notes[0] == "period: 1 rows running"  # the one row, until its period is found
+    assert all(a != b for a, b in itertools.pairwise(notes))  # a note only when it changes
 
 
 def test_memory_estimate_grows_with_the_batch() -> None:
