@@ -553,10 +553,12 @@ def _check_state(ring: object, state: object) -> None:
         raise ModelTypeError(f"state must be a State, got {_show(state)}{hint}")
     if len(state.cells) != ring.sites:
         raise ModelError(f"the state has {len(state.cells)} sites but the ring has {ring.sites}")
-    if max(state.cells, default=EMPTY) > 0:  # cells are at least EMPTY: only a wait can exceed its site's limit
-        for x, c in enumerate(state.cells):
-            if c > 0 and c > ring.wait_at(x):
-                raise ModelError(f"site {x}: wait {c} is not allowed (at most {ring.wait_at(x)} there)")
+    cells = state.cells  # every cell is at least EMPTY: only a wait can exceed its site's limit
+    waits = len(cells) - cells.count(0) - cells.count(EMPTY)
+    on_booths = [b for b in ring.booths if cells[b] > 0]
+    if waits > len(on_booths) or any(cells[b] > ring.wait_at(b) for b in on_booths):
+        x = next(x for x, c in enumerate(cells) if c > ring.wait_at(x))  # the first, in site order
+        raise ModelError(f"site {x}: wait {cells[x]} is not allowed (at most {ring.wait_at(x)} there)")
 
 
 @dataclass(frozen=True)
