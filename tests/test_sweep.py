@@ -301,7 +301,7 @@ def test_verify_json_contract(capsys: pytest.CaptureFixture[str], tmp_path: Path
         assert {"status", "reason", "checked", "failed", "skipped", "witness", "groups", "fingerprint"} <= set(entry)
         assert entry["status"] in ("held", "failed", "unchecked")
     w = data["claims"]["lemma2_key_step"]["witness"]
-    assert set(w["ring"]) == {"sites", "booth_sites", "vmax", "t_wait"} and w["ring"]["sites"] >= 4
+    assert set(w["ring"]) == {"sites", "booth_sites", "vmax", "t_wait", "rule"} and w["ring"]["sites"] >= 4
 
 
 def test_verify_exit_zero_only_when_all_hold(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
