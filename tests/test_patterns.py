@@ -102,10 +102,10 @@ def test_pattern_cli(capsys: pytest.CaptureFixture[str]) -> None:
 def test_pattern_cli_refuses_the_whole_run_up_front(capsys: pytest.CaptureFixture[str],
                                                      monkeypatch: pytest.MonkeyPatch) -> None:
     """The largest sector is refused before any sector is explored."""
-    import recurrence.cli as cli
+    import recurrence.statespace as statespace  # the command imports its engine when it runs
 
     explored: list[int] = []
-    monkeypatch.setattr(cli, "explore", lambda ring, n, **kw: explored.append(n))
+    monkeypatch.setattr(statespace, "explore", lambda ring, n, **kw: explored.append(n))
     argv = ["pattern", "--sites", "24", "--booths", "2", "--vmax", "3", "--t-wait", "1", "--pattern", "[1]01",
             "--max-memory", "250M"]
     assert main(argv) == 2
@@ -116,15 +116,14 @@ def test_pattern_cli_refuses_the_whole_run_up_front(capsys: pytest.CaptureFixtur
 
 def test_pattern_cli_shows_the_sectors_finished_before_an_error(capsys: pytest.CaptureFixture[str],
                                                                 monkeypatch: pytest.MonkeyPatch) -> None:
-    import recurrence.cli as cli
-    from recurrence.statespace import explore
+    import recurrence.statespace as statespace  # the command imports its engine when it runs
 
     def failing(ring: Ring, n: int, **kw: object) -> object:
         if n == 3:
             raise ModelError("stopped at n = 3")
         return explore(ring, n)
 
-    monkeypatch.setattr(cli, "explore", failing)
+    monkeypatch.setattr(statespace, "explore", failing)
     argv = ["pattern", "--sites", "6", "--booths", "1", "--vmax", "2", "--t-wait", "1", "--pattern", "[1]01"]
     assert main(argv) == 2
     out, err = capsys.readouterr()
