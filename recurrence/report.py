@@ -6,6 +6,7 @@ import os
 from pathlib import Path
 from typing import Any
 
+from recurrence.model import Ring
 from recurrence.records import Witness
 from recurrence.sweep import DIAGRAM_SITES, GROUPS, Grid, Tally, Verdict, Verdicts, witness_diagram
 
@@ -24,18 +25,24 @@ def _cell(t: Tally) -> str:
     return f"{t.failed}/{t.checked}" if t.failed else f"ok {t.checked}"
 
 
+def _waits(r: Ring) -> str:
+    """``t_wait = W`` (a list of one per booth when they differ), and the rule when it is not the paper's."""
+    waits = r.t_wait if r.equal_waits else list(r.waits)
+    return f"t_wait = {waits}" + ("" if r.rule == "tollbooth" else f", rule {r.rule}")
+
+
 def _witness_line(w: Witness) -> str:
     r = w.ring
     cars = "" if w.cars is None else f", n = {w.cars}"
     state = "" if w.state is None else f": {w.to_json()['state']}"
-    return f"N = {r.sites}, booths {list(r.booths)}, V_max = {r.vmax}, t_wait = {r.t_wait}{cars}{state}"
+    return f"N = {r.sites}, booths {list(r.booths)}, V_max = {r.vmax}, {_waits(r)}{cars}{state}"
 
 
 def _ring_words(w: Witness) -> str:
     r, k = w.ring, len(w.ring.booths)
     booths = str(list(r.booths)) if k <= 12 else f"K = {k} (sites 0, {r.booths[1]}, ..., {r.booths[-1]})"
     cars = "" if w.cars is None else f", n = {w.cars}"
-    return f"N = {r.sites}, booths {booths}, V_max = {r.vmax}, t_wait = {r.t_wait}{cars}"
+    return f"N = {r.sites}, booths {booths}, V_max = {r.vmax}, {_waits(r)}{cars}"
 
 
 def witness_file(w: Witness, claim: str, directory: str | os.PathLike[str], *, start: bool = False) -> Path:
@@ -64,10 +71,18 @@ def witness_file(w: Witness, claim: str, directory: str | os.PathLike[str], *, s
 
 
 def _replay(w: Witness, source: str) -> str:
+    """The command that replays a witness's orbit, its rule and per-booth waits included.
+
+    >>> from recurrence.model import Ring
+    >>> _replay(Witness(Ring(6, (0, 3), 2, (1, 0), rule="fi"), 2, None, ""), "--state-file w.txt")
+    'recurrence orbit --sites 6 --booths 2 --vmax 2 --t-wait 1,0 --rule fi --state-file w.txt'
+    """
     r = w.ring
     booths = f"--booths {len(r.booths)}" if r.is_uniform and (not r.booths or r.booths[0] == 0) \
         else "--booth-sites " + ",".join(map(str, r.booths))
-    return f"recurrence orbit --sites {r.sites} {booths} --vmax {r.vmax} --t-wait {r.t_wait} {source}"
+    waits = str(r.t_wait) if r.equal_waits else ",".join(map(str, r.waits))
+    rule = "" if r.rule == "tollbooth" else f" --rule {r.rule}"
+    return f"recurrence orbit --sites {r.sites} {booths} --vmax {r.vmax} --t-wait {waits}{rule} {source}"
 
 
 def _fold(text: str, indent: str) -> list[str]:

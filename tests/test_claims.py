@@ -7,11 +7,12 @@ from fractions import Fraction
 import pytest
 
 from recurrence.batch import booth_caps
-from recurrence.claims import CLAIMS, claim
+from recurrence.claims import CLAIMS, Claim, ClaimError, claim
 from recurrence.indexing import StateIndex
 from recurrence.model import ModelError, Ring, State, parse_state, step
 from recurrence.orbits import analyze_orbit
 from recurrence.patterns import parse_pattern
+from recurrence.records import Witness
 from recurrence.sector import Sector
 from recurrence.statespace import explore
 from recurrence.theorem import mean_speed, regime
@@ -279,3 +280,24 @@ def test_lemma2_key_step(cars: int, holds: bool) -> None:
     assert (w is None) == holds
     if w is not None:
         assert w.state is not None and parse_pattern("[1]01").matches(ring, w.state, 0)
+
+
+def test_a_claim_speaks_of_the_rules_it_declares() -> None:
+    from recurrence.sweep import Grid, verify
+
+    def alone_moves_freely(sector: Sector) -> Witness | None:
+        """One car on a ring without booths moves min(V_max, N - 1) under every rule."""
+        if sector.cars == 1 and not sector.ring.booths:
+            want = min(sector.ring.vmax, sector.ring.sites - 1)
+            if any(v != want for v in sector.mean_speeds):
+                return sector.witness(int(sector.cycle_starts[0]), "a lone car is slowed")
+        return None
+
+    fi_only = Claim("alone_fi", "q", "p", applies=lambda ring, cars: True, check=alone_moves_freely, rules=("fi",))
+    paper = verify(Grid(max_sites=4, vmax=(1, 2), t_wait=(0,)), [fi_only])["alone_fi"]
+    fi = verify(Grid(max_sites=4, vmax=(1, 2), t_wait=(0,), rule="fi"), [fi_only])["alone_fi"]
+    assert (paper.status, paper.reason) == ("unchecked", "it speaks of rule fi; the grid's rings run rule tollbooth")
+    assert fi.status == "held" and fi.total.checked > 0
+    assert claim("theorem1").rules == ("tollbooth",)
+    with pytest.raises(ClaimError, match="rules must be a non-empty tuple of rule names"):
+        Claim("x", "q", "p", applies=fi_only.applies, check=fi_only.check, rules=("nagel",))
