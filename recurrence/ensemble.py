@@ -57,7 +57,7 @@ from recurrence.model import (
     parse_state,
 )
 from recurrence.orbits import StepLimitError, period_lower_bound
-from recurrence.records import ring_to_json
+from recurrence.records import record_dict, ring_to_json
 from recurrence.theorem import regime, ring_theorem_speed
 
 __all__ = [
@@ -172,8 +172,12 @@ class Spread:
         return cls(v[0], median, v[-1], Fraction(sum(v), len(v)))
 
     def to_json(self) -> dict[str, Any]:
-        """``{"min": int, "median": "p/q", "max": int, "mean": "p/q"}``."""
-        return {"min": self.min, "median": exact(self.median), "max": self.max,
+        """``{"min", "median", "max", "mean"}``, each an exact ``"p/q"`` string (one type for all four).
+
+        >>> Spread.of([4, 1, 2]).to_json()
+        {'min': '1', 'median': '2', 'max': '4', 'mean': '7/3'}
+        """
+        return {"min": exact(self.min), "median": exact(self.median), "max": exact(self.max),
                 "mean": exact(self.mean)}
 
 
@@ -296,6 +300,20 @@ class EnsembleResult:
         """Spread of ``λ`` over the closed rows."""
         return Spread.of(r.period for r in self.closed_rows if r.period is not None) \
             if self.closed else None
+
+    def to_dict(self, *, exact: bool = False) -> dict[str, Any]:
+        """Every attribute, every row and the averages, exact values as ``Fraction``
+        (:func:`recurrence.records.record_dict`); ``exact=True`` gives ``"p/q"`` strings, ready for JSON.
+
+        :meth:`to_json` is the shorter report of ``recurrence ensemble --json`` (rows only as witnesses).
+
+        >>> from recurrence.model import Ring
+        >>> d = random_ensemble(Ring.uniform(20, 2, vmax=2, t_wait=1), 8, 3, seed=1).to_dict()
+        >>> d["ring"], d["samples"], d["speeds"], d["rows"][0]["period"]
+        ({'sites': 20, 'booth_sites': [0, 10], 'vmax': 2, 't_wait': 1}, 3, {Fraction(5, 4): 3}, 2)
+        """
+        return record_dict(self, "samples", "closed", "open", "density", "speeds", "mean_speed", "speed_variance",
+                           "speed_range", "theorem", "regime", "transient", "period", exact=exact)
 
     def _speed_values(self) -> list[Fraction]:
         return [s for r in self.closed_rows if (s := r.mean_speed) is not None]

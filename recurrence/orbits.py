@@ -17,12 +17,13 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Literal, TypeVar
+from typing import Any, Literal, TypeVar
 
 from recurrence._progress import Progress
 from recurrence._resources import memory_limit
 from recurrence.indexing import format_bytes
 from recurrence.model import ModelError, ModelTypeError, Ring, State, _check_int, _show, format_state, step
+from recurrence.records import record_dict
 
 __all__ = [
     "Orbit",
@@ -280,6 +281,24 @@ class Orbit:
             for b, d in zip(self.ring.booths, self.booth_departures, strict=True)
         }
 
+    def to_dict(self, *, exact: bool = False) -> dict[str, Any]:
+        """Every attribute and the averages, exact values as ``Fraction`` (:func:`recurrence.records.record_dict`).
+
+        ``exact=True`` gives the JSON-ready form, :meth:`to_json`.
+        """
+        return record_dict(self, *_ORBIT_PROPERTIES, exact=exact)
+
+    def to_json(self) -> dict[str, Any]:
+        """:meth:`to_dict` ready for JSON: ``"p/q"`` strings, states in text notation, string keys.
+
+        >>> from recurrence.model import parse_state
+        >>> ring = Ring(10, (7,), vmax=2, t_wait=0)
+        >>> d = analyze_orbit(ring, parse_state(ring, "1100101[1]00")).to_json()
+        >>> d["transient"], d["period"], d["mean_speed"], d["booth_throughput"]
+        (6, 2, '1', {'7': '1/2'})
+        """
+        return self.to_dict(exact=True)
+
     def states(self) -> list[State]:
         """The transient followed by one period: ``T^0 … T^(μ+λ-1)`` of the initial state."""
         out, s = [], self.initial
@@ -287,6 +306,9 @@ class Orbit:
             out.append(s)
             s = step(self.ring, s).state
         return out
+
+
+_ORBIT_PROPERTIES = ("cars", "density", "mean_speed", "flux", "booth_throughput")
 
 
 def analyze_orbit(

@@ -48,6 +48,7 @@ from recurrence.model import (
     _decimal,
     _show,
 )
+from recurrence.records import record_dict
 from recurrence.statespace import CHUNK, Exploration
 
 __all__ = ["Pattern", "PatternResult", "SiteTest", "check_pattern", "match_states", "parse_pattern"]
@@ -219,6 +220,10 @@ class PatternResult:
         orbit of ``start`` shows the pattern at step ``h``.
     height : int or None
         The witness's height (``None`` when recurrent).
+    ring : Ring
+        The ring searched.
+    cars : int
+        Its number of cars ``n``.
     """
 
     pattern: str
@@ -227,6 +232,25 @@ class PatternResult:
     witness: State | None
     start: State | None
     height: int | None
+    ring: Ring
+    cars: int
+
+    def to_dict(self, *, exact: bool = False) -> dict[str, Any]:
+        """Every attribute, the witness states in text notation (:func:`recurrence.records.record_dict`).
+
+        ``exact=True`` gives the JSON-ready form, :meth:`to_json`.
+        """
+        return record_dict(self, exact=exact)
+
+    def to_json(self) -> dict[str, Any]:
+        """:meth:`to_dict` ready for JSON (the same values: a pattern result holds no fraction).
+
+        >>> from recurrence.statespace import explore
+        >>> d = check_pattern(explore(Ring.uniform(6, 1, vmax=2, t_wait=1), 2), "[1]01").to_json()
+        >>> d["pattern"], d["absent_from"], d["witness"], d["ring"], d["cars"]
+        ('[1]01', 1, '[1]01000', {'sites': 6, 'booth_sites': [0], 'vmax': 2, 't_wait': 1}, 2)
+        """
+        return self.to_dict(exact=True)
 
 
 def check_pattern(exploration: Exploration, pattern: Pattern | str) -> PatternResult:
@@ -263,13 +287,13 @@ def check_pattern(exploration: Exploration, pattern: Pattern | str) -> PatternRe
             if int(h[j]) > best_h:
                 best, best_h = int(ids[hit][j]), int(h[j])
     if best < 0:
-        return PatternResult(pat.text, 0, 0, None, None, None)
+        return PatternResult(pat.text, 0, 0, None, None, None, exploration.ring, exploration.cars)
     if best_h == RECURRENT:
         w = exploration.state(best)
-        return PatternResult(pat.text, matching, None, w, w, None)
+        return PatternResult(pat.text, matching, None, w, w, None, exploration.ring, exploration.cars)
     chain_start = _preimage_chain(exploration, best, best_h)
     return PatternResult(pat.text, matching, best_h + 1, exploration.state(best),
-                         exploration.state(chain_start), best_h)
+                         exploration.state(chain_start), best_h, exploration.ring, exploration.cars)
 
 
 def _preimage_chain(exploration: Exploration, target: int, h: int) -> int:

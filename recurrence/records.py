@@ -6,18 +6,24 @@ A :class:`Witness` is a counterexample a user can replay by hand; an
 fingerprint of the code that computed it (:mod:`recurrence.fingerprint`).
 Every record has ``to_json()`` and ``from_json()``; a ring is always spelled
 ``{"sites", "booth_sites", "vmax", "t_wait"}`` (:func:`ring_to_json`).
+:func:`record_dict` is the one encoder of the analysis results
+(:class:`~recurrence.statespace.StateSpace`, :class:`~recurrence.orbits.Orbit`,
+:class:`~recurrence.patterns.PatternResult`, :class:`~recurrence.ensemble.EnsembleResult`):
+their ``to_dict()`` and ``to_json()`` call it.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import operator
 from collections.abc import Mapping
 from dataclasses import dataclass
+from fractions import Fraction
 from typing import Any, Literal, cast
 
 from recurrence.model import ModelError, Ring, State, format_state, parse_state
 
-__all__ = ["Outcome", "RecordError", "RingResult", "Witness", "ring_from_json", "ring_to_json"]
+__all__ = ["Outcome", "RecordError", "RingResult", "Witness", "record_dict", "ring_from_json", "ring_to_json"]
 
 Status = Literal["ok", "failed", "skipped"]
 STATUSES: tuple[Status, ...] = ("ok", "failed", "skipped")
@@ -54,6 +60,71 @@ def ring_from_json(data: object) -> Ring:
         return Ring(d["sites"], tuple(booths), d["vmax"], d["t_wait"])
     except KeyError:
         raise RecordError("a ring record needs 'sites', 'booth_sites', 'vmax' and 't_wait'") from None
+
+
+def record_dict(record: Any, *properties: str, exact: bool = False) -> dict[str, Any]:
+    """A result record as a dict keyed by its attribute names, with the ring's parameters always included.
+
+    The keys are the record's dataclass fields, then ``properties`` (derived
+    attributes such as ``mean_speed``).  A :class:`~recurrence.model.Ring` is
+    spelled as :func:`ring_to_json`; a :class:`~recurrence.model.State` in text
+    notation on the record's ring; nested records (attractors, rows) become
+    dicts the same way; tuples become lists.  With ``exact=False`` the values
+    stay Python (``Fraction``, int keys); with ``exact=True`` the dict is
+    JSON-ready: every ``Fraction`` is a ``"p/q"`` string, every key a string,
+    and a value with its own ``to_json()`` is encoded by it.  Each field has
+    one type whatever its value.
+
+    Parameters
+    ----------
+    record : dataclass instance
+        A record with a ``ring`` attribute (the ring of its states).
+    *properties : str
+        Further attribute names to include, in order.
+    exact : bool
+        Encode for JSON.
+
+    Returns
+    -------
+    dict
+
+    Examples
+    --------
+    >>> from recurrence.orbits import analyze_orbit
+    >>> ring = Ring(10, (7,), vmax=2, t_wait=0)
+    >>> orbit = analyze_orbit(ring, parse_state(ring, "1100101[1]00"))
+    >>> d = record_dict(orbit, "mean_speed", exact=True)
+    >>> d["ring"], d["initial"], d["mean_speed"]
+    ({'sites': 10, 'booth_sites': [7], 'vmax': 2, 't_wait': 0}, '1100101[1]00', '1')
+    >>> record_dict(orbit, "mean_speed")["mean_speed"]
+    Fraction(1, 1)
+    """
+    ring = record.ring
+    names = [f.name for f in dataclasses.fields(record)] + list(properties)
+    return {name: _encode(getattr(record, name), ring, exact) for name in names}
+
+
+def _encode(value: Any, ring: Ring, exact: bool) -> Any:
+    """One value of :func:`record_dict`."""
+    if value is None or isinstance(value, bool | str):
+        return value
+    if isinstance(value, Ring):
+        return ring_to_json(value)
+    if isinstance(value, State):
+        return format_state(ring, value)
+    if isinstance(value, Fraction):
+        return str(value) if exact else value
+    if isinstance(value, int) or hasattr(value, "__index__"):
+        return operator.index(value)
+    if exact and callable(getattr(value, "to_json", None)):
+        return value.to_json()
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {f.name: _encode(getattr(value, f.name), ring, exact) for f in dataclasses.fields(value)}
+    if isinstance(value, Mapping):
+        return {(str(k) if exact else k): _encode(v, ring, exact) for k, v in value.items()}
+    if isinstance(value, tuple | list):
+        return [_encode(v, ring, exact) for v in value]
+    raise RecordError(f"cannot encode a value of type {type(value).__name__}")
 
 
 def _mapping(data: object, what: str) -> Mapping[str, Any]:

@@ -36,6 +36,7 @@ from recurrence.indexing import (
     table_entries,
 )
 from recurrence.model import ModelError, Ring, State, _check_int, format_state
+from recurrence.records import record_dict
 from recurrence.theorem import ring_theorem_speed
 
 __all__ = [
@@ -109,6 +110,23 @@ class StateSpace:
     @property
     def density(self) -> Fraction:
         return Fraction(self.cars, self.ring.sites)
+
+    def to_dict(self, *, exact: bool = False) -> dict[str, Any]:
+        """Every attribute and ``density``, exact values as ``Fraction`` (:func:`recurrence.records.record_dict`).
+
+        ``exact=True`` gives the JSON-ready form, :meth:`to_json`.
+        """
+        return record_dict(self, "density", exact=exact)
+
+    def to_json(self) -> dict[str, Any]:
+        """:meth:`to_dict` ready for JSON: ``"p/q"`` strings, states in text notation, string keys.
+
+        >>> space = analyze_state_space(Ring.uniform(6, 1, vmax=2, t_wait=1), 2)
+        >>> d = space.to_json()
+        >>> d["ring"], d["size"], d["density"], d["attractors"][0]["state"]
+        ({'sites': 6, 'booth_sites': [0], 'vmax': 2, 't_wait': 1}, 20, '1/3', '[0]01001')
+        """
+        return self.to_dict(exact=True)
 
 
 @dataclass(frozen=True, eq=False)

@@ -281,7 +281,7 @@ def test_ensemble_result_statistics() -> None:
 
 def test_spread() -> None:
     assert Spread.of([5]) == Spread(5, Fraction(5), 5, Fraction(5))
-    assert Spread.of([4, 1, 2]).to_json() == {"min": 1, "median": "2", "max": 4, "mean": "7/3"}
+    assert Spread.of([4, 1, 2]).to_json() == {"min": "1", "median": "2", "max": "4", "mean": "7/3"}
     with pytest.raises(ModelError):
         Spread.of([])
 
@@ -388,7 +388,7 @@ def test_cli_json_contract(capsys: pytest.CaptureFixture[str]) -> None:
     for key in ("transient", "period"):
         spread = data[key]
         assert isinstance(spread, dict) and set(spread) == {"min", "median", "max", "mean"}
-        assert isinstance(spread["min"], int) and isinstance(spread["median"], str)
+        assert all(isinstance(v, str) for v in spread.values())  # one type: every value exact "p/q"
     again = _json(capsys, [*BASE, "--cars", "16", "--samples", "5", "--seed", "3", "--json"])
     assert again == data
 

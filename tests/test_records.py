@@ -66,3 +66,85 @@ def test_a_witness_made_by_hand_is_checked() -> None:
     with pytest.raises(ValueError, match="4 sites but the ring has 2"):
         Witness(Ring.uniform(2, 1, 2, 1), 1, State((0, -1, -1, -1)), "n")
     assert Witness(ring, np.int64(1), State((0, -1, -1, -1)), "n").to_json()["cars"] == 1
+
+
+# --- record_dict: the to_dict()/to_json() of the analysis results --------------------------------
+
+
+def _results(ring: Ring) -> dict[str, list[Any]]:
+    """Every kind of analysis result on every car count of ``ring``."""
+    from recurrence.ensemble import random_ensemble
+    from recurrence.orbits import analyze_orbit
+    from recurrence.patterns import check_pattern
+    from recurrence.statespace import analyze_state_space, explore
+
+    counts = range(1, ring.sites + 1)
+    spaces = [analyze_state_space(ring, n) for n in counts]
+    return {
+        "space": spaces,
+        "orbit": [analyze_orbit(ring, a.state) for s in spaces for a in s.attractors],
+        "pattern": [check_pattern(explore(ring, n), p) for n in counts for p in ("[1]01", "11", "[0]0")],
+        "ensemble": [random_ensemble(ring, n, 3, seed=n) for n in counts],
+    }
+
+
+RESULTS_RING = Ring.uniform(6, 2, vmax=2, t_wait=1)
+
+
+@pytest.mark.parametrize("kind", ["space", "orbit", "pattern", "ensemble"])
+def test_result_dicts_are_keyed_by_attribute_and_one_type_per_field(kind: str) -> None:
+    import dataclasses
+    from fractions import Fraction
+
+    from recurrence._exact import parse_fraction
+    from recurrence.model import parse_state
+
+    results = _results(RESULTS_RING)[kind]
+    types: dict[str, set[type]] = {}
+    for r in results:
+        d, j = r.to_dict(), r.to_dict(exact=True)
+        if kind != "ensemble":  # its to_json() is the shorter report of `recurrence ensemble --json`
+            assert r.to_json() == j
+        fields = [f.name for f in dataclasses.fields(r)]
+        assert list(d)[:len(fields)] == fields and list(j) == list(d)  # the attribute names, in order
+        assert d["ring"] == j["ring"] == ring_to_json(r.ring)
+        assert json.loads(json.dumps(j)) == j  # JSON-ready as it is
+        for key, value in d.items():
+            attr = getattr(r, key)
+            if isinstance(attr, Fraction):
+                assert value == attr and parse_fraction(j[key]) == attr
+            elif isinstance(attr, State):
+                assert parse_state(r.ring, j[key]) == attr == parse_state(r.ring, value)
+            if j[key] is not None:
+                types.setdefault(key, set()).add(type(j[key]))
+    assert all(len(t) == 1 for t in types.values()), types
+
+
+def test_nested_records_keep_their_exact_values() -> None:
+    from fractions import Fraction
+
+    from recurrence.statespace import analyze_state_space
+
+    space = analyze_state_space(RESULTS_RING, 3)
+    d, j = space.to_dict(), space.to_json()
+    for a, da, ja in zip(space.attractors, d["attractors"], j["attractors"], strict=True):
+        assert da == {"period": a.period, "mean_speed": a.mean_speed, "flux": a.flux,
+                      "basin_size": a.basin_size, "state": ja["state"]}
+        assert ja["flux"] == str(a.flux) and isinstance(a.flux, Fraction)
+    assert d["transient_histogram"] == space.transient_histogram
+    assert j["transient_histogram"] == {str(k): v for k, v in space.transient_histogram.items()}
+    assert d["density"] == Fraction(1, 2) and j["density"] == "1/2"
+
+
+def test_an_unknown_value_type_is_refused() -> None:
+    from dataclasses import dataclass
+
+    from recurrence.records import record_dict
+
+    @dataclass(frozen=True)
+    class Odd:
+        ring: Ring
+        value: object
+
+    with pytest.raises(RecordError, match="cannot encode a value of type float"):
+        record_dict(Odd(RESULTS_RING, 0.5))
