@@ -26,23 +26,20 @@ References
 
 from __future__ import annotations
 
-import math
 import sys
-from bisect import bisect_right
 from collections import Counter
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from fractions import Fraction
-from itertools import accumulate
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 
 from recurrence import _ensemble_engine as engine
 from recurrence._exact import exact
 from recurrence._resources import memory_limit
-from recurrence.indexing import draw_booth_cars, format_bytes, format_count, state_space_log2
+from recurrence.indexing import format_bytes, format_count
 from recurrence.model import (
     EMPTY,
     ModelError,
@@ -58,6 +55,7 @@ from recurrence.model import (
 )
 from recurrence.orbits import StepLimitError, period_lower_bound
 from recurrence.records import record_dict, ring_to_json
+from recurrence.sampler import Weighting, check, random_arrays
 from recurrence.theorem import regime, ring_theorem_speed
 
 __all__ = [
@@ -77,12 +75,6 @@ __all__ = [
     "random_states",
     "states_ensemble",
 ]
-
-Weighting = Literal["state", "placement"]
-"""How random initial states are drawn: ``"state"`` weighs every state of
-``S(N, n)`` equally (the ensemble of docs/model.md: a placement with ``m`` booth cars
-counts ``(t_wait + 1)^m`` times); ``"placement"`` draws the ``n`` sites
-uniformly and then each booth car's wait uniformly."""
 
 _COPIES_PER_CAR = 28  # a site and a wait per car: copies, temporaries, tortoises
 _BYTES_PER_SITE = 8 * 3  # the initial states kept as State tuples, and their decoding
@@ -651,7 +643,8 @@ def random_states(
     samples : int
         How many states, at least 1.
     seed : int
-        Seed of the numpy generator; the same seed gives the same states.
+        Seed of the one sampler, :mod:`recurrence.sampler`; the same seed gives the same states
+        (those of :func:`recurrence.sampler.random_states`, of the sampled checks and of the figures).
     weighting : {"state", "placement"}
         ``"state"``: uniform over ``S(N, n)`` (docs/model.md); ``"placement"``:
         uniform placement of the ``n`` cars, then uniform waits.
@@ -677,88 +670,17 @@ def random_states(
 
 
 def _check_ensemble(ring: Ring, cars: int, samples: int, weighting: str) -> None:
-    _check_ring(ring)
-    for name, value in (("cars", cars), ("samples", samples)):
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise ModelError(f"{name} must be an integer, got {value!r}")
-    if not 0 <= cars <= ring.sites:
-        raise ModelError(f"cars must be between 0 and the {ring.sites} sites, got {cars}")
-    if samples < 1:
-        raise ModelError(f"samples must be at least 1, got {samples}")
-    if weighting not in ("state", "placement"):
-        raise ModelError(f"unknown weighting {weighting!r} (use state or placement)")
+    check(ring, cars, samples, weighting)
 
 
 def _random_batch(
-    ring: Ring, cars: int, samples: int, seed: int, weighting: str, max_memory: int | None
+    ring: Ring, cars: int, samples: int, seed: int, weighting: Weighting, max_memory: int | None
 ) -> engine.Batch:
+    """The states of :func:`recurrence.sampler.random_arrays`, after checking the arguments and the memory."""
     _check_ensemble(ring, cars, samples, weighting)
     _check_int("seed", seed, minimum=0)
     _check_memory(ring, cars * samples, ring.sites * samples, max_memory)
-    rng = np.random.default_rng(seed)
-    is_booth = np.zeros(ring.sites, dtype=bool)
-    is_booth[list(ring.booths)] = True
-    booths, others = np.flatnonzero(is_booth), np.flatnonzero(~is_booth)
-    draw_m = _booth_car_sampler(ring, cars) if weighting == "state" else None
-    pos = np.empty((samples, cars), dtype=engine.cell_dtype(ring))
-    wait = np.zeros((samples, cars), dtype=engine.cell_dtype(ring))
-    for r in range(samples):
-        if draw_m is None:
-            sites = rng.choice(ring.sites, size=cars, replace=False)
-        else:
-            m = draw_m(rng)
-            sites = np.concatenate([rng.choice(booths, size=m, replace=False),
-                                    rng.choice(others, size=cars - m, replace=False)])
-        pos[r] = np.sort(sites)
-        on_booth = is_booth[pos[r]]
-        wait[r, on_booth] = rng.integers(0, ring.t_wait + 1, size=int(on_booth.sum()))
-    return engine.Batch(pos, wait)
-
-
-def _booth_car_weights(ring: Ring, cars: int) -> tuple[int, list[int]]:
-    """``(lo, w)``: ``w[k]`` is the number of states of ``S(N, n)`` with ``lo + k`` booth cars,
-    ``C(B, m) C(N - B, n - m) (t_wait + 1)^m``, by the exact ratio of consecutive terms."""
-    b, free, t1 = len(ring.booths), ring.sites - len(ring.booths), ring.t_wait + 1
-    lo, hi = max(0, cars - free), min(b, cars)  # m booth cars and cars - m others must fit
-    w = math.comb(b, lo) * math.comb(free, cars - lo) * t1**lo
-    weights = [w]
-    for m in range(lo, hi):  # w(m+1)/w(m), exactly: each w(m) is an integer
-        w = w * (b - m) * (cars - m) * t1 // ((m + 1) * (free - cars + m + 1))
-        weights.append(w)
-    return lo, weights
-
-
-_CUMULATIVE_BITS = 4096
-"""Below this bit length of ``|S(N, n)|`` the booth-car count is drawn from the cumulative weights."""
-
-
-def _booth_car_sampler(ring: Ring, cars: int) -> Callable[[np.random.Generator], int]:
-    """Exact sampler of the number ``m`` of booth cars of a uniform state of ``S(N, n)``:
-    integer weights and an exactly uniform integer draw (rejection on random bytes).
-
-    Small spaces draw from the cumulative weights; large ones (whose weights
-    would be integers of millions of bits) by :func:`~recurrence.indexing.draw_booth_cars`.
-    """
-    if state_space_log2(ring, cars) > _CUMULATIVE_BITS:
-        return lambda rng: draw_booth_cars(ring, cars, lambda q: _below(rng, q))
-    lo, weights = _booth_car_weights(ring, cars)
-    cumulative = list(accumulate(weights))
-    total = cumulative[-1]
-
-    def draw(rng: np.random.Generator) -> int:
-        return lo + bisect_right(cumulative, _below(rng, total))
-
-    return draw
-
-
-def _below(rng: np.random.Generator, q: int) -> int:
-    """A uniform integer in ``0 … q − 1``, exactly: rejection on random bytes."""
-    nbytes = (q.bit_length() + 7) // 8
-    excess = 8 * nbytes - q.bit_length()
-    while True:
-        r = int.from_bytes(rng.bytes(nbytes), "big") >> excess
-        if r < q:
-            return r
+    return engine.Batch(*random_arrays(ring, cars, samples, seed, weighting=weighting, dtype=engine.cell_dtype(ring)))
 
 
 def random_ensemble(

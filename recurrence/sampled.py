@@ -93,7 +93,7 @@ clusters and their temporaries, int64 where the :class:`~recurrence.sector.Secto
 CHUNK_BYTES = 256 * 2**20
 """The memory one chunk of cycle states may take for its claims' arrays (at least one whole cycle)."""
 
-SAMPLING_MODULES = ("recurrence.sampled", "recurrence.ensemble", "recurrence._ensemble_engine")
+SAMPLING_MODULES = ("recurrence.sampled", "recurrence.ensemble", "recurrence._ensemble_engine", "recurrence.sampler")
 """The modules whose source, besides each claim's fingerprint, keys a sampled result in the store."""
 
 STATE_SPACE_REASON = ("it needs the whole state space S(N, n), and a sampled run sees only the attractors "

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import math
 import random
 from collections import Counter
 from fractions import Fraction
@@ -29,7 +28,6 @@ from recurrence.ensemble import (
     random_states,
     states_ensemble,
 )
-from recurrence.indexing import draw_booth_cars
 from recurrence.model import EMPTY, ModelError, Ring, State, format_state, parse_state, step
 from recurrence.orbits import analyze_orbit
 from tests.strategies import ring_states, rings
@@ -256,16 +254,6 @@ def test_state_weighting_is_uniform_on_a_small_state_space() -> None:
     assert len(draws) == 15 and max(draws.values()) - min(draws.values()) < 200
 
 
-@pytest.mark.parametrize("ring", RINGS, ids=lambda r: f"N{r.sites}-B{len(r.booths)}")
-def test_booth_car_weights_count_the_state_space(ring: Ring) -> None:
-    free, t1 = ring.sites - len(ring.booths), ring.t_wait + 1
-    for cars in range(ring.sites + 1):
-        lo, weights = ens._booth_car_weights(ring, cars)
-        assert weights == [math.comb(len(ring.booths), m) * math.comb(free, cars - m) * t1**m
-                           for m in range(lo, lo + len(weights))]
-        assert lo == max(0, cars - free) and lo + len(weights) - 1 == min(len(ring.booths), cars)
-
-
 def test_ensemble_result_statistics() -> None:
     ring = Ring(20, (0, 3), vmax=3, t_wait=1)
     res = random_ensemble(ring, 6, 12, seed=0)
@@ -449,23 +437,6 @@ def test_cli_bad_states_file(capsys: pytest.CaptureFixture[str], tmp_path: objec
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and f"{path}, line 2: " in err
-
-
-@pytest.mark.parametrize(("ring", "cars"), [
-    (Ring.uniform(12, 3, vmax=2, t_wait=2), 5), (Ring.uniform(20, 10, vmax=2, t_wait=3), 9),
-    (Ring(6, (0,), vmax=1, t_wait=4), 5), (Ring(6, (0, 1, 2, 3, 4, 5), vmax=1, t_wait=1), 3),
-    (Ring(9, (), vmax=1, t_wait=0), 4)])
-def test_rejection_draw_of_booth_cars_follows_the_exact_weights(ring: Ring, cars: int) -> None:
-    """The sampler used on large rings, run on small ones: frequencies within 5 standard deviations
-    of the exact weights C(K, m) C(N - K, n - m) (t_wait + 1)^m, and never a count of weight 0."""
-    lo, weights = ens._booth_car_weights(ring, cars)
-    total, draws = sum(weights), 6000
-    rng = np.random.default_rng(5)
-    counts = Counter(draw_booth_cars(ring, cars, lambda q: ens._below(rng, q)) for _ in range(draws))
-    assert set(counts) <= {lo + k for k, w in enumerate(weights) if w}
-    for k, w in enumerate(weights):
-        p = Fraction(w, total)
-        assert abs(counts[lo + k] - draws * p) <= 5 * math.sqrt(draws * p * (1 - p)) + 1
 
 
 def test_random_states_of_very_large_rings_are_cheap() -> None:

@@ -1,0 +1,239 @@
+"""The one exact random sampler: seeded states of ``S(N, n)``, for ensembles, sampled checks and figures.
+
+Every random state of ``recurrence`` comes from here: the ensembles of
+:mod:`recurrence.ensemble` (``recurrence ensemble --seed``), the sampled claim
+checks of :mod:`recurrence.sampled`, and the sampled points of the figures
+(:mod:`recurrence.points`, Fig. 1).  The same ring, car count, number of samples,
+seed and weighting give the same states everywhere.
+
+The draw is exact.  With the ``"state"`` weighting every state of ``S(N, n)``
+is equally likely (docs/model.md, "Orbits, averages"): the number ``m`` of cars
+on booths is drawn with the integer weight ``C(B, m) C(N − B, n − m) (t_wait + 1)^m``
+by an exactly uniform integer (rejection on random bytes, never a float), then
+the booth and plain sites uniformly, then each booth car's wait uniformly.  With
+``"placement"`` the ``n`` sites are drawn uniformly, then the waits.
+
+The generator is numpy's ``default_rng(seed)``; states come out car-major (one
+row per sample: the sorted car sites and their waits), the layout of the batched
+engine, or as :class:`~recurrence.model.State`.
+"""
+
+from __future__ import annotations
+
+import math
+from bisect import bisect_right
+from collections.abc import Callable
+from itertools import accumulate
+from typing import Any, Literal
+
+import numpy as np
+import numpy.typing as npt
+
+from recurrence.indexing import draw_booth_cars, state_space_log2
+from recurrence.model import EMPTY, ModelError, Ring, State, _check_int, _check_ring
+
+__all__ = ["WEIGHTINGS", "Weighting", "generator", "random_arrays", "random_state", "random_states"]
+
+Weighting = Literal["state", "placement"]
+"""How random states are drawn: ``"state"`` weighs every state of ``S(N, n)`` equally (a placement with
+``m`` booth cars counts ``(t_wait + 1)^m`` times); ``"placement"`` draws the ``n`` sites uniformly and then
+each booth car's wait uniformly."""
+
+WEIGHTINGS: tuple[Weighting, ...] = ("state", "placement")
+
+IntArray = npt.NDArray[np.signedinteger[Any]]
+
+_CUMULATIVE_BITS = 4096
+"""Below this bit length of ``|S(N, n)|`` the booth-car count is drawn from the cumulative weights."""
+
+
+def generator(seed: int | np.random.Generator) -> np.random.Generator:
+    """The generator of a seed (a non-negative integer), or the generator itself.
+
+    Examples
+    --------
+    >>> int(generator(3).integers(10)) == int(generator(3).integers(10))
+    True
+    >>> generator(-1)
+    Traceback (most recent call last):
+    ...
+    recurrence.model.ModelError: seed must be at least 0, got -1
+    """
+    if isinstance(seed, np.random.Generator):
+        return seed
+    if not isinstance(seed, int) or isinstance(seed, bool):
+        raise ModelError(f"the seed must be an integer or a numpy Generator, got {type(seed).__name__} "
+                         f"(one sampler draws every random state: give its seed)")
+    _check_int("seed", seed, minimum=0)
+    return np.random.default_rng(seed)
+
+
+def random_arrays(
+    ring: Ring, cars: int, samples: int, seed: int | np.random.Generator = 0, *,
+    weighting: Weighting = "state", dtype: Any = np.int64,
+) -> tuple[IntArray, IntArray]:
+    """``samples`` random states as car-major arrays ``(pos, wait)``, each of shape ``(samples, cars)``.
+
+    Row ``r`` holds the sorted car sites of state ``r`` and the cars' waits
+    (``0`` off the booths).  The arguments are checked by the callers
+    (:func:`random_states` checks them all).
+
+    Examples
+    --------
+    >>> ring = Ring.uniform(12, 2, vmax=3, t_wait=2)
+    >>> pos, wait = random_arrays(ring, 5, 2, seed=7)
+    >>> pos.tolist(), wait.tolist()
+    ([[0, 6, 7, 9, 11], [1, 5, 6, 8, 10]], [[0, 0, 0, 0, 0], [0, 0, 1, 0, 0]])
+    """
+    rng = generator(seed)
+    is_booth = np.zeros(ring.sites, dtype=bool)
+    is_booth[list(ring.booths)] = True
+    booths, others = np.flatnonzero(is_booth), np.flatnonzero(~is_booth)
+    draw_m = _booth_car_sampler(ring, cars) if weighting == "state" else None
+    pos = np.empty((samples, cars), dtype=dtype)
+    wait = np.zeros((samples, cars), dtype=dtype)
+    for r in range(samples):
+        if draw_m is None:
+            sites = rng.choice(ring.sites, size=cars, replace=False)
+        else:
+            m = draw_m(rng)
+            sites = np.concatenate([rng.choice(booths, size=m, replace=False),
+                                    rng.choice(others, size=cars - m, replace=False)])
+        pos[r] = np.sort(sites)
+        on_booth = is_booth[pos[r]]
+        wait[r, on_booth] = rng.integers(0, ring.t_wait + 1, size=int(on_booth.sum()))
+    return pos, wait
+
+
+def random_states(
+    ring: Ring, cars: int, samples: int, seed: int | np.random.Generator = 0, *, weighting: Weighting = "state",
+) -> tuple[State, ...]:
+    """``samples`` random states of ``S(N, n)``, reproducible from ``seed``.
+
+    Parameters
+    ----------
+    ring : Ring
+    cars : int
+        ``0 <= n <= N``.
+    samples : int
+        How many states, at least 1.
+    seed : int or numpy.random.Generator
+        The seed of numpy's ``default_rng``, or a generator to continue.
+    weighting : {"state", "placement"}
+        ``"state"``: uniform over ``S(N, n)``; ``"placement"``: uniform sites, then uniform waits.
+
+    Returns
+    -------
+    tuple of State
+
+    Raises
+    ------
+    ModelError
+        If an argument is out of range.
+
+    Examples
+    --------
+    >>> from recurrence.model import format_state
+    >>> ring = Ring.uniform(12, 2, vmax=3, t_wait=2)
+    >>> [format_state(ring, s) for s in random_states(ring, 5, 2, seed=7)]
+    ['[1]00000[1]10101', '[0]10001[1:1]01010']
+    """
+    check(ring, cars, samples, weighting)
+    pos, wait = random_arrays(ring, cars, samples, seed, weighting=weighting)
+    return tuple(_state(ring.sites, p, w) for p, w in zip(pos.tolist(), wait.tolist(), strict=True))
+
+
+def random_state(ring: Ring, cars: int, seed: int | np.random.Generator = 0) -> State:
+    """One state drawn uniformly from ``S(N, n)``: the first of :func:`random_states` of ``seed``.
+
+    Parameters
+    ----------
+    ring : Ring
+    cars : int
+        ``0 <= n <= N``.
+    seed : int or numpy.random.Generator
+        A seed, or a generator whose stream successive calls continue.
+
+    Returns
+    -------
+    State
+
+    Examples
+    --------
+    >>> ring = Ring.uniform(12, 2, vmax=3, t_wait=2)
+    >>> random_state(ring, 5, 7) == random_states(ring, 5, 2, seed=7)[0]
+    True
+    >>> rng = generator(7)
+    >>> [random_state(ring, 5, rng), random_state(ring, 5, rng)] == list(random_states(ring, 5, 2, seed=7))
+    True
+    """
+    return random_states(ring, cars, 1, seed)[0]
+
+
+def check(ring: Ring, cars: int, samples: int, weighting: str) -> None:
+    """Refuse, in one line each, a ring, car count, number of samples or weighting out of range.
+
+    >>> check(Ring.uniform(10, 1, vmax=2, t_wait=0), 11, 1, "state")
+    Traceback (most recent call last):
+    ...
+    recurrence.model.ModelError: cars must be between 0 and the 10 sites, got 11
+    """
+    _check_ring(ring)
+    for name, value in (("cars", cars), ("samples", samples)):
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ModelError(f"{name} must be an integer, got {value!r}")
+    if not 0 <= cars <= ring.sites:
+        raise ModelError(f"cars must be between 0 and the {ring.sites} sites, got {cars}")
+    if samples < 1:
+        raise ModelError(f"samples must be at least 1, got {samples}")
+    if weighting not in WEIGHTINGS:
+        raise ModelError(f"unknown weighting {weighting!r} (use state or placement)")
+
+
+def _state(sites: int, pos: list[int], wait: list[int]) -> State:
+    cells = [EMPTY] * sites
+    for x, w in zip(pos, wait, strict=True):
+        cells[x] = w
+    return State(tuple(cells))
+
+
+def _booth_car_weights(ring: Ring, cars: int) -> tuple[int, list[int]]:
+    """``(lo, w)``: ``w[k]`` is the number of states of ``S(N, n)`` with ``lo + k`` booth cars,
+    ``C(B, m) C(N - B, n - m) (t_wait + 1)^m``, by the exact ratio of consecutive terms."""
+    b, free, t1 = len(ring.booths), ring.sites - len(ring.booths), ring.t_wait + 1
+    lo, hi = max(0, cars - free), min(b, cars)  # m booth cars and cars - m others must fit
+    w = math.comb(b, lo) * math.comb(free, cars - lo) * t1**lo
+    weights = [w]
+    for m in range(lo, hi):  # w(m+1)/w(m), exactly: each w(m) is an integer
+        w = w * (b - m) * (cars - m) * t1 // ((m + 1) * (free - cars + m + 1))
+        weights.append(w)
+    return lo, weights
+
+
+def _booth_car_sampler(ring: Ring, cars: int) -> Callable[[np.random.Generator], int]:
+    """Exact sampler of the number ``m`` of booth cars of a uniform state of ``S(N, n)``:
+    integer weights and an exactly uniform integer draw (rejection on random bytes).
+
+    Small spaces draw from the cumulative weights; large ones (whose weights
+    would be integers of millions of bits) by :func:`~recurrence.indexing.draw_booth_cars`.
+    """
+    if state_space_log2(ring, cars) > _CUMULATIVE_BITS:
+        return lambda rng: draw_booth_cars(ring, cars, lambda q: _below(rng, q))
+    lo, weights = _booth_car_weights(ring, cars)
+    cumulative = list(accumulate(weights))
+    total = cumulative[-1]
+
+    def draw(rng: np.random.Generator) -> int:
+        return lo + bisect_right(cumulative, _below(rng, total))
+
+    return draw
+
+
+def _below(rng: np.random.Generator, q: int) -> int:
+    """A uniform integer in ``0 … q − 1``, exactly: rejection on random bytes."""
+    nbytes = (q.bit_length() + 7) // 8
+    excess = 8 * nbytes - q.bit_length()
+    while True:
+        r = int.from_bytes(rng.bytes(nbytes), "big") >> excess
+        if r < q:
+            return r
