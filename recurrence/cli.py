@@ -626,6 +626,14 @@ def _add_plot(sub: Any) -> None:
                        help="output file: .png, .svg or .pdf")
         q.add_argument("--dpi", type=_integer("dpi", None, 10_000), default=150,
                        help=f"resolution of a PNG (default 150; at most {MAX_PIXELS:,} pixels in all)")
+        size = q.add_mutually_exclusive_group()
+        size.add_argument("--width", type=_figure_width, metavar="SIZE",
+                          help="print width, e.g. 3.4in, 7in, 17.8cm, 85mm: the figure is drawn at that size "
+                               "with fonts of at least 7 pt (default: an on-screen size)")
+        size.add_argument("--preset", type=_figure_width, metavar="NAME", dest="width",
+                          help="a journal column width: one-column (3.4 in) or two-column (7 in)")
+        q.add_argument("--no-title", action="store_true",
+                       help="leave out the figure's title (for a caption underneath instead)")
         return q
 
     def add_points(q: argparse.ArgumentParser, sites: str, sample_sites: str) -> None:
@@ -674,6 +682,12 @@ def _add_plot(sub: Any) -> None:
 
 
 def _run_plot(args: argparse.Namespace) -> int:
+    fig = _plot_figure(args)
+    return _save_figure(fig, args)
+
+
+def _plot_figure(args: argparse.Namespace) -> Any:
+    """The figure asked for, after checking the output format, the options and matplotlib."""
     suffix = args.output.rsplit(".", 1)[-1].lower() if "." in args.output else ""
     if suffix not in _PLOT_FORMATS:
         raise UsageError(f"cannot tell the format of {args.output!r}: end it in .png, .svg or .pdf")
@@ -688,47 +702,52 @@ def _run_plot(args: argparse.Namespace) -> int:
         raise UsageError("plotting needs matplotlib: pip install recurrence[plot]") from None
     if getattr(args, "samples", 1) < 1:
         raise UsageError(f"--samples must be at least 1, got {args.samples}")
+    look: dict[str, Any] = {"width": args.width, **({"title": None} if args.no_title else {})}
     if args.figure == "fig1":
-        fig = plots.figure1(sites=args.sites, sample_sites=args.sample_sites,
-                            samples=args.samples, seed=args.seed)
-    elif args.figure == "diagram":
+        return plots.figure1(sites=args.sites, sample_sites=args.sample_sites, samples=args.samples,
+                             seed=args.seed, **look)
+    if args.figure == "diagram":
         d = _density(args.booth_density, "booth density")
-        exhaustive = [plots.uniform_ring(n, d, args.vmax, args.t_wait)
-                      for n in (args.sites if args.sites is not None else (d.denominator, 2 * d.denominator))]
-        sampled = [plots.uniform_ring(n, d, args.vmax, args.t_wait) for n in args.sample_sites]
-        for ring in exhaustive:  # the whole run is checked before any ring is computed
-            plots.plan_ring_points(ring, samples=args.samples, max_memory=args.max_memory)
-        steps = [plots.sampled_steps(ring, range(1, ring.sites + 1), args.samples, args.max_memory)
-                 for ring in sampled]
-        points: list[plots.RingPoint] = []
-        for ring in exhaustive:
-            points += plots.ring_points(ring, samples=args.samples, seed=args.seed, max_memory=args.max_memory)
-        for ring, limit in zip(sampled, steps, strict=True):
-            points += plots.sampled_points(ring, range(1, ring.sites + 1), args.samples, args.seed,
-                                           max_steps=limit, max_memory=args.max_memory)
-        fig = plots.fundamental_diagram(args.vmax, args.t_wait, d, points, quantity=args.quantity)
-    elif args.figure == "spacetime":
-        ring = ring_from_args(args)
-        fig = plots.spacetime(analyze_orbit(ring, parse_state(ring, args.state)),
-                              periods=args.periods)
-    elif args.figure == "cascade":
-        ring = ring_from_args(args)
+        points = plots.diagram_points(args.vmax, args.t_wait, d, sites=args.sites, sample_sites=args.sample_sites,
+                                      samples=args.samples, seed=args.seed, max_memory=args.max_memory)
+        return plots.fundamental_diagram(args.vmax, args.t_wait, d, points, quantity=args.quantity, **look)
+    ring = ring_from_args(args)
+    if args.figure == "spacetime":
+        return plots.spacetime(analyze_orbit(ring, parse_state(ring, args.state)), periods=args.periods, **look)
+    if args.figure == "cascade":
         from recurrence.statespace import check_sectors
 
         cars = list(args.cars if args.cars is not None else range(1, ring.sites))
         check_sectors(ring, cars, args.max_memory)  # the whole run, before any sector is built
-        fig = plots.image_cascade([analyze_state_space(ring, n, max_memory=args.max_memory) for n in cars])
-    else:
-        ring = ring_from_args(args)
-        part: str | int = args.part
-        fig = plots.basins(ring, args.cars, part=part, labels=args.labels)
+        return plots.image_cascade([analyze_state_space(ring, n, max_memory=args.max_memory) for n in cars],
+                                   **look)
+    part: str | int = args.part
+    return plots.basins(ring, args.cars, part=part, labels=args.labels, **look)
+
+
+def _save_figure(fig: Any, args: argparse.Namespace) -> int:
     _check_pixels(fig, args.dpi)
+    suffix = args.output.rsplit(".", 1)[-1].lower()
     try:
         fig.savefig(args.output, format=suffix, dpi=args.dpi)
     except OSError as exc:
         raise UsageError(f"cannot write {args.output}: {exc.strerror or exc}") from None
     print(f"wrote {args.output}")
     return 0
+
+
+def _figure_width(text: str) -> float:
+    """A print width in inches (``7in``, ``17.8cm``, ``85mm``, ``504pt``) or a column preset.
+
+    >>> _figure_width("one-column"), _figure_width("17.78cm")
+    (3.4, 7.0)
+    """
+    from recurrence.plots.style import figure_width
+
+    try:
+        return figure_width(text)
+    except ModelError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def _part(text: str) -> str | int:

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import random
 import subprocess
 import sys
-from collections import Counter
 from fractions import Fraction
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 import numpy as np
@@ -27,7 +26,7 @@ from recurrence.cli import main
 from recurrence.model import ModelError, Ring, State, parse_state, step
 from recurrence.orbits import analyze_orbit
 from recurrence.plots import RingPoint
-from recurrence.statespace import analyze_state_space, state_space_size
+from recurrence.statespace import analyze_state_space
 from recurrence.theorem import mean_speed
 
 F = Fraction
@@ -55,68 +54,6 @@ def _offsets(ax: Axes, gid: str) -> list[tuple[float, float]]:
 
 def _texts(ax: Axes) -> list[str]:
     return [t.get_text() for t in ax.texts]
-
-
-# --- ring points ---------------------------------------------------------------------------------
-
-
-def test_ring_point_compares_exactly_with_theorem() -> None:
-    ring = Ring.uniform(10, 1, vmax=3, t_wait=0)
-    exact = mean_speed(F(4, 10), 3, 0, D)
-    assert RingPoint(ring, 4, exact, "attractor").agrees is True
-    off_by_tiny = exact + F(1, 10**12)
-    assert RingPoint(ring, 4, off_by_tiny, "attractor").agrees is False
-    assert RingPoint(Ring(15, (0, 4), 3, 0), 4, F(1), "orbit").theorem is None  # d = 2/15
-    nonuniform = RingPoint(Ring(20, (0, 3), 3, 0), 4, F(1), "orbit")
-    assert nonuniform.theorem == mean_speed(F(1, 5), 3, 0, D)  # the uniform formula at d = 1/10
-
-
-def test_state_space_points_cover_every_attractor_and_the_ensemble() -> None:
-    ring = Ring.uniform(12, 2, vmax=3, t_wait=2)
-    space = analyze_state_space(ring, 6)
-    points = plots.state_space_points(space)
-    attractors = [p for p in points if p.kind == "attractor"]
-    assert {p.mean_speed for p in attractors} == {a.mean_speed for a in space.attractors}
-    assert sum(p.weight for p in attractors) == space.size
-    (ensemble,) = [p for p in points if p.kind == "ensemble"]
-    assert ensemble.mean_speed == space.ensemble_mean_speed == F(2, 3)
-
-
-def test_random_state_is_uniform_over_the_state_space() -> None:
-    ring = Ring(4, (0,), vmax=1, t_wait=2)
-    size = state_space_size(ring, 2)  # 3 placements with the booth car x 3 waits + 3 without
-    assert size == 12
-    rng = random.Random(5)
-    counts = Counter(plots.random_state(ring, 2, rng) for _ in range(3000))
-    assert len(counts) == size
-    assert all(170 <= c <= 330 for c in counts.values()), counts  # 250 expected each
-
-
-def test_random_state_rejects_too_many_cars() -> None:
-    with pytest.raises(ModelError, match="cannot place 5 cars"):
-        plots.random_state(Ring(4, (0,), 1, 0), 5, random.Random(0))
-
-
-def test_orbit_points_weigh_repeated_attractors() -> None:
-    ring = Ring.uniform(12, 2, vmax=3, t_wait=2)
-    orbit = analyze_orbit(ring, parse_state(ring, "[0]01110[1:1]00101"))
-    (point,) = plots.orbit_points([orbit, orbit, orbit])
-    assert (point.cars, point.mean_speed, point.kind, point.weight) == (6, F(2, 3), "orbit", 3)
-
-
-def test_ring_points_exhaustive_or_sampled_by_size() -> None:
-    ring = Ring.uniform(10, 1, vmax=4, t_wait=2)
-    exhaustive = plots.ring_points(ring, [3])
-    assert {p.kind for p in exhaustive} == {"attractor", "ensemble"}
-    sampled = plots.ring_points(ring, [3], max_states=10, samples=2)
-    assert {p.kind for p in sampled} == {"orbit"}
-    assert all(p.agrees for p in exhaustive + sampled)
-
-
-def test_uniform_ring_needs_a_multiple_of_the_spacing() -> None:
-    assert plots.uniform_ring(30, D, 3, 2).booths == (0, 10, 20)
-    with pytest.raises(ModelError, match="multiple of 10"):
-        plots.uniform_ring(25, D, 3, 2)
 
 
 # --- fundamental diagram -------------------------------------------------------------------------
@@ -213,15 +150,15 @@ def test_figure1_has_the_three_cases_with_ring_points() -> None:
         assert len(_offsets(ax, "points:ensemble:10")) == 10
     (legend,) = fig.legends
     labels = [t.get_text() for t in legend.get_texts()]
-    assert labels[0] == "Theorem 1" and "N = 10: every attractor" in labels
+    assert labels == ["Theorem 1", "every attractor (exhaustive)", "ensemble mean over $S(N, n)$",
+                      "attractor = ensemble mean", "attractor of a random state", "N = 10", "N = 20"]
     (inset,) = fig.axes[2].child_axes  # panel (c) magnifies its three transitions
     assert _gid(inset) == "zoom"
     assert list(inset.get_xticks()) == [0.125, 0.15, 0.2]
     assert {"theorem-curve", "points:attractor:10", "zoom-critical:rho_c2"} <= _gids(inset)
     assert not fig.axes[0].child_axes and not fig.axes[1].child_axes
-    for ax in fig.axes:
-        (note,) = [t for t in ax.texts if _gid(t) == "agreement-note"]
-        assert note.get_text() == "all 40 exact ring points equal Theorem 1"  # 10 + 10 + 20
+    assert legend.get_title().get_text() == ("exact ring points equal to Theorem 1: (a) 40 of 40, (b) 40 of 40, "
+                                             "(c) 40 of 40")  # 10 attractors + 10 means + 20 sampled each
 
 
 # --- space-time, cascade, basins -----------------------------------------------------------------
@@ -417,29 +354,6 @@ def test_states_of_the_drawn_graph_parse_back() -> None:
         assert isinstance(parse_state(ring, label), State)
 
 
-def test_sampled_points_equal_single_state_orbits() -> None:
-    """The batched ensemble path gives the speeds that analyze_orbit gives state by state."""
-    ring = Ring.uniform(20, 2, vmax=4, t_wait=2)
-    points = plots.sampled_points(ring, [1, 3, 7], samples=3, seed=11)
-    rng = random.Random(11)
-    expected: Counter[tuple[int, Fraction]] = Counter()
-    for n in (1, 3, 7):
-        for _ in range(3):
-            orbit = analyze_orbit(ring, plots.random_state(ring, n, rng))
-            assert orbit.mean_speed is not None
-            expected[(n, orbit.mean_speed)] += 1
-    assert Counter({(p.cars, p.mean_speed): p.weight for p in points}) == expected
-
-
-def test_ensemble_points_skip_nothing_closed() -> None:
-    from recurrence.ensemble import states_ensemble
-
-    ring = Ring.uniform(12, 2, vmax=3, t_wait=2)
-    states = [parse_state(ring, "[0]01110[1:1]00101"), parse_state(ring, "[1]11111[0]00000")]
-    (point,) = plots.ensemble_points([states_ensemble(ring, states)])
-    assert (point.mean_speed, point.weight, point.kind) == (F(2, 3), 2, "orbit")
-
-
 def test_non_uniform_ring_points_are_named_and_flagged_at_low_density() -> None:
     """Booths at 0 and 5 of 20 sites: the same d_booth, but free flow is slower than the formula."""
     ring = Ring(20, (0, 5), vmax=3, t_wait=2)
@@ -451,22 +365,9 @@ def test_non_uniform_ring_points_are_named_and_flagged_at_low_density() -> None:
     assert {"points:attractor:20:0,5", "points:attractor:20"} <= _gids(ax)
     (legend,) = fig.legends
     labels = [t.get_text() for t in legend.get_texts()]
-    assert "N = 20, booths at [0, 5]: every attractor" in labels
+    assert labels[-2:] == ["N = 20", "N = 20, booths at [0, 5]"] and "differs from Theorem 1 (exactly)" in labels
     assert legend.get_title().get_text().startswith("2 of 8 exact ring points differ")
-    assert labels.index("N = 20: every attractor") < labels.index(
-        "N = 20, booths at [0, 5]: every attractor")
     assert _offsets(ax, "disagreeing") == [(0.05, float(F(20, 11)))] * 2  # attractor and ensemble
-
-
-@pytest.mark.parametrize(
-    ("args", "message"),
-    [((4, F(1), "curve"), "unknown point kind 'curve'"),
-     ((0, F(1), "orbit"), "a point needs 1 to 10 cars, got 0"),
-     ((4, 1.25, "orbit"), "mean_speed must be an exact Fraction, got 1.25")],
-)
-def test_ring_point_rejects_what_cannot_be_drawn_exactly(args: tuple[object, ...], message: str) -> None:
-    with pytest.raises(ModelError, match=message):
-        RingPoint(Ring.uniform(10, 1, vmax=3, t_wait=0), *args)  # type: ignore[arg-type]
 
 
 def test_readme_figure_is_committed() -> None:
@@ -494,19 +395,157 @@ def test_cascade_and_diagram_refuse_the_whole_run_up_front(tmp_path: Path,
     assert not (tmp_path / "x.png").exists()
 
 
-def test_plan_ring_points_splits_by_the_exact_size() -> None:
-    from recurrence.indexing import state_space_size
-
-    ring = Ring.uniform(20, 2, vmax=3, t_wait=1)
-    exhaustive, sampled = plots.plan_ring_points(ring, max_states=50_000)
-    assert exhaustive == [n for n in range(1, 21) if state_space_size(ring, n) <= 50_000]
-    assert sampled == [n for n in range(1, 21) if n not in exhaustive] and sampled
-    with pytest.raises(ModelError, match="largest sector"):
-        plots.plan_ring_points(ring, max_states=10**6, max_memory=2**20)
 
 
-def test_random_state_of_a_very_large_ring() -> None:
-    """Float weights would overflow here; the exact draw does not."""
-    ring = Ring.uniform(10_000, 100, vmax=3, t_wait=1)
-    s = plots.random_state(ring, 5000, random.Random(0))
-    assert s.n_cars == 5000 and len(s.cells) == 10_000
+# --- figures ready for a paper: sizes, fonts, legends, colours -------------------------------------
+
+RING_12 = Ring.uniform(12, 2, vmax=3, t_wait=2)
+
+
+def _builders() -> dict[str, Any]:
+    from recurrence.points import ring_points
+
+    points = ring_points(Ring.uniform(10, 1, vmax=4, t_wait=2)) + ring_points(Ring(20, (0, 5), 4, 2), [1, 2])
+    orbit = analyze_orbit(RING_12, parse_state(RING_12, "[0]01110[1:1]00101"))
+    spaces = [analyze_state_space(Ring.uniform(6, 1, vmax=2, t_wait=1), n) for n in (2, 3)]
+    return {
+        "fig1": lambda **kw: plots.figure1(sites=(10,), sample_sites=(20,), samples=1, resolution=100, **kw),
+        "diagram-speed": lambda **kw: plots.fundamental_diagram(4, 2, D, points, quantity="speed",
+                                                                resolution=100, **kw),
+        "diagram-both": lambda **kw: plots.fundamental_diagram(4, 2, D, points, resolution=100, **kw),
+        "spacetime": lambda **kw: plots.spacetime(orbit, periods=2, **kw),
+        "cascade": lambda **kw: plots.image_cascade(spaces, **kw),
+        "basins": lambda **kw: plots.basins(Ring.uniform(5, 1, vmax=2, t_wait=1), 2, **kw),
+    }
+
+
+def _drawn_texts(fig: Figure) -> list[Any]:
+    """Every text matplotlib actually draws (tick labels outside the view limits are not)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.text import Text
+
+    drawn: list[Text] = []
+    original = Text.draw
+
+    def record(self: Text, renderer: Any) -> None:
+        if self.get_visible() and self.get_text().strip():
+            drawn.append(self)
+        original(self, renderer)
+
+    Text.draw = record  # type: ignore[method-assign]
+    try:
+        FigureCanvasAgg(fig).draw()
+    finally:
+        Text.draw = original  # type: ignore[method-assign]
+    return drawn
+
+
+def _outside(fig: Figure, artist: Any) -> bool:
+    box, page = artist.get_window_extent(), fig.bbox
+    return bool(box.x0 < page.x0 - 1 or box.y0 < page.y0 - 1 or box.x1 > page.x1 + 1 or box.y1 > page.y1 + 1)
+
+
+@pytest.mark.parametrize("width", [None, 3.4, 7.0])
+@pytest.mark.parametrize("name", ["fig1", "diagram-speed", "diagram-both", "spacetime", "cascade", "basins"])
+def test_no_text_or_legend_is_cut_off(name: str, width: float | None) -> None:
+    """The legend of `plot diagram --quantity speed` used to run past the figure ("ttractor")."""
+    fig = _builders()[name](width=width)
+    texts = _drawn_texts(fig)
+    assert texts and not [t.get_text() for t in texts if _outside(fig, t)]
+    assert not [lg for lg in fig.legends + [a.get_legend() for a in fig.axes if a.get_legend()] if _outside(fig, lg)]
+    if width is not None:
+        assert fig.get_size_inches()[0] == pytest.approx(width)
+        assert min(t.get_fontsize() for t in texts) >= 7  # at print size: the figure is drawn at its width
+
+
+@pytest.mark.parametrize("name", ["fig1", "diagram-speed", "spacetime", "cascade", "basins"])
+def test_no_title_leaves_the_title_out(name: str) -> None:
+    with_title, without = _builders()[name](), _builders()[name](title=None)
+    headings = [t.get_text() for t in _drawn_texts(with_title)]
+    remaining = {t.get_text() for t in _drawn_texts(without)}
+    title = with_title.get_suptitle() or with_title.axes[0].get_title()
+    assert title in headings and title not in remaining
+    assert not without.get_suptitle()
+    if name == "fig1":  # the panel letters stay
+        assert [ax.get_title(loc="left")[:3] for ax in without.axes] == ["(a)", "(b)", "(c)"]
+
+
+def test_fig1_printed_two_columns_wide_is_a_row_of_three_panels_and_one_column_a_stack() -> None:
+    wide, narrow = (_builders()["fig1"](width=w) for w in (7.0, 3.4))
+    _drawn_texts(wide), _drawn_texts(narrow)
+    assert len({round(ax.get_position().y0, 3) for ax in wide.axes[:3]}) == 1
+    assert len({round(ax.get_position().x0, 3) for ax in narrow.axes[:3]}) == 1
+
+
+def test_legend_entries_look_like_what_is_drawn() -> None:
+    """A dot inside a diamond in the legend wherever an attractor equals the ensemble mean."""
+    from matplotlib.lines import Line2D
+
+    fig = _builders()["diagram-speed"]()
+    (legend,) = fig.legends
+    handles = dict(zip([t.get_text() for t in legend.get_texts()], legend.legend_handles, strict=True))
+    ax = fig.axes[0]
+    dot, diamond = _collection(ax, "points:attractor:10"), _collection(ax, "points:ensemble:10")
+    assert isinstance(handles["every attractor (exhaustive)"], Line2D)
+    assert handles["every attractor (exhaustive)"].get_marker() == "o"
+    assert handles["ensemble mean over $S(N, n)$"].get_marker() == "D"  # type: ignore[union-attr]
+    assert "attractor = ensemble mean" in handles
+    both = set(_offsets(ax, "points:attractor:10")) & set(_offsets(ax, "points:ensemble:10"))
+    assert both  # there are such points: the entry names what is drawn
+    assert dot.get_sizes()[0] * 3 == pytest.approx(diamond.get_sizes()[0])
+
+
+def test_one_colour_per_ring_size_across_figures() -> None:
+    from matplotlib.colors import to_hex
+
+    from recurrence.plots.style import ring_colour
+    from recurrence.points import ring_points
+
+    ten = Ring.uniform(10, 1, vmax=4, t_wait=2)
+    alone = plots.fundamental_diagram(4, 2, D, ring_points(ten, [2]), quantity="speed", resolution=50)
+    among = plots.fundamental_diagram(4, 2, D, ring_points(Ring.uniform(30, 3, 4, 2), [6])
+                                      + ring_points(ten, [2]), quantity="speed", resolution=50)
+    fig1 = _builders()["fig1"]()
+    colours = {to_hex(_collection(f.axes[0], "points:attractor:10").get_facecolors()[0]) for f in (alone, among, fig1)}
+    assert colours == {ring_colour(ten).lower()}
+
+
+def test_speed_colours_do_not_change_with_vmax() -> None:
+    from matplotlib.colors import to_hex
+
+    from recurrence.plots.style import speed_colour
+
+    fast = Ring.uniform(12, 2, vmax=5, t_wait=2)
+    cmaps = [_collection(plots.spacetime(analyze_orbit(r, parse_state(r, "[0]01110[1:1]00101"))).axes[0],
+                         "cars").get_cmap() for r in (RING_12, fast)]
+    small, large = ([to_hex(c) for c in cm(np.arange(cm.N))] for cm in cmaps)
+    assert large[:4] == small == [speed_colour(v) for v in range(4)]
+
+
+def test_cli_width_preset_and_no_title(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    drawn: list[Figure] = []
+    original = Figure.savefig
+
+    def spy(self: Figure, *args: object, **kwargs: object) -> None:
+        drawn.append(self)
+        original(self, *args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(Figure, "savefig", spy)
+    base = ["plot", "spacetime", *RING, "--state", "[0]01110[1:1]00101"]
+    for extra, width in ((["--width", "17.78cm"], 7.0), (["--preset", "one-column"], 3.4), ([], None)):
+        assert main([*base, *extra, "--no-title", "-o", str(tmp_path / "s.png")]) == 0
+        fig = drawn[-1]
+        assert width is None or fig.get_size_inches()[0] == pytest.approx(width)
+        assert not fig.axes[0].get_title()
+
+
+@pytest.mark.parametrize(("argv", "message"), [
+    (["--width", "7"], "a width needs a unit"),
+    (["--width", "1in"], "between 2 and 30 inches"),
+    (["--preset", "a4"], "a width needs a unit"),
+    (["--width", "7in", "--preset", "one-column"], "not allowed with argument"),
+])
+def test_cli_bad_width_is_one_line(argv: list[str], message: str, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["plot", "spacetime", *RING, "--state", "[0]01110[1:1]00101", *argv, "-o", "s.png"]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1

@@ -1,0 +1,191 @@
+"""State graphs of tiny rings drawn basin by basin: each attractor's cycle, its transient trees, the Garden of Eden.
+
+References
+----------
+The recurrent states of the paper's Lemmas 2 and 3; Garden-of-Eden states are ``S \\ T(S)``; docs/model.md.
+"""
+
+from __future__ import annotations
+
+import math
+
+from matplotlib.axes import Axes
+from matplotlib.collections import LineCollection
+from matplotlib.figure import Figure
+
+from recurrence.indexing import format_log2, state_space_log2
+from recurrence.model import ModelError, Ring
+from recurrence.plots._common import AUTO, figure_of, fitted, speed_tex, text_width, title_of
+from recurrence.plots.layout import legend_columns, radial_layout, shelf_pack
+from recurrence.plots.style import style_for
+
+__all__ = ["basins"]
+
+_RECURRENT_COLOUR = "#e6550d"
+_TRANSIENT_COLOUR = "#6baed6"
+
+
+def basins(
+    ring: Ring,
+    cars: int,
+    *,
+    part: str | int = "all",
+    ax: Axes | None = None,
+    labels: bool | None = None,
+    max_states: int = 3000,
+    width: float | None = None,
+    title: str | None = AUTO,
+) -> Figure:
+    """The state graph of a tiny ring drawn basin by basin: each attractor's cycle and its trees.
+
+    Every state is a node with an arrow to its image ``T(s)``.  Each basin is
+    drawn as a sunburst: the attractor's cycle on an inner circle (orange,
+    ringed), the transient trees radiating outward with depth = steps to the
+    cycle (blue), and the Garden-of-Eden states, which have no preimage, as
+    white squares (the trees' leaves).
+
+    Parameters
+    ----------
+    ring : Ring
+        A tiny ring.
+    cars : int
+        Number of cars.
+    part : "all", "recurrent" or int
+        Draw every state, only the recurrent ones, or only the basin of that attractor index.
+    ax : Axes, optional
+        Draw into this Axes.
+    labels : bool, optional
+        Write each state's text notation beside it (default: at most 30 states).
+    max_states : int
+        Refuse larger graphs, which are no longer readable.
+    width : float, optional
+        The print width in inches, fonts of at least 7 pt (default: sized by the graph).
+    title : str or None
+        The title: the ring and the graph's counts by default, none for ``None``.
+
+    Returns
+    -------
+    Figure
+
+    Raises
+    ------
+    ModelError
+        If the graph has more than ``max_states`` states.
+
+    Examples
+    --------
+    >>> fig = basins(Ring.uniform(5, 1, vmax=2, t_wait=1), 2)
+    >>> fig.axes[0].get_title().startswith("State graph")
+    True
+
+    References
+    ----------
+    The recurrent states of the paper's Lemmas 2 and 3; Garden-of-Eden states are ``S \\ T(S)``.
+    """
+    from recurrence.indexing import state_space_exceeds
+    from recurrence.statespace import analyze_state_space, state_graph
+
+    if state_space_exceeds(ring, cars, max_states):
+        raise ModelError(f"the state space has {format_log2(state_space_log2(ring, cars))} states, too "
+                         f"many to draw (at most {max_states}); use a smaller ring or fewer cars")
+    space = analyze_state_space(ring, cars, progress=False)
+    graph = state_graph(ring, cars, part=part)
+    by_attractor: dict[int, list[str]] = {}
+    for v, data in graph.nodes(data=True):
+        by_attractor.setdefault(int(data["attractor"]), []).append(v)
+    successor = {u: v for u, v in graph.edges()}
+    recurrent = {v for v, data in graph.nodes(data=True) if data["recurrent"]}
+    order = sorted(by_attractor)
+    layouts = [radial_layout(successor, recurrent, sorted(by_attractor[i])) for i in order]
+    centre_of, extent_x, extent_y = shelf_pack([r for _, r in layouts])
+    pos: dict[str, tuple[float, float]] = {}
+    centres: dict[str, tuple[float, float]] = {}
+    captions: list[tuple[float, float, str]] = []
+    for index, (layout, _), (cx, cy) in zip(order, layouts, centre_of, strict=True):
+        for v, (px, py) in layout.items():
+            pos[v] = (px + cx, py + cy)
+            centres[v] = (cx, cy)
+        a = space.attractors[index]
+        captions.append((cx, cy + min(py for _, py in layout.values()) - 0.45,
+                         f"attractor {index}: " + rf"$\lambda = {a.period}$, "
+                         rf"$\langle V\rangle = {speed_tex(a.mean_speed)}$"
+                         f"\nbasin {a.basin_size} states"))
+    style = style_for(width)
+    own = ax is None
+    if ax is None:
+        scale = min(0.6, 14.0 / max(extent_x, 1.0), 11.0 / max(extent_y, 1.0))
+        if width is not None:
+            scale = (width - 0.6) / max(extent_x, 1.0)
+        fig = Figure(figsize=(width or max(6.5, extent_x * scale + 0.6), extent_y * scale + 2.0),
+                     layout="constrained")
+        ax = fig.add_subplot()
+    else:
+        fig = figure_of(ax)
+    edges = [(pos[u], pos[v], bool(graph.nodes[u]["recurrent"])) for u, v in graph.edges() if u != v]
+    if len(edges) <= 400:
+        for (x0, y0), (x1, y1), on_cycle in edges:
+            # Cycle edges bend, so that the two arrows of a 2-cycle do not lie on one line.
+            ax.annotate("", xy=(x1, y1), xytext=(x0, y0), zorder=1,
+                        arrowprops={"arrowstyle": "-|>", "lw": 1.0 if on_cycle else 0.7,
+                                    "color": _RECURRENT_COLOUR if on_cycle else "0.55",
+                                    "shrinkA": 5, "shrinkB": 6, "mutation_scale": 8,
+                                    "connectionstyle": f"arc3,rad={0.3 if on_cycle else 0}"})
+    else:
+        ax.add_collection(LineCollection([[a, b] for a, b, _ in edges], colors="0.6",
+                                         linewidths=0.5, zorder=1))
+    kinds = {"recurrent": [], "transient": [], "garden": []}  # type: dict[str, list[str]]
+    for v, data in graph.nodes(data=True):
+        kind = "recurrent" if data["recurrent"] else "garden" if data["garden_of_eden"] else "transient"
+        kinds[kind].append(v)
+    looks = {
+        "recurrent": {"marker": "o", "s": 80, "c": _RECURRENT_COLOUR, "edgecolors": "black",
+                      "linewidths": 1.2, "label": "recurrent (on an attractor cycle)"},
+        "transient": {"marker": "o", "s": 30, "c": _TRANSIENT_COLOUR, "edgecolors": "0.3",
+                      "linewidths": 0.5, "label": "transient, with a preimage"},
+        "garden": {"marker": "s", "s": 26, "c": "white", "edgecolors": "black",
+                   "linewidths": 0.8, "label": "Garden of Eden (no preimage)"},
+    }
+    for kind, members in kinds.items():
+        if members:
+            ax.scatter([pos[v][0] for v in members], [pos[v][1] for v in members],
+                       zorder=3, gid=f"nodes:{kind}", **looks[kind])  # type: ignore[arg-type]
+    loops = [v for v in graph.nodes if graph.has_edge(v, v)]
+    if loops:
+        ax.scatter([pos[v][0] for v in loops], [pos[v][1] for v in loops], marker="o", s=260,
+                   facecolors="none", edgecolors=_RECURRENT_COLOUR, linewidths=1.2, zorder=2,
+                   gid="fixed-points", label="fixed point (period 1)")
+    if labels is None:
+        labels = graph.number_of_nodes() <= 30
+    if labels:
+        for v, (px, py) in pos.items():
+            dx, dy = px - centres[v][0], py - centres[v][1]
+            norm = math.hypot(dx, dy)
+            ux, uy = (dx / norm, dy / norm) if norm > 1e-9 else (0.0, -1.0)
+            ha = "left" if ux > 0.35 else "right" if ux < -0.35 else "center"
+            va = "bottom" if uy > 0.35 else "top" if uy < -0.35 else "center"
+            ax.annotate(v, (px, py), xytext=(6 * ux, 6 * uy), textcoords="offset points",
+                        fontsize=6.5 if width is None else style.small, family="monospace", color="0.2",
+                        zorder=4, ha=ha, va=va, gid="state-label")
+    for cx, cy, text in captions:
+        ax.text(cx, cy, text, ha="center", va="top", fontsize=style.small, gid="caption")
+    ax.set_aspect("equal")
+    ax.set_axis_off()
+    ax.set_xlim(-0.6, extent_x + 0.6)
+    ax.set_ylim(-extent_y - 0.2, 0.4)
+    handles, names = ax.get_legend_handles_labels()
+    available = fig.get_size_inches()[0] * 72 - 8
+    ncol = legend_columns([text_width(fig, n, style.small) for n in names], available,
+                          handle=2.8 * style.small, spacing=2 * style.small)
+    target: Figure | Axes = fig if own else ax
+    target.legend(handles, names, loc="outside lower center" if own else "upper center", ncol=ncol,
+                  fontsize=style.small, frameon=False, **({} if own else {"bbox_to_anchor": (0.5, 0.0)}))
+    what = {"all": "every state", "recurrent": "recurrent states"}.get(str(part),
+                                                                        f"basin of attractor {part}")
+    heading = title_of(title,
+                       f"State graph ({what}): N = {ring.sites}, booths at {list(ring.booths)}, "
+                       f"V_max = {ring.vmax}, t_wait = {ring.t_wait}, n = {cars}\n"
+                       f"|S| = {space.size}, Garden of Eden {space.garden_of_eden}, recurrent {space.recurrent},"
+                       f" {len(space.attractors)} attractor(s); arrows s → T(s)")
+    if heading:
+        ax.set_title(fitted(fig, heading, style.font, style, share=0.85), fontsize=style.font)
+    return fig
