@@ -50,6 +50,7 @@ def image_cascade(spaces: Sequence[StateSpace], *, ax: Axes | None = None, width
     Examples
     --------
     >>> from recurrence.statespace import analyze_state_space
+    >>> from recurrence.model import Ring
     >>> ring = Ring.uniform(6, 1, vmax=2, t_wait=1)
     >>> fig = image_cascade([analyze_state_space(ring, n) for n in (2, 3)])
     >>> fig.axes[0].get_yscale()

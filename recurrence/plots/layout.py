@@ -168,8 +168,8 @@ def legend_columns(widths: Sequence[float], available: float, *, handle: float, 
 
     Examples
     --------
-    >>> legend_columns([60, 60, 60, 60], 300, handle=20, spacing=10)
-    3
+    >>> legend_columns([60, 60, 60, 60], 300, handle=20, spacing=10)  # three columns would leave one empty
+    2
     >>> legend_columns([60, 60, 60, 60], 100, handle=20, spacing=10)
     1
     """

@@ -71,6 +71,7 @@ def spacetime(
     --------
     >>> from recurrence.model import parse_state
     >>> from recurrence.orbits import analyze_orbit
+    >>> from recurrence.model import Ring
     >>> ring = Ring.uniform(12, 2, vmax=3, t_wait=2)
     >>> orbit = analyze_orbit(ring, parse_state(ring, "[0]01110[1:1]00101"))
     >>> fig = spacetime(orbit, periods=2)

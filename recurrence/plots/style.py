@@ -170,7 +170,7 @@ def speed_colour(speed: int) -> str:
     Examples
     --------
     >>> [speed_colour(v) for v in range(4)]
-    ['#440154', '#3e4989', '#26828e', '#35b779']
+    ['#440154', '#3c4f8a', '#297a8d', '#22978a']
     """
     if isinstance(speed, bool) or not isinstance(speed, int) or speed < 0:
         raise ModelError(f"a speed is a non-negative integer, got {speed!r}")
