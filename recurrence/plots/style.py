@@ -164,8 +164,9 @@ def ring_colour(ring: Ring) -> str:
 def speed_colour(speed: int) -> str:
     """The colour of a car moving ``speed`` sites in a step: dark (stopped) to light (fast), whatever ``V_max``.
 
-    The level on the viridis scale is ``0.8 (1 − 0.7^v)``: distinct for every
-    speed, increasing, and never as pale as :data:`BOOTH_SHADE` or white.
+    The level on the viridis scale is ``0.8 (1 − 0.7^v)``: increasing, one
+    colour per speed up to ``v = 12`` (beyond, the 8-bit colours merge near the
+    top), and never as pale as :data:`BOOTH_SHADE` or white.
 
     Examples
     --------
