@@ -46,7 +46,7 @@ MIN_FONT_PT = 7.0
 DISAGREE_COLOUR = "#d62728"
 """The red of points that differ from Theorem 1 (no ring size is given a red)."""
 
-BOOTH_SHADE = "#dcdcdc"
+BOOTH_SHADE = "#e4e4e4"
 """The neutral grey of booth columns in space-time diagrams."""
 
 _UNITS: dict[str, Fraction] = {"in": Fraction(1), "cm": Fraction(50, 127), "mm": Fraction(5, 127),
