@@ -69,9 +69,12 @@ def _remove_lock_files(files: Iterable[Path]) -> None:
 
 
 def default_store_path() -> Path:
-    """``$XDG_CACHE_HOME/recurrence/results.sqlite`` (``~/.cache`` when unset)."""
-    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
-    return Path(base) / "recurrence" / "results.sqlite"
+    """``results.sqlite`` in the user cache directory of ``recurrence`` (platformdirs): on Linux
+    ``$XDG_CACHE_HOME/recurrence`` (``~/.cache/recurrence`` when unset), on macOS
+    ``~/Library/Caches/recurrence``, on Windows ``%LOCALAPPDATA%\\recurrence\\Cache``."""
+    from platformdirs import user_cache_path
+
+    return user_cache_path("recurrence", appauthor=False) / "results.sqlite"
 
 
 class ResultStore:

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-import importlib.util
 import os
+import subprocess
 import sys
 from pathlib import Path
 
@@ -16,14 +16,6 @@ NOTEBOOKS = Path(__file__).resolve().parent.parent / "notebooks"
 PATHS = sorted(NOTEBOOKS.glob("*.ipynb"))
 
 
-def _strip_module() -> object:
-    spec = importlib.util.spec_from_file_location("strip_outputs", NOTEBOOKS / "strip_outputs.py")
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 def test_the_three_notebooks_exist() -> None:
     assert [p.name for p in PATHS] == ["explore.ipynb", "recurrent-states.ipynb", "theorem-1.ipynb"]
 
@@ -31,8 +23,9 @@ def test_the_three_notebooks_exist() -> None:
 @pytest.mark.parametrize("path", PATHS, ids=[p.stem for p in PATHS])
 def test_notebook_is_committed_without_outputs(path: Path) -> None:
     nb = nbformat.read(path, as_version=4)  # type: ignore[no-untyped-call]
-    strip = _strip_module().strip  # type: ignore[attr-defined]
-    assert not strip(nb), f"{path.name} has outputs: run python notebooks/strip_outputs.py"
+    assert not any(c.get("outputs") or c.get("execution_count") for c in nb.cells), path.name
+    verify = subprocess.run([sys.executable, "-m", "nbstripout", "--verify", str(path)], capture_output=True, text=True)
+    assert verify.returncode == 0, f"{path.name} is not stripped: run nbstripout {path} ({verify.stdout.strip()})"
 
 
 @pytest.mark.parametrize("path", PATHS, ids=[p.stem for p in PATHS])

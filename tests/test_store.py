@@ -210,3 +210,21 @@ def test_reading_leaves_no_lock_files(real_store: Path) -> None:
     before = sorted(p.name for p in real_store.parent.iterdir())
     verify(TINY, store=real_store, from_store=True)
     assert sorted(p.name for p in real_store.parent.iterdir()) == before
+
+
+@pytest.mark.parametrize(("xdg", "expected"), [("/tmp/xdg-cache", "/tmp/xdg-cache/recurrence/results.sqlite"),
+                                               ("", "~/.cache/recurrence/results.sqlite"),
+                                               (None, "~/.cache/recurrence/results.sqlite")])
+def test_the_default_store_is_in_the_user_cache(xdg: str | None, expected: str,
+                                                monkeypatch: pytest.MonkeyPatch) -> None:
+    import sys
+
+    from recurrence.store import default_store_path
+
+    if not sys.platform.startswith("linux"):
+        pytest.skip("the XDG layout is Linux's")
+    if xdg is None:
+        monkeypatch.delenv("XDG_CACHE_HOME", raising=False)
+    else:
+        monkeypatch.setenv("XDG_CACHE_HOME", xdg)
+    assert default_store_path() == Path(os.path.expanduser(expected))

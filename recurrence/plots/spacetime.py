@@ -103,7 +103,8 @@ def spacetime(
         cell = min(0.3, 11.0 / ring.sites, 13.0 / rows)  # inches per site and per timestep
         if width is not None:
             cell = min(cell, (width - 1.4) / ring.sites)
-        fig = Figure(figsize=(width or max(5.5, cell * ring.sites + 2.6), cell * rows + 2.0),
+        margins = 2.0 if width is None else 1.3 + (0.45 if title is not None else 0.0)  # axes, bar, title
+        fig = Figure(figsize=(width or max(5.5, cell * ring.sites + 2.6), cell * rows + margins),
                      layout="constrained")
         ax = fig.add_subplot()
     else:
