@@ -647,7 +647,9 @@ def _add_plot(sub: Any) -> None:
                                              f"(default {sample_sites or 'none'})")
         q.add_argument("--samples", type=_integer("samples", None, MAX_SAMPLES), default=3, metavar="M",
                        help="random states per car count on sampled rings (default 3)")
-        q.add_argument("--seed", type=_SEED, default=0)
+        q.add_argument("--seed", type=_SEED, default=0,
+                       help="seed of the random states of sampled rings, as for recurrence ensemble (default 0)")
+        q.add_argument("--quiet", action="store_true", help="no progress bar")
 
     q = add("fig1", "the paper's Fig. 1: <V> against rho in its three cases, with exact ring points "
                     "(about 15 s with the defaults; the README's docs/fig1.png)")
@@ -705,11 +707,12 @@ def _plot_figure(args: argparse.Namespace) -> Any:
     look: dict[str, Any] = {"width": args.width, **({"title": None} if args.no_title else {})}
     if args.figure == "fig1":
         return plots.figure1(sites=args.sites, sample_sites=args.sample_sites, samples=args.samples,
-                             seed=args.seed, **look)
+                             seed=args.seed, progress=False if args.quiet else None, **look)
     if args.figure == "diagram":
         d = _density(args.booth_density, "booth density")
         points = plots.diagram_points(args.vmax, args.t_wait, d, sites=args.sites, sample_sites=args.sample_sites,
-                                      samples=args.samples, seed=args.seed, max_memory=args.max_memory)
+                                      samples=args.samples, seed=args.seed, max_memory=args.max_memory,
+                                      progress=False if args.quiet else None)
         return plots.fundamental_diagram(args.vmax, args.t_wait, d, points, quantity=args.quantity, **look)
     ring = ring_from_args(args)
     if args.figure == "spacetime":

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import TYPE_CHECKING, Literal
 
+from recurrence._progress import Progress
 from recurrence._resources import memory_limit
 from recurrence.indexing import format_bytes, format_count
 from recurrence.model import ModelError, Ring
@@ -39,11 +40,15 @@ __all__ = [
     "KINDS",
     "Kind",
     "RingPoint",
+    "Task",
+    "diagram_points",
+    "diagram_tasks",
     "disagreeing",
     "ensemble_points",
     "orbit_points",
     "plan_ring_points",
     "ring_points",
+    "run_tasks",
     "sampled_points",
     "sampled_steps",
     "state_space_points",
@@ -484,7 +489,7 @@ def uniform_ring(sites: int, booth_density: Fraction, vmax: int, t_wait: int) ->
 def diagram_points(
     vmax: int, t_wait: int, booth_density: Fraction, *, sites: Sequence[int] | None = None,
     sample_sites: Sequence[int] = (), samples: int = 3, seed: int = 0, max_states: int = 1_000_000,
-    max_memory: int | None = None,
+    max_memory: int | None = None, progress: bool | None = False,
 ) -> list[RingPoint]:
     """The exact points of a fundamental diagram: uniform rings analysed exhaustively and sampled.
 
@@ -492,7 +497,7 @@ def diagram_points(
     :func:`ring_points` of its uniform ring (every attractor and the ensemble mean
     where ``|S(N, n)| <= max_states``, else sampled); for every size in
     ``sample_sites``, :func:`sampled_points` of every car count.  The whole run is
-    checked before any ring is computed (:func:`check_diagram_points`).
+    checked before any ring is computed (:func:`diagram_tasks`).
 
     Parameters
     ----------
@@ -504,6 +509,8 @@ def diagram_points(
         Ring sizes, multiples of ``L``.
     samples, seed, max_states, max_memory
         As for :func:`ring_points`.
+    progress : bool or None
+        A progress bar over the states analysed (``None``: only on a terminal).
 
     Returns
     -------
@@ -521,36 +528,78 @@ def diagram_points(
     >>> len(points), disagreeing(points)
     (20, [])
     """
-    exhaustive, sampled = check_diagram_points(vmax, t_wait, booth_density, sites=sites,
-                                               sample_sites=sample_sites, samples=samples,
-                                               max_states=max_states, max_memory=max_memory)
-    points: list[RingPoint] = []
-    for ring in exhaustive:
-        points += ring_points(ring, max_states=max_states, samples=samples, seed=seed, max_memory=max_memory)
-    for ring, steps in sampled:
-        points += sampled_points(ring, range(1, ring.sites + 1), samples, seed, max_steps=steps,
-                                 max_memory=max_memory)
-    return points
+    tasks = diagram_tasks(vmax, t_wait, booth_density, sites=sites, sample_sites=sample_sites, samples=samples,
+                          max_states=max_states, max_memory=max_memory)
+    with Progress(sum(t.weight for t in tasks), "states", progress) as bar:
+        return run_tasks(tasks, samples=samples, seed=seed, max_memory=max_memory, bar=bar)
 
 
-def check_diagram_points(
+@dataclass(frozen=True)
+class Task:
+    """One car count of one ring of a diagram: analysed exhaustively, or sampled within ``steps`` steps.
+
+    ``weight`` is its share of the work for a progress bar: ``|S(N, n)|`` for an exhaustive
+    analysis (whose cost grows with it), the number of samples for a sampled one.
+    """
+
+    ring: Ring
+    cars: int
+    steps: int | None
+    weight: int
+
+    @property
+    def exhaustive(self) -> bool:
+        return self.steps is None
+
+
+def diagram_tasks(
     vmax: int, t_wait: int, booth_density: Fraction, *, sites: Sequence[int] | None = None,
     sample_sites: Sequence[int] = (), samples: int = 3, max_states: int = 1_000_000,
     max_memory: int | None = None,
-) -> tuple[list[Ring], list[tuple[Ring, int]]]:
-    """The rings of :func:`diagram_points`, after checking its whole run: the exhaustive rings, and each
-    sampled ring with its step limit.
+) -> list[Task]:
+    """The work of :func:`diagram_points`, in order, after checking all of it up front.
 
     Examples
     --------
-    >>> exhaustive, sampled = check_diagram_points(3, 2, Fraction(1, 10), sample_sites=[50])
-    >>> [r.sites for r in exhaustive], [(r.sites, steps) for r, steps in sampled]
-    ([10, 20], [(50, 1000000)])
+    >>> tasks = diagram_tasks(3, 2, Fraction(1, 10), sample_sites=[50])
+    >>> [t.ring.sites for t in tasks].count(50), tasks[-1].steps, tasks[0].weight
+    (50, 1000000, 12)
     """
+    from recurrence.indexing import state_space_size
+
     d = Fraction(booth_density)
     sizes = (d.denominator, 2 * d.denominator) if sites is None else tuple(sites)
-    exhaustive = [uniform_ring(n, d, vmax, t_wait) for n in sizes]
-    rings = [uniform_ring(n, d, vmax, t_wait) for n in sample_sites]
-    for ring in exhaustive:
-        plan_ring_points(ring, max_states=max_states, samples=samples, max_memory=max_memory)
-    return exhaustive, [(r, sampled_steps(r, range(1, r.sites + 1), samples, max_memory)) for r in rings]
+    exhaustive_rings = [uniform_ring(n, d, vmax, t_wait) for n in sizes]
+    sampled_rings = [uniform_ring(n, d, vmax, t_wait) for n in sample_sites]
+    tasks: list[Task] = []
+    for ring in exhaustive_rings:
+        exhaustive, sampled = plan_ring_points(ring, max_states=max_states, samples=samples, max_memory=max_memory)
+        tasks += [Task(ring, n, None, state_space_size(ring, n)) if n in exhaustive else
+                  Task(ring, n, sampled_steps(ring, [n], samples, max_memory), samples)  # as ring_points has them
+                  for n in sorted(exhaustive + sampled)]
+    for ring in sampled_rings:
+        steps = sampled_steps(ring, range(1, ring.sites + 1), samples, max_memory)
+        tasks += [Task(ring, n, steps, samples) for n in range(1, ring.sites + 1)]
+    return tasks
+
+
+def run_tasks(tasks: Iterable[Task], *, samples: int, seed: int, max_memory: int | None = None,
+              bar: Progress | None = None) -> list[RingPoint]:
+    """The points of ``tasks`` (from :func:`diagram_tasks`), advancing ``bar`` by each task's weight.
+
+    >>> tasks = diagram_tasks(3, 0, Fraction(1, 10), sites=[10])
+    >>> run_tasks(tasks, samples=3, seed=0) == diagram_points(3, 0, Fraction(1, 10), sites=[10])
+    True
+    """
+    from recurrence.statespace import analyze_state_space
+
+    points: list[RingPoint] = []
+    for t in tasks:
+        if t.exhaustive:
+            space = analyze_state_space(t.ring, t.cars, max_memory=max_memory, progress=False)
+            points += state_space_points(space)
+        else:
+            points += sampled_points(t.ring, [t.cars], samples, seed, max_steps=t.steps, max_memory=max_memory)
+        if bar is not None:
+            bar.advance(t.weight)
+    return points

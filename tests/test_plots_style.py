@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import pytest
 
 from recurrence.model import ModelError, Ring
@@ -57,7 +59,7 @@ def test_speed_colours_are_sequential_and_stand_out_from_the_booth_shade() -> No
     assert len(set(colours[:13]) & {style.speed_colour(v) for v in range(13, 60)}) <= 1
     lum = [_luminance(c) for c in colours]
     assert lum[:13] == sorted(lum[:13])  # dark (stopped) to light (fast)
-    assert all(b > a - 1e-3 for a, b in zip(lum, lum[1:], strict=False))  # beyond, up to 8-bit rounding
+    assert all(b > a - 1e-3 for a, b in itertools.pairwise(lum))  # beyond, up to 8-bit rounding
     assert all(_contrast(c, style.BOOTH_SHADE) >= 1.4 for c in colours)
     with pytest.raises(ModelError, match="non-negative integer"):
         style.speed_colour(-1)

@@ -133,6 +133,29 @@ def test_diagram_points_are_the_ring_points_of_each_size() -> None:
     exhaustive = pts.ring_points(Ring.uniform(10, 1, vmax=3, t_wait=2), samples=2, seed=3)
     sampled = pts.sampled_points(Ring.uniform(20, 2, vmax=3, t_wait=2), range(1, 21), 2, 3)
     assert points == exhaustive + sampled
-    assert [r.sites for r in pts.check_diagram_points(3, 2, D)[0]] == [10, 20]  # L and 2L by default
+    assert sorted({t.ring.sites for t in pts.diagram_tasks(3, 2, D)}) == [10, 20]  # L and 2L by default
     with pytest.raises(ModelError, match="multiple of 10"):
         pts.diagram_points(3, 2, D, sites=[15])
+
+
+def test_diagram_progress_counts_the_states_analysed(monkeypatch: pytest.MonkeyPatch) -> None:
+    from recurrence._progress import Progress
+    from recurrence.indexing import state_space_size
+
+    bars: list[Progress] = []
+
+    class Recorded(Progress):
+        def __init__(self, total: int | None, what: str, enabled: bool | None = None) -> None:
+            super().__init__(total, what, enabled)
+            self.total, self.enabled = total, enabled
+            bars.append(self)
+
+    monkeypatch.setattr(pts, "Progress", Recorded)
+
+    ring = Ring.uniform(10, 1, vmax=3, t_wait=2)
+    tasks = pts.diagram_tasks(3, 2, D, sites=[10], sample_sites=[20], samples=2)
+    assert [t.weight for t in tasks[:10]] == [state_space_size(ring, n) for n in range(1, 11)]
+    assert all(t.weight == 2 and not t.exhaustive for t in tasks[10:]) and len(tasks) == 30
+    pts.diagram_points(3, 2, D, sites=[10], sample_sites=[20], samples=2, progress=False)
+    ((bar,),) = [bars]
+    assert bar.total == bar.done == sum(t.weight for t in tasks) and bar.enabled is False

@@ -15,6 +15,7 @@ from fractions import Fraction
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from recurrence._progress import Progress
 from recurrence.plots._common import AUTO, fitted, frac_tex, params_tex, title_of
 from recurrence.plots.diagram import (
     Panel,
@@ -28,7 +29,7 @@ from recurrence.plots.diagram import (
 )
 from recurrence.plots.layout import agreement_note, legend_entries
 from recurrence.plots.style import DISAGREE_COLOUR, Style, style_for
-from recurrence.points import RingPoint, check_diagram_points, diagram_points, disagreeing
+from recurrence.points import RingPoint, diagram_tasks, disagreeing, run_tasks
 from recurrence.theorem import mean_speed
 
 __all__ = ["FIG1_PARAMETERS", "figure1"]
@@ -55,6 +56,7 @@ def figure1(
     zoom: bool = True,
     width: float | None = None,
     title: str | None = AUTO,
+    progress: bool | None = False,
 ) -> Figure:
     """The paper's Fig. 1 reproduced: ``⟨V⟩`` against ``ρ`` in its three cases, with exact ring points.
 
@@ -85,6 +87,8 @@ def figure1(
         7 pt at that size.  Default: a wide on-screen figure.
     title : str or None
         The figure's title: its own by default, none for ``None``.
+    progress : bool or None
+        A progress bar over the states analysed in all three panels (``None``: only on a terminal).
 
     Returns
     -------
@@ -101,16 +105,16 @@ def figure1(
     ----------
     Fig. 1 and Theorem 1 of the paper (module references).
     """
-    for t_wait, d, vmax in FIG1_PARAMETERS:  # the whole run is checked before any ring is computed
-        check_diagram_points(vmax, t_wait, d, sites=sites, sample_sites=sample_sites, samples=samples,
-                             max_states=max_states)
+    work = [diagram_tasks(vmax, t_wait, d, sites=sites, sample_sites=sample_sites, samples=samples,
+                          max_states=max_states)  # the whole run is checked before any ring is computed
+            for t_wait, d, vmax in FIG1_PARAMETERS]
     style = style_for(width)
     fig, axes = _layout(width)
     panels: dict[str, list[RingPoint]] = {}
     drawn = []
-    for ax, (t_wait, d, vmax), letter in zip(axes, FIG1_PARAMETERS, "abc", strict=True):
-        points = diagram_points(vmax, t_wait, d, sites=sites, sample_sites=sample_sites, samples=samples,
-                                seed=seed, max_states=max_states)
+    with Progress(sum(t.weight for tasks in work for t in tasks), "states", progress) as bar:
+        found = [run_tasks(tasks, samples=samples, seed=seed, bar=bar) for tasks in work]
+    for ax, (t_wait, d, vmax), letter, points in zip(axes, FIG1_PARAMETERS, "abc", found, strict=True):
         panels[f"({letter})"] = points
         # With the zoom, panel (c)'s close transitions are named on the inset's axis instead.
         drawn.append(panel(ax, vmax, t_wait, d, points, "speed", resolution, style,
