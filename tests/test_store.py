@@ -236,3 +236,21 @@ def test_a_record_written_before_rules_is_read_as_the_paper_rule(tmp_path: Path)
         db.execute("UPDATE claim_results SET record = ?", (json.dumps(old),))
     with ResultStore(tmp_path / "r.sqlite", readonly=True) as store:
         assert store.load({"prop1": "f"}, [ring], 100) == {("prop1", ring): result}
+
+
+@pytest.mark.parametrize(("xdg", "expected"), [("/tmp/xdg-cache", "/tmp/xdg-cache/recurrence/results.sqlite"),
+                                               ("", "~/.cache/recurrence/results.sqlite"),
+                                               (None, "~/.cache/recurrence/results.sqlite")])
+def test_the_default_store_is_in_the_user_cache(xdg: str | None, expected: str,
+                                                monkeypatch: pytest.MonkeyPatch) -> None:
+    import sys
+
+    from recurrence.store import default_store_path
+
+    if not sys.platform.startswith("linux"):
+        pytest.skip("the XDG layout is Linux's")
+    if xdg is None:
+        monkeypatch.delenv("XDG_CACHE_HOME", raising=False)
+    else:
+        monkeypatch.setenv("XDG_CACHE_HOME", xdg)
+    assert default_store_path() == Path(os.path.expanduser(expected))
