@@ -25,7 +25,7 @@ import numpy.typing as npt
 from recurrence._progress import Progress
 from recurrence.model import ModelError
 
-__all__ = ["RECURRENT", "GraphAnalysis", "analyze_functional_graph"]
+__all__ = ["RECURRENT", "GraphAnalysis", "analyze_functional_graph", "label_permutation"]
 
 RECURRENT = int(np.iinfo(np.uint32).max)
 """Height given to recurrent states (they have preimage chains of every length).
@@ -103,9 +103,16 @@ class GraphAnalysis:
 
 
 def analyze_functional_graph(
-    successor: IntArray, progress: Progress | None = None
+    successor: IntArray, progress: Progress | None = None, weights: IntArray | None = None
 ) -> GraphAnalysis:
     """Analyse the functional graph ``s -> successor[s]``.
+
+    With ``weights``, node ``s`` stands for ``weights[s]`` states of a larger map that
+    commutes with a group of symmetries (the rotation classes of
+    :mod:`recurrence.quotient`): the image cascade, the basins and the transient
+    histogram then count states, and a state of node ``s`` has in-degree
+    ``sum(weights[p] for p with successor[p] == s) / weights[s]``.
+    Heights, cycles and attractors stay per node.
 
     Examples
     --------
@@ -116,6 +123,13 @@ def analyze_functional_graph(
     ((7, 5, 4), [[2, 3], [4, 5]], (4, 3))
     >>> g.transient_histogram, g.in_degree_histogram
     ({0: 4, 1: 2, 2: 1}, {0: 2, 1: 3, 2: 2})
+
+    Two nodes standing for two states each (``0 -> 1 -> 1``): the states of node 1
+    have two preimages each.
+
+    >>> w = analyze_functional_graph(np.array([1, 1]), weights=np.array([2, 2]))
+    >>> w.image_sizes, w.basin_sizes, w.in_degree_histogram
+    ((4, 2), (4,), {0: 2, 2: 2})
     """
     size = int(successor.shape[0])
     if size == 0:
@@ -124,29 +138,47 @@ def analyze_functional_graph(
         raise ValueError("successor indices must lie in 0 … size-1")
     index = _index_dtype(size)
     succ = successor.astype(index, copy=False)
+    in_hist = None if weights is None else _in_degrees(succ, weights)
     degree = np.bincount(succ, minlength=size).astype(index)
-    in_hist = _histogram(degree)
+    in_hist = _histogram(degree) if in_hist is None else in_hist
     order, bounds = _peel(succ, degree, progress)
     recurrent = np.flatnonzero(degree > 0)  # degree now counts only preimages on cycles
     del degree
     height = np.full(size, RECURRENT, dtype=np.uint32)
     for r, (a, b) in enumerate(_rounds(bounds)):
         height[order[a:b]] = r
+    images = _images(size, order, bounds, weights)
     cycle_states, cycle_starts, cycle_of = _label_cycles(succ, recurrent)
     attractor = np.empty(size, dtype=index)
     attractor[recurrent] = cycle_of
     depth = _settle_backwards(succ, order, bounds, attractor)
-    basin = np.bincount(attractor, minlength=cycle_starts.size)
+    del order
+    if weights is None:
+        basin, transient = np.bincount(attractor, minlength=cycle_starts.size), _histogram(depth)
+    else:
+        basin, transient = _weighted_counts(attractor, weights, cycle_starts.size), _weighted_histogram(depth, weights)
     return GraphAnalysis(
-        image_sizes=(size, *(size - b for b in bounds)),
+        image_sizes=images,
         cycle_states=cycle_states,
         cycle_starts=cycle_starts,
         basin_sizes=tuple(int(x) for x in basin),
         in_degree_histogram=in_hist,
-        transient_histogram=_histogram(depth),
+        transient_histogram=transient,
         height=height,
         attractor=attractor,
     )
+
+
+def _images(size: int, order: IntArray, bounds: list[int], weights: IntArray | None) -> tuple[int, ...]:
+    """The image cascade: what is left after each peeling round (states, or their weights)."""
+    if weights is None:
+        return (size, *(size - b for b in bounds))
+    left = _total(weights)
+    out = [left]
+    for a, b in _rounds(bounds):
+        left -= _total(weights[order[a:b]])
+        out.append(left)
+    return tuple(out)
 
 
 def _index_dtype(size: int) -> type[np.integer[Any]]:
@@ -156,6 +188,35 @@ def _index_dtype(size: int) -> type[np.integer[Any]]:
 def _histogram(values: IntArray) -> dict[int, int]:
     counts = np.bincount(values)
     return {int(v): int(c) for v, c in enumerate(counts) if c}
+
+
+def _total(weights: IntArray) -> int:
+    """The exact sum of non-negative integer weights (in int64 while it cannot overflow)."""
+    if weights.size and int(weights.max()) * weights.size < 2**63:
+        return int(weights.sum(dtype=np.int64))
+    return sum(int(x) for x in weights.tolist())
+
+
+def _weighted_counts(values: IntArray, weights: IntArray, length: int) -> npt.NDArray[np.int64]:
+    """``out[v] = sum(weights[values == v])``, exactly (float sums are exact below ``2^53``)."""
+    if _total(weights) < 2**53:
+        return np.rint(np.bincount(values, weights=weights, minlength=length)).astype(np.int64)
+    out = np.zeros(max(length, int(values.max()) + 1 if values.size else 0), dtype=np.int64)
+    np.add.at(out, values, weights.astype(np.int64))
+    return out
+
+
+def _weighted_histogram(values: IntArray, weights: IntArray) -> dict[int, int]:
+    counts = _weighted_counts(values, weights, 0)
+    return {int(v): int(c) for v, c in enumerate(counts) if c}
+
+
+def _in_degrees(succ: IntArray, weights: IntArray) -> dict[int, int]:
+    """The in-degree histogram of the states a weighted graph stands for (see :func:`analyze_functional_graph`)."""
+    into = np.zeros(succ.shape[0], dtype=np.int64)
+    np.add.at(into, succ, weights)
+    into //= weights
+    return _weighted_histogram(into, weights)
 
 
 def _peel(
@@ -202,8 +263,21 @@ def _label_cycles(
     (cycle, position), the start offset of each cycle in it, and every recurrent
     state's cycle number.
     """
-    count = recurrent.size
-    local = np.searchsorted(recurrent, succ[recurrent])
+    ordered, starts, cycle_of = label_permutation(np.searchsorted(recurrent, succ[recurrent]))
+    return recurrent[ordered].astype(np.int64), starts, cycle_of.astype(succ.dtype)
+
+
+def label_permutation(
+    local: IntArray,
+) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+    """The cycles of a permutation ``p -> local[p]`` of ``0 … R-1``: positions sorted by (cycle,
+    position on it), where each cycle starts, and every position's cycle, cycles numbered by their
+    smallest position and listed in orbit order from it.
+
+    >>> [a.tolist() for a in label_permutation(np.array([2, 0, 1, 3]))]
+    [[0, 2, 1, 3], [0, 3], [0, 0, 0, 1]]
+    """
+    count = local.size
     label, jump = np.arange(count), local
     for _ in range(max(1, count.bit_length())):
         label = np.minimum(label, label[jump])
@@ -217,9 +291,9 @@ def _label_cycles(
         jump = jump[jump]
     period = np.bincount(cycle_of)
     position = np.where(is_leader, 0, period[cycle_of] - to_leader)
-    ordered = recurrent[np.lexsort((position, cycle_of))].astype(np.int64)
+    ordered = np.lexsort((position, cycle_of)).astype(np.int64)
     starts = np.concatenate(([0], np.cumsum(period)[:-1])).astype(np.int64)
-    return ordered, starts, cycle_of.astype(succ.dtype)
+    return ordered, starts, cycle_of.astype(np.int64)
 
 
 def _settle_backwards(

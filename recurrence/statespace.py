@@ -14,7 +14,7 @@ import multiprocessing as mp
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import networkx as nx
 import numpy as np
@@ -36,7 +36,11 @@ from recurrence.indexing import (
     table_entries,
 )
 from recurrence.model import ModelError, Ring, State, _check_int, format_state
+from recurrence.symmetry import Rotations, class_count, cycle_classes
 from recurrence.theorem import ring_theorem_speed
+
+if TYPE_CHECKING:
+    from recurrence.quotient import QuotientExploration
 
 __all__ = [
     "Attractor",
@@ -105,10 +109,26 @@ class StateSpace:
     in_degree_histogram: dict[int, int]
     ensemble_mean_speed: Fraction | None
     theorem: Fraction | None
+    rotation_of: tuple[int, ...] = ()
 
     @property
     def density(self) -> Fraction:
         return Fraction(self.cars, self.ring.sites)
+
+    def attractor_classes(self) -> tuple[tuple[Attractor, int], ...]:
+        """The attractors up to the ring's rotations: each class's first attractor and how many
+        attractors are its rotations (``rotation_of[i]`` is the first attractor of attractor ``i``'s class;
+        see :func:`recurrence.symmetry.cycle_classes`).
+
+        >>> ss = analyze_state_space(Ring.uniform(6, 2, vmax=2, t_wait=1), 4)
+        >>> len(ss.attractors), [(a.period, a.basin_size, k) for a, k in ss.attractor_classes()]
+        (3, [(2, 13, 2), (2, 15, 1)])
+        """
+        of = self.rotation_of or tuple(range(len(self.attractors)))
+        counts: dict[int, int] = {}
+        for first in of:
+            counts[first] = counts.get(first, 0) + 1
+        return tuple((self.attractors[i], k) for i, k in counts.items())
 
 
 @dataclass(frozen=True, eq=False)
@@ -130,6 +150,18 @@ class Exploration:
         """Indices of the recurrent states, cycle by cycle."""
         return self.graph.cycle_states
 
+    @property
+    def cycle_states(self) -> npt.NDArray[np.int64]:
+        return self.graph.cycle_states
+
+    @property
+    def cycle_starts(self) -> npt.NDArray[np.int64]:
+        return self.graph.cycle_starts
+
+    @property
+    def periods(self) -> tuple[int, ...]:
+        return self.graph.periods
+
     def in_image(self, k: int) -> npt.NDArray[np.bool_]:
         """Mask of ``T^k(S)``: the states with a chain of ``k`` preimages."""
         return self.graph.height >= min(k, RECURRENT)
@@ -137,55 +169,89 @@ class Exploration:
     def attractors(self) -> tuple[Attractor, ...]:
         """The attractor table, cycles numbered by their smallest state."""
         g = self.graph
-        sums = _cycle_sums(self.moves, g, _most_moves(self.ring, self.cars))
-        out = []
-        for i, (period, basin) in enumerate(zip(g.periods, g.basin_sizes, strict=True)):
-            total = sums[i]
-            speed = Fraction(total, self.cars * period) if self.cars else None
-            rep = self.state(int(g.cycle_states[g.cycle_starts[i]]))
-            out.append(Attractor(period, speed, Fraction(total, self.ring.sites * period), basin, rep))
-        return tuple(out)
+        return attractor_table(self.ring, self.cars, self.index, g.cycle_states, g.cycle_starts, g.periods,
+                               g.basin_sizes, self.moves[g.cycle_states])
 
     def summary(self) -> StateSpace:
         """The :class:`StateSpace` table."""
-        g, attractors = self.graph, self.attractors()
-        ensemble: Fraction | None = None
-        if self.cars:
-            total = Fraction(0)
-            for a in attractors:
-                total += a.basin_size * (a.mean_speed or Fraction(0))
-            ensemble = total / g.size
-        return StateSpace(self.ring, self.cars, g.size, g.image_sizes, g.garden_of_eden, g.recurrent,
-                          attractors, g.max_transient, g.transient_histogram, g.in_degree_histogram,
-                          ensemble, ring_theorem_speed(self.ring, self.cars))
+        g = self.graph
+        return state_space_summary(self.ring, self.cars, self.index, g, self.attractors(), g.cycle_states,
+                                   g.cycle_starts)
 
 
-def estimate_memory(ring: Ring, cars: int) -> int:
+def attractor_table(
+    ring: Ring, cars: int, index: StateIndex, cycle_states: npt.NDArray[np.int64],
+    cycle_starts: npt.NDArray[np.int64], periods: Sequence[int], basins: Sequence[int],
+    cycle_moves: npt.NDArray[np.integer[Any]],
+) -> tuple[Attractor, ...]:
+    """The :class:`Attractor` of each cycle, from the recurrent states cycle by cycle and their moves."""
+    sums = _cycle_sums(cycle_moves, cycle_starts, _most_moves(ring, cars))
+    out = []
+    for i, (period, basin) in enumerate(zip(periods, basins, strict=True)):
+        total = sums[i]
+        speed = Fraction(total, cars * period) if cars else None
+        rep = index.unrank(int(cycle_states[cycle_starts[i]]))
+        out.append(Attractor(period, speed, Fraction(total, ring.sites * period), basin, rep))
+    return tuple(out)
+
+
+def state_space_summary(
+    ring: Ring, cars: int, index: StateIndex, g: GraphAnalysis, attractors: tuple[Attractor, ...],
+    cycle_states: npt.NDArray[np.int64], cycle_starts: npt.NDArray[np.int64],
+) -> StateSpace:
+    """The :class:`StateSpace` from the counts of ``g`` and the attractor table."""
+    ensemble: Fraction | None = None
+    if cars:
+        total = Fraction(0)
+        for a in attractors:
+            total += a.basin_size * (a.mean_speed or Fraction(0))
+        ensemble = total / g.size
+    return StateSpace(ring, cars, g.size, g.image_sizes, g.garden_of_eden, g.recurrent,
+                      attractors, g.max_transient, g.transient_histogram, g.in_degree_histogram,
+                      ensemble, ring_theorem_speed(ring, cars),
+                      cycle_classes(ring, index, cycle_states, cycle_starts))
+
+
+def estimate_memory(ring: Ring, cars: int, *, symmetry: bool = True) -> int:
     """Peak bytes :func:`explore` needs for ``S(N, n)`` (an upper estimate, an exact int).
 
     Per state: the successor, in-degree, peeling order and attractor (4 bytes
     each, 8 from ``2^31`` states on), the moves (1–8), a temporary count 8, the
     height and the transient length (4 each).  Plus the chunk buffers of the
     batched step (about 24 bytes per site of each state of a chunk) and the
-    index's table of ``(N + 1)(n + 1)`` exact ints.
+    index's table of ``(N + 1)(n + 1)`` exact ints.  With ``symmetry`` on a ring
+    mapped to itself by a rotation, per rotation class instead (their exact number,
+    :func:`~recurrence.symmetry.class_count`): the same tables, the class's word
+    (8), its size and rotation, and the weighted in-degree (8).
 
     Raises
     ------
     ModelError
         If ``|S|`` is too large to count (:func:`~recurrence.indexing.state_space_size`).
 
-    >>> estimate_memory(Ring.uniform(28, 2, vmax=3, t_wait=1), 14) // 2**20
-    2976
+    >>> ring = Ring.uniform(28, 2, vmax=3, t_wait=1)
+    >>> estimate_memory(ring, 14, symmetry=False) // 2**20, estimate_memory(ring, 14) // 2**20
+    (2976, 1704)
     """
     size = state_space_size(ring, cars)
-    index_bytes = 4 if size < 2**31 else 8
-    per_state = 4 * index_bytes + _moves_dtype(ring, cars)().itemsize + 8 + 4 + 4
-    chunk = min(size, CHUNK) * ring.sites * 24
     table = table_entries(ring, cars) * (8 + 8 + 32 + 4 * (size.bit_length() // 30))
+    group = Rotations.of(ring) if symmetry else None
+    if group is not None:
+        classes = class_count(ring, cars)
+        index_bytes = 4 if classes < 2**31 else 8
+        small = 1 if group.blocks < 2**8 else 4
+        per_class = 4 * index_bytes + 8 + 8 + 2 * small + moves_dtype(ring, cars)().itemsize
+        chunk = min(classes, CHUNK) * ring.sites * 40
+        return classes * per_class + chunk + table + 64 * 2**20
+    index_bytes = 4 if size < 2**31 else 8
+    per_state = 4 * index_bytes + moves_dtype(ring, cars)().itemsize + 8 + 4 + 4
+    chunk = min(size, CHUNK) * ring.sites * 24
     return size * per_state + chunk + table + 64 * 2**20
 
 
-def check_sectors(ring: Ring, cars_list: Iterable[int], max_memory: int | None = None) -> None:
+def check_sectors(
+    ring: Ring, cars_list: Iterable[int], max_memory: int | None = None, *, symmetry: bool = True
+) -> None:
     """Refuse, before anything is built, a run over the sectors ``S(N, n)``, ``n`` in ``cars_list``,
     whose largest sector would not fit in memory.
 
@@ -201,6 +267,8 @@ def check_sectors(ring: Ring, cars_list: Iterable[int], max_memory: int | None =
         The car counts of the run.
     max_memory : int, optional
         The limit in bytes; default 80% of the memory available now.
+    symmetry : bool
+        Estimate the run on rotation classes where the ring allows it (as :func:`explore` does).
 
     Raises
     ------
@@ -211,15 +279,16 @@ def check_sectors(ring: Ring, cars_list: Iterable[int], max_memory: int | None =
     --------
     >>> ring = Ring.uniform(24, 2, vmax=3, t_wait=1)
     >>> check_sectors(ring, [1, 2, 3], max_memory=2**30)
-    >>> check_sectors(ring, range(1, 25), max_memory=250 * 2**20)
+    >>> check_sectors(ring, range(1, 25), max_memory=300 * 2**20, symmetry=False)
     Traceback (most recent call last):
     ...
     recurrence.statespace.MemoryLimitError: the largest sector S(24, 12) has 6,054,958 states and needs
-    about 0.32 GiB of memory; the limit is 0.24 GiB (raise it with --max-memory)
+    about 0.32 GiB of memory; the limit is 0.29 GiB (raise it with --max-memory)
+    >>> check_sectors(ring, range(1, 25), max_memory=300 * 2**20)  # the quotient fits, the whole space not
     """
     limit = memory_limit(max_memory)
     cases = [(ring, cars) for cars in cars_list]
-    worst = largest_sector(cases)
+    worst = largest_sector(cases, symmetry=symmetry)
     if worst is not None and worst[0] > limit:
         need, _, cars = worst
         raise MemoryLimitError(
@@ -228,7 +297,9 @@ def check_sectors(ring: Ring, cars_list: Iterable[int], max_memory: int | None =
             f"(raise it with --max-memory)")
 
 
-def largest_sector(cases: Sequence[tuple[Ring, int]]) -> tuple[int, Ring, int] | None:
+def largest_sector(
+    cases: Sequence[tuple[Ring, int]], *, symmetry: bool = True
+) -> tuple[int, Ring, int] | None:
     """``(bytes, ring, cars)`` of the sector with the largest :func:`estimate_memory` among ``cases``
     (``None`` for no case), after refusing any sector too large to index (``2^62`` states or more).
 
@@ -246,7 +317,7 @@ def largest_sector(cases: Sequence[tuple[Ring, int]]) -> tuple[int, Ring, int] |
         if size >= 2**62:
             raise MemoryLimitError(f"{_sector_name(ring, cars, cases)} has {format_count(size)} states, more "
                                    f"than the 2^62 the state-space engine can index")
-        need = estimate_memory(ring, cars)
+        need = estimate_memory(ring, cars, symmetry=symmetry)
         if worst is None or need > worst[0]:
             worst = (need, ring, cars)
     return worst
@@ -257,10 +328,10 @@ def _sector_name(ring: Ring, cars: int, cases: Sequence[tuple[Ring, int]]) -> st
     return name if len(cases) == 1 else f"the largest sector {name}"
 
 
-def _check_memory(ring: Ring, cars: int, max_memory: int | None) -> None:
+def _check_memory(ring: Ring, cars: int, max_memory: int | None, symmetry: bool = True) -> None:
     if max_memory is not None:
         _check_int("max_memory", max_memory, 1)
-    check_sectors(ring, [cars], max_memory)
+    check_sectors(ring, [cars], max_memory, symmetry=symmetry)
 
 
 def _most_moves(ring: Ring, cars: int) -> int:
@@ -268,20 +339,26 @@ def _most_moves(ring: Ring, cars: int) -> int:
     return cars * min(ring.vmax, max(ring.sites - 1, 0))
 
 
-def _moves_dtype(ring: Ring, cars: int) -> type[np.unsignedinteger[Any]]:
+def moves_dtype(ring: Ring, cars: int) -> type[np.unsignedinteger[Any]]:
+    """The unsigned type holding the total moves of one step of ``S(N, n)``.
+
+    >>> moves_dtype(Ring.uniform(12, 2, 3, 2), 6)
+    <class 'numpy.uint8'>
+    """
     most = _most_moves(ring, cars)
     return next(t for t in (np.uint8, np.uint16, np.uint32, np.uint64) if most <= np.iinfo(t).max)
 
 
-def _cycle_sums(moves: npt.NDArray[np.integer[Any]], g: GraphAnalysis, most: int) -> list[int]:
+
+def _cycle_sums(cycle_moves: npt.NDArray[np.integer[Any]], starts: npt.NDArray[np.int64], most: int) -> list[int]:
     """Exact total moves of each cycle: in int64 when no sum can reach ``2^63``, else in Python ints."""
-    if g.cycle_states.size == 0:
+    if cycle_moves.size == 0:
         return []
-    if most * int(g.cycle_states.size) < 2**63:
-        return [int(x) for x in np.add.reduceat(moves[g.cycle_states].astype(np.int64), g.cycle_starts)]
-    per = [int(x) for x in moves[g.cycle_states].tolist()]
-    ends = [*g.cycle_starts[1:].tolist(), len(per)]
-    return [sum(per[a:b]) for a, b in zip(g.cycle_starts.tolist(), ends, strict=True)]
+    if most * int(cycle_moves.size) < 2**63:
+        return [int(x) for x in np.add.reduceat(cycle_moves.astype(np.int64), starts)]
+    per = [int(x) for x in cycle_moves.tolist()]
+    ends = [*starts[1:].tolist(), len(per)]
+    return [sum(per[a:b]) for a, b in zip(starts.tolist(), ends, strict=True)]
 
 
 def successor_table(
@@ -310,7 +387,7 @@ def _successor_table(
 ) -> tuple[npt.NDArray[np.integer[Any]], npt.NDArray[np.integer[Any]]]:
     ring, cars, size = index.ring, index.cars, index.size
     succ = np.empty(size, dtype=np.int32 if size < 2**31 else np.int64)
-    moves = np.empty(size, dtype=_moves_dtype(ring, cars))
+    moves = np.empty(size, dtype=moves_dtype(ring, cars))
     starts = range(0, size, CHUNK)
     with Progress(size, f"T on S({ring.sites},{cars})", progress) as bar:
         for start, s_chunk, m_chunk in _chunks(index, starts, jobs):
@@ -348,9 +425,14 @@ def _chunks(
 
 
 def explore(
-    ring: Ring, cars: int, *, max_memory: int | None = None, progress: bool | None = False, jobs: int = 1
-) -> Exploration:
+    ring: Ring, cars: int, *, max_memory: int | None = None, progress: bool | None = False, jobs: int = 1,
+    symmetry: bool = True,
+) -> Exploration | QuotientExploration:
     """Enumerate ``S(N, n)``, apply ``T`` to all of it and analyse the functional graph.
+
+    On a ring mapped to itself by a rotation the work is done on the rotation
+    classes (:mod:`recurrence.quotient`), with the same answers; ``symmetry=False``
+    forces the whole space.
 
     Parameters
     ----------
@@ -361,6 +443,8 @@ def explore(
         Draw progress bars; ``None`` draws them only on a terminal.
     jobs : int
         Processes that build the successor table (see :func:`successor_table`).
+    symmetry : bool
+        Work on the rotation classes when the ring has a rotation symmetry (default).
 
     Raises
     ------
@@ -370,11 +454,17 @@ def explore(
     Examples
     --------
     >>> e = explore(Ring.uniform(12, 2, vmax=3, t_wait=2), 6)
-    >>> e.graph.size, e.graph.recurrent
-    (3612, 27)
+    >>> e.graph.size, e.graph.recurrent, type(e).__name__
+    (3612, 27, 'QuotientExploration')
+    >>> explore(Ring.uniform(12, 2, vmax=3, t_wait=2), 6, symmetry=False).attractors() == e.attractors()
+    True
     """
     _check_int("jobs", jobs, minimum=1)
-    _check_memory(ring, cars, max_memory)
+    _check_memory(ring, cars, max_memory, symmetry)
+    if symmetry and Rotations.of(ring) is not None:
+        from recurrence.quotient import explore_quotient
+
+        return explore_quotient(ring, cars, progress=progress, jobs=jobs)
     index = StateIndex(ring, cars)
     succ, moves = _successor_table(index, progress, jobs)
     with Progress(succ.size, "basins", progress) as bar:
@@ -383,7 +473,8 @@ def explore(
 
 
 def analyze_state_space(
-    ring: Ring, cars: int, *, max_memory: int | None = None, progress: bool | None = False, jobs: int = 1
+    ring: Ring, cars: int, *, max_memory: int | None = None, progress: bool | None = False, jobs: int = 1,
+    symmetry: bool = True,
 ) -> StateSpace:
     """The basin-field summary of ``T`` on ``S(N, n)``.
 
@@ -395,7 +486,7 @@ def analyze_state_space(
     >>> ss.size, ss.recurrent, len(ss.attractors), ss.ensemble_mean_speed, ss.theorem
     (3612, 27, 9, Fraction(2, 3), Fraction(2, 3))
     """
-    return explore(ring, cars, max_memory=max_memory, progress=progress, jobs=jobs).summary()
+    return explore(ring, cars, max_memory=max_memory, progress=progress, jobs=jobs, symmetry=symmetry).summary()
 
 
 def state_graph(ring: Ring, cars: int, part: str | int = "all") -> Any:
@@ -419,7 +510,7 @@ def state_graph(ring: Ring, cars: int, part: str | int = "all") -> Any:
             f"S({ring.sites}, {cars}) has {format_log2(state_space_log2(ring, cars))} states; networkx "
             f"needs about 500 bytes per edge, so state_graph stops at {GRAPH_LIMIT:,}"
         )
-    e = explore(ring, cars)
+    e = explore(ring, cars, symmetry=False)
     keep = _part_mask(e, part)
     labels = [format_state(ring, e.state(i)) for i in range(e.graph.size)]
     g = nx.DiGraph()
