@@ -24,6 +24,12 @@ height is at least ``k`` (:mod:`recurrence.graph`), the smallest ``k`` with
 the pattern absent from ``T^k(S)`` is one more than the largest height of a
 matching state, and the pattern survives into the recurrent states iff a
 recurrent state matches.
+
+On a ring mapped to itself by a rotation, a pattern occurs in a state iff it
+occurs in each rotation of it (the window is anchored at every site and the
+rotation keeps the booths), so an exploration on rotation classes checks the
+representatives only, counting each with its class size; its witness and start
+state are those of the whole space.
 """
 
 from __future__ import annotations
@@ -48,6 +54,7 @@ from recurrence.model import (
     _decimal,
     _show,
 )
+from recurrence.quotient import QuotientExploration
 from recurrence.statespace import CHUNK, Exploration
 
 __all__ = ["Pattern", "PatternResult", "SiteTest", "check_pattern", "match_states", "parse_pattern"]
@@ -229,7 +236,7 @@ class PatternResult:
     height: int | None
 
 
-def check_pattern(exploration: Exploration, pattern: Pattern | str) -> PatternResult:
+def check_pattern(exploration: Exploration | QuotientExploration, pattern: Pattern | str) -> PatternResult:
     """The smallest ``k`` with ``pattern`` absent from ``T^k(S)``, with a witness orbit.
 
     Raises
@@ -245,12 +252,14 @@ def check_pattern(exploration: Exploration, pattern: Pattern | str) -> PatternRe
     >>> r.absent_from, r.matching, r.height  # one state matches, and it has no preimage
     (1, 1, 0)
     """
-    if not isinstance(exploration, Exploration):
+    if not isinstance(exploration, Exploration | QuotientExploration):
         raise ModelTypeError(f"exploration must be an Exploration (from statespace.explore), got {_show(exploration)}")
     if not isinstance(pattern, Pattern | str):
         raise ModelTypeError(f"pattern must be a Pattern or a str, got {_show(pattern)}")
     pat = parse_pattern(pattern) if isinstance(pattern, str) else pattern
     _check_waits(pat, exploration.ring)
+    if isinstance(exploration, QuotientExploration):
+        return _check_on_classes(exploration, pat)
     best, best_h, matching = -1, -1, 0
     height = exploration.graph.height
     for start in range(0, exploration.graph.size, CHUNK):
@@ -270,6 +279,28 @@ def check_pattern(exploration: Exploration, pattern: Pattern | str) -> PatternRe
     chain_start = _preimage_chain(exploration, best, best_h)
     return PatternResult(pat.text, matching, best_h + 1, exploration.state(best),
                          exploration.state(chain_start), best_h)
+
+
+def _check_on_classes(q: QuotientExploration, pat: Pattern) -> PatternResult:
+    """:func:`check_pattern` on rotation classes: the smallest matching representative of greatest height
+    is the smallest matching state of greatest height of the whole space."""
+    best, best_h, matching = -1, -1, 0
+    height = q.graph.height
+    for start in range(0, q.classes, CHUNK):
+        hit = match_states(q.ring, pat, *q.group.arrays(q.words[start:start + CHUNK]))
+        ids = np.flatnonzero(hit) + start
+        matching += int(q.sizes[ids].sum(dtype=np.int64))
+        if ids.size:
+            h = height[ids].astype(np.int64)
+            j = int(np.argmax(h))
+            if int(h[j]) > best_h:
+                best, best_h = int(ids[j]), int(h[j])
+    if best < 0:
+        return PatternResult(pat.text, 0, 0, None, None, None)
+    w = q.class_state(best)
+    if best_h == RECURRENT:
+        return PatternResult(pat.text, matching, None, w, w, None)
+    return PatternResult(pat.text, matching, best_h + 1, w, q.preimage_chain(best, best_h), best_h)
 
 
 def _preimage_chain(exploration: Exploration, target: int, h: int) -> int:

@@ -30,6 +30,7 @@ import numpy.typing as npt
 from recurrence.batch import batch_speeds, booth_caps, booth_mask
 from recurrence.model import EMPTY, ModelError, Ring, State
 from recurrence.records import Witness
+from recurrence.quotient import QuotientExploration
 from recurrence.statespace import Attractor, Exploration
 
 __all__ = ["SecondImages", "Sector", "StateSpaceNeeded"]
@@ -124,9 +125,10 @@ class Sector:
     occupied, wait : ndarray, shape (N, R)
         Whether site ``x`` of recurrent state ``p`` holds a car, and its wait.
     cycle_starts, periods : ndarray of int64
-    exploration : Exploration or None
+    exploration : Exploration, QuotientExploration or None
         The whole state space, when the sector was built from it (needed by
-        claims about ``T^k(S)`` or basins).
+        claims about ``T^k(S)`` or basins); on a ring with a rotation symmetry
+        it is explored on rotation classes, and answers as the whole space.
     second_images : SecondImages or None
         States known to lie in ``T²(S)`` besides the recurrent ones (a sampled
         sector: the second images of its sampled initial states), for claims
@@ -149,7 +151,7 @@ class Sector:
     wait: npt.NDArray[np.integer[Any]]
     cycle_starts: IntArray
     periods: IntArray
-    exploration: Exploration | None = None
+    exploration: Exploration | QuotientExploration | None = None
     second_images: SecondImages | None = None
 
     def __post_init__(self) -> None:
@@ -157,16 +159,17 @@ class Sector:
             _frozen(a)
 
     @classmethod
-    def from_exploration(cls, e: Exploration) -> Sector:
-        """The recurrent states of a whole exploration (:func:`recurrence.statespace.explore`)."""
-        g = e.graph
-        occ, wait = e.index.unrank_batch(g.cycle_states)
-        for part in (e, g, e.index):  # shared by every claim of the sector: none may change it
+    def from_exploration(cls, e: Exploration | QuotientExploration) -> Sector:
+        """The recurrent states of a whole exploration (:func:`recurrence.statespace.explore`), in the
+        order of the whole space's cycles whether it was explored whole or on rotation classes."""
+        occ, wait = e.index.unrank_batch(e.cycle_states)
+        parts = [e, e.graph, e.index] + ([e.recurrent] if isinstance(e, QuotientExploration) else [])
+        for part in parts:  # shared by every claim of the sector: none may change it
             for value in vars(part).values():
                 if isinstance(value, np.ndarray):
                     _frozen(value)
-        return cls(e.ring, e.cars, occ, wait, np.array(g.cycle_starts, dtype=np.int64),
-                   np.array(g.periods, dtype=np.int64), e)
+        return cls(e.ring, e.cars, occ, wait, np.array(e.cycle_starts, dtype=np.int64),
+                   np.array(e.periods, dtype=np.int64), e)
 
     @classmethod
     def from_cycles(cls, ring: Ring, cycles: list[list[State]], second_images: SecondImages | None = None) -> Sector:
@@ -206,7 +209,7 @@ class Sector:
             yield tuple(self.state(p) for p in range(start, start + period))
 
     @property
-    def explored(self) -> Exploration:
+    def explored(self) -> Exploration | QuotientExploration:
         """The whole state space; an error for a sector built from given cycles."""
         if self.exploration is None:
             raise StateSpaceNeeded("this claim needs the whole state space, not just given cycles")
