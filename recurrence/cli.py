@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import functools
 import json
 import os
 import re
@@ -547,6 +548,13 @@ def add_resource_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quiet", action="store_true", help="no progress bars")
 
 
+def add_symmetry_argument(parser: argparse.ArgumentParser) -> None:
+    """Add ``--no-symmetry``: explore every state instead of the rotation classes."""
+    parser.add_argument("--no-symmetry", action="store_true",
+                        help="explore every state, not the rotation classes of a ring its rotations map to "
+                             "itself (same results, more time and memory)")
+
+
 def _add_states(sub: Any) -> None:
     p = sub.add_parser("states", help="the whole state space S(N, n): cascade, attractors, basins",
                        description="Enumerate S(N, n), apply T to all of it and analyse the state graph.")
@@ -556,6 +564,7 @@ def _add_states(sub: Any) -> None:
     p.add_argument("--jobs", type=_jobs, default=usable_cpus(), metavar="J",
                    help="processes building the successor table, at most the processors this process "
                         "may use (default: all of them)")
+    add_symmetry_argument(p)
     p.add_argument("--json", action="store_true")
     p.set_defaults(handler=_run_states)
 
@@ -563,28 +572,34 @@ def _add_states(sub: Any) -> None:
 def _run_states(args: argparse.Namespace) -> int:
     ring = ring_from_args(args)
     ss = analyze_state_space(ring, args.cars, max_memory=args.max_memory,
-                             progress=False if args.quiet else None, jobs=args.jobs)
+                             progress=False if args.quiet else None, jobs=args.jobs, symmetry=not args.no_symmetry)
     if args.json:
         print_json(_states_json(ss))
         return 0
+    _print_states(ring, ss)
+    return 0
+
+
+def _print_states(ring: Ring, ss: StateSpace) -> None:
     print(f"ring: N = {ring.sites}, booths at {list(ring.booths)}, V_max = {ring.vmax}, "
           f"t_wait = {ring.t_wait}; n = {ss.cars} cars, rho = {ss.density}")
     print(f"|S| = {ss.size:,}")
     print("image cascade |T^k(S)|: " + ", ".join(f"{x:,}" for x in ss.image_sizes))
     print(f"Garden-of-Eden states: {ss.garden_of_eden:,}; recurrent states: {ss.recurrent:,}; "
           f"max transient: {ss.max_transient}")
-    print(f"attractors: {len(ss.attractors)}")
-    print(f"  {'#':>4}  {'period':>6}  {'<V>':>8}  {'basin':>12}  {'share':>8}  state")
-    for i, a in enumerate(ss.attractors[:40]):
+    classes = ss.attractor_classes()
+    print(f"attractors: {len(ss.attractors)}, {len(classes)} up to rotation "
+          "(x k: k attractors, rotations of each other, each with this period, <V> and basin)")
+    print(f"  {'#':>4}  {'period':>6}  {'<V>':>8}  {'basin':>12}  {'share':>8}  {'x':>4}  state")
+    for i, (a, k) in enumerate(classes[:40]):
         share = Fraction(a.basin_size, ss.size)
         print(f"  {i:>4}  {a.period:>6}  {exact(a.mean_speed) or '-':>8}  {a.basin_size:>12,}  "
-              f"{float(share):>8.2%}  {format_state(ring, a.state)}")
-    if len(ss.attractors) > 40:
-        print(f"  ... {len(ss.attractors) - 40} more (use --json for all)")
+              f"{float(share):>8.2%}  {k:>4}  {format_state(ring, a.state)}")
+    if len(classes) > 40:
+        print(f"  ... {len(classes) - 40} more (use --json for all)")
     print("in-degree histogram: " + ", ".join(f"{k}: {v:,}" for k, v in ss.in_degree_histogram.items()))
     print(f"ensemble <V> = {exact(ss.ensemble_mean_speed)}; "
           f"Theorem 1: {exact(ss.theorem) if ss.theorem is not None else 'n/a'}")
-    return 0
 
 
 def _states_json(ss: StateSpace) -> dict[str, Any]:
@@ -595,10 +610,11 @@ def _states_json(ss: StateSpace) -> dict[str, Any]:
         "image_sizes": list(ss.image_sizes),
         "garden_of_eden": ss.garden_of_eden,
         "recurrent": ss.recurrent,
+        "attractor_count": len(ss.attractors),
         "attractors": [
             {"period": a.period, "mean_speed": exact(a.mean_speed), "basin_size": a.basin_size,
-             "state": format_state(ss.ring, a.state)}
-            for a in ss.attractors
+             "rotations": k, "state": format_state(ss.ring, a.state)}
+            for a, k in ss.attractor_classes()
         ],
         "max_transient": ss.max_transient,
         "in_degree_histogram": {str(k): v for k, v in ss.in_degree_histogram.items()},
@@ -907,6 +923,7 @@ def _add_verify(sub: Any) -> None:
     p.add_argument("--store", type=_path, metavar="FILE", help=f"results database (default {default_store_path()})")
     p.add_argument("--from-store", action="store_true", help="report stored results, compute nothing")
     p.add_argument("--report", metavar="FILE", help="also write the verdicts as Markdown")
+    add_symmetry_argument(p)
     p.add_argument("--json", action="store_true")
     add_resource_arguments(p)
     _add_sampled_arguments(p)
@@ -975,7 +992,7 @@ def _compute_verdicts(args: argparse.Namespace) -> Verdicts:
     grid, claims = _sampled_grid(args) if args.sampled else _grid(args), _chosen_claims(args)
     path = Path(args.store) if args.store is not None else default_store_path()
     _check_outputs(path, args.report, args.claims_from)
-    run: Callable[..., Verdicts] = verify
+    run: Callable[..., Verdicts] = functools.partial(verify, symmetry=not args.no_symmetry)
     if args.sampled:
         from recurrence.sampled import verify_sampled as run
     with ResultStore(path, readonly=args.from_store) as store:
@@ -1089,6 +1106,7 @@ def _add_pattern(sub: Any) -> None:
     p.add_argument("--pattern", required=True, help="e.g. '[1]01' (see recurrence.patterns)")
     p.add_argument("--cars", type=_CARS, metavar="n", help="one car count (default: every 1..N)")
     add_resource_arguments(p)
+    add_symmetry_argument(p)
     p.add_argument("--diagram", action="store_true", help="print each witness's orbit")
     p.add_argument("--json", action="store_true")
     p.set_defaults(handler=_run_pattern)
@@ -1100,14 +1118,15 @@ def _run_pattern(args: argparse.Namespace) -> int:
     ring = ring_from_args(args)
     pattern = parse_pattern(args.pattern, ring)
     counts = [args.cars] if args.cars is not None else list(range(1, ring.sites + 1))
-    check_sectors(ring, counts, args.max_memory)  # the whole run, before any sector is built
+    check_sectors(ring, counts, args.max_memory, symmetry=not args.no_symmetry)  # the whole run, up front
     if not args.json:
         print(f"pattern {pattern.text} on N = {ring.sites}, booths at {list(ring.booths)}, "
               f"V_max = {ring.vmax}, t_wait = {ring.t_wait}")
     rows: list[tuple[int, PatternResult]] = []
     try:
         for n in counts:
-            e = explore(ring, n, max_memory=args.max_memory, progress=False if args.quiet else None)
+            e = explore(ring, n, max_memory=args.max_memory, progress=False if args.quiet else None,
+                        symmetry=not args.no_symmetry)
             rows.append((n, check_pattern(e, pattern)))
             if not args.json:
                 _print_pattern_row(ring, args.diagram, *rows[-1])

@@ -164,6 +164,39 @@ class QuotientExploration:
         c = np.searchsorted(self.words, canon).astype(np.int64)
         return c, (self.group.blocks - offset) % self.group.blocks % self.sizes[c].astype(np.int64)
 
+    def heights(self, indices: npt.NDArray[np.int64]) -> npt.NDArray[np.uint32]:
+        """The height of each state given by (full) index: its class's height."""
+        return self.graph.height[self.class_of(np.asarray(indices, dtype=np.int64))[0]]
+
+    def _settle(self, indices: npt.NDArray[np.int64]) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+        """Walk each state to its cycle on the classes: ``T(rot^a rep c) = rot^(a + o(c)) rep T(c)``.
+        Returns the full index of the recurrent state reached and the steps taken."""
+        c, a = self.class_of(np.asarray(indices, dtype=np.int64))
+        steps = np.zeros(c.size, dtype=np.int64)
+        height, succ = self.graph.height, self.successor.astype(np.int64)
+        while True:
+            moving = height[c] != RECURRENT
+            if not moving.any():
+                break
+            nxt = succ[c]
+            a = np.where(moving, (a + self.rotation[c].astype(np.int64)) % self.sizes[nxt].astype(np.int64), a)
+            c, steps = np.where(moving, nxt, c), steps + moving
+        words = np.array([int(self.group.rotate(self.words[k:k + 1], int(j))[0]) for k, j in
+                          zip(c.tolist(), a.tolist(), strict=True)], dtype=np.uint64)
+        return self.index.rank_batch(*self.group.arrays(words)), steps
+
+    def attractor_of(self, indices: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
+        """The number of the attractor of the whole space each state given by (full) index ends on."""
+        rec = self.recurrent
+        order = np.argsort(rec.cycle_states)
+        cycle_of = np.repeat(np.arange(rec.cycle_starts.size), rec.periods)
+        reached, _ = self._settle(indices)
+        return cycle_of[order[np.searchsorted(rec.cycle_states[order], reached)]].astype(np.int64)
+
+    def transients(self, indices: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
+        """The number of steps from each state given by (full) index to its cycle."""
+        return self._settle(indices)[1]
+
     def in_image(self, k: int) -> npt.NDArray[np.bool_]:
         """Mask over the whole space of ``T^k(S)`` (one pass over every state)."""
         out = np.empty(self.index.size, dtype=np.bool_)

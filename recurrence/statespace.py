@@ -150,6 +150,24 @@ class Exploration:
         """Indices of the recurrent states, cycle by cycle."""
         return self.graph.cycle_states
 
+    def heights(self, indices: npt.NDArray[np.int64]) -> npt.NDArray[np.uint32]:
+        """The height of each state given by index (:data:`~recurrence.graph.RECURRENT` on cycles)."""
+        return self.graph.height[indices]
+
+    def attractor_of(self, indices: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
+        """The number of the attractor each state given by index ends on (see :meth:`attractors`)."""
+        return self.graph.attractor[indices].astype(np.int64)
+
+    def transients(self, indices: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
+        """The number of steps from each state given by index to its cycle (by walking the table)."""
+        x = np.asarray(indices, dtype=np.int64)
+        out = np.zeros(x.size, dtype=np.int64)
+        for _ in range(max(self.graph.transient_histogram)):
+            moving = self.graph.height[x] != RECURRENT
+            out += moving
+            x = np.where(moving, self.successor[x], x)
+        return out
+
     @property
     def cycle_states(self) -> npt.NDArray[np.int64]:
         return self.graph.cycle_states

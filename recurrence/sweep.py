@@ -189,12 +189,15 @@ def check_ring(
     max_memory: int | None = None,
     run: str = "",
     fingerprints: Mapping[str, str] | None = None,
+    symmetry: bool = True,
 ) -> list[RingResult]:
     """Claims on every car count of ``ring``: one :class:`~recurrence.records.RingResult` per claim.
 
     A sector is explored once for all the claims that apply to it; one above
     ``max_states`` states is ``"skipped"``.  ``fingerprints`` (claim name to
-    fingerprint) saves recomputing them ring after ring in a sweep.
+    fingerprint) saves recomputing them ring after ring in a sweep.  With
+    ``symmetry`` (the default) a ring mapped to itself by a rotation is explored
+    on rotation classes (:mod:`recurrence.quotient`): the same outcomes and witnesses.
 
     Raises
     ------
@@ -222,7 +225,7 @@ def check_ring(
             for c in here:
                 outcomes[c.name].append(Outcome(cars, "skipped"))
             continue
-        sector = Sector.from_exploration(explore(ring, cars, max_memory=max_memory))
+        sector = Sector.from_exploration(explore(ring, cars, max_memory=max_memory, symmetry=symmetry))
         for c in here:
             _run(c, ring, cars, lambda c=c, sector=sector: c.check(sector), outcomes, broken)
     keys = fingerprints or {c.name: claim_fingerprint(c) for c in todo}
@@ -490,6 +493,7 @@ def verify(
     max_memory: int | None = None,
     progress: bool | None = False,
     from_store: bool = False,
+    symmetry: bool = True,
 ) -> Verdicts:
     """Check claims over every ring of a grid; return their :class:`Verdicts`.
 
@@ -512,6 +516,9 @@ def verify(
         estimate exceeds this many bytes (default 80% of the memory available).
     from_store : bool
         Report only what ``store`` holds; compute nothing.
+    symmetry : bool
+        Explore rings with a rotation symmetry on rotation classes (default; the verdicts and
+        witnesses are those of the whole space); ``False`` explores every state.
 
     Raises
     ------
@@ -523,19 +530,20 @@ def verify(
     grid = Grid() if grid is None else grid
     chosen = claims_of_run(claims)
     if isinstance(store, ResultStore):
-        return _verify(grid, chosen, store, jobs, scheduler, max_memory, progress, from_store)
+        return _verify(grid, chosen, store, jobs, scheduler, max_memory, progress, from_store, symmetry)
     with ResultStore(":memory:" if store is None else store, readonly=from_store) as opened:
-        return _verify(grid, chosen, opened, jobs, scheduler, max_memory, progress, from_store)
+        return _verify(grid, chosen, opened, jobs, scheduler, max_memory, progress, from_store, symmetry)
 
 
 def _verify(grid: Grid, claims: tuple[Claim, ...], store: ResultStore, jobs: int, scheduler: str | None,
-            max_memory: int | None, progress: bool | None, from_store: bool) -> Verdicts:
+            max_memory: int | None, progress: bool | None, from_store: bool, symmetry: bool) -> Verdicts:
     rings = grid.rings()
     keys = {c.name: claim_fingerprint(c) for c in claims}
 
     def plan(todo: list[tuple[Ring, list[Claim]]], run: str) -> RingCheck:
-        _check_grid_memory(todo, grid.max_states, max_memory)
-        return functools.partial(_exhaustive, max_states=grid.max_states, max_memory=max_memory, run=run)
+        _check_grid_memory(todo, grid.max_states, max_memory, symmetry)
+        return functools.partial(_exhaustive, max_states=grid.max_states, max_memory=max_memory, run=run,
+                                 symmetry=symmetry)
 
     have = sweep_rings(rings, claims, keys, store, grid.max_states, plan, jobs=jobs, scheduler=scheduler,
                        progress=progress, from_store=from_store)
@@ -568,7 +576,8 @@ def sweep_rings(rings: list[Ring], claims: Sequence[Claim], keys: dict[str, str]
     return have
 
 
-def _check_grid_memory(todo: list[tuple[Ring, list[Claim]]], max_states: int, max_memory: int | None) -> None:
+def _check_grid_memory(todo: list[tuple[Ring, list[Claim]]], max_states: int, max_memory: int | None,
+                       symmetry: bool = True) -> None:
     """Refuse up front when the largest sector to be explored would not fit."""
     limit = memory_limit(max_memory)
     cases: list[tuple[Ring, int]] = []
@@ -581,7 +590,7 @@ def _check_grid_memory(todo: list[tuple[Ring, list[Claim]]], max_states: int, ma
                 cases.append((ring, cars))
     if broken:
         raise ClaimError(next(iter(broken.values())))
-    worst = largest_sector(cases)
+    worst = largest_sector(cases, symmetry=symmetry)
     if worst is not None and worst[0] > limit:
         need, ring, cars = worst
         raise MemoryLimitError(
@@ -606,9 +615,9 @@ _Done = tuple[list[RingResult], tuple[str, str] | None]
 
 
 def _exhaustive(ring: Ring, claims: list[Claim], *, fingerprints: dict[str, str], max_states: int,
-                max_memory: int | None, run: str) -> list[RingResult]:
+                max_memory: int | None, run: str, symmetry: bool = True) -> list[RingResult]:
     return check_ring(ring, claims, max_states=max_states, max_memory=max_memory, run=run,
-                      fingerprints=fingerprints)
+                      fingerprints=fingerprints, symmetry=symmetry)
 
 
 def _guarded(check: RingCheck, spec: dict[str, Any], claims: list[Claim], keys: dict[str, str]) -> _Done:

@@ -90,11 +90,12 @@ def test_state_graph_matches_networkx_algorithms(ring: Ring) -> None:
         assert basin.number_of_nodes() == ss.attractors[0].basin_size
 
 
-def test_memory_refused_up_front() -> None:
+@pytest.mark.parametrize(("symmetry", "gib"), [(False, "2"), (True, "1")])
+def test_memory_refused_up_front(symmetry: bool, gib: str) -> None:
     ring = Ring.uniform(28, 2, vmax=3, t_wait=1)
-    assert estimate_memory(ring, 14) > 2 * 10**9
-    with pytest.raises(MemoryLimitError, match=r"S\(28, 14\) has 89,890,900 states and needs about 2.\d\d GiB"):
-        analyze_state_space(ring, 14, max_memory=2**30)
+    assert (estimate_memory(ring, 14, symmetry=symmetry) > 2 * 10**9) == (not symmetry)
+    with pytest.raises(MemoryLimitError, match=rf"S\(28, 14\) has 89,890,900 states and needs about {gib}.\d\d GiB"):
+        analyze_state_space(ring, 14, max_memory=2**30, symmetry=symmetry)
 
 
 def test_states_cli_json(capsys: pytest.CaptureFixture[str]) -> None:
@@ -103,10 +104,12 @@ def test_states_cli_json(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(argv) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["states"] == 3612 and data["image_sizes"][0] == 3612
-    assert data["recurrent"] == data["image_sizes"][-1] == sum(a["period"] for a in data["attractors"])
+    assert data["recurrent"] == data["image_sizes"][-1] == sum(a["period"] * a["rotations"]
+                                                                for a in data["attractors"])
     assert data["ensemble_mean_speed"] == data["theorem"] == "2/3"
     assert {"garden_of_eden", "max_transient"} <= set(data)
-    assert sum(a["basin_size"] for a in data["attractors"]) == 3612
+    assert sum(a["basin_size"] * a["rotations"] for a in data["attractors"]) == 3612
+    assert data["attractor_count"] == sum(a["rotations"] for a in data["attractors"]) == 9
 
 
 @pytest.mark.parametrize(
