@@ -198,11 +198,16 @@ def _total(weights: IntArray) -> int:
 
 
 def _weighted_counts(values: IntArray, weights: IntArray, length: int) -> npt.NDArray[np.int64]:
-    """``out[v] = sum(weights[values == v])``, exactly (float sums are exact below ``2^53``)."""
-    if _total(weights) < 2**53:
-        return np.rint(np.bincount(values, weights=weights, minlength=length)).astype(np.int64)
+    """``out[v] = sum(weights[values == v])``, exactly: float sums of a piece of ``2^20`` weights below
+    ``2^53`` are exact, and the pieces add up in int64 (``np.add.at`` when a piece could reach ``2^53``)."""
     out = np.zeros(max(length, int(values.max()) + 1 if values.size else 0), dtype=np.int64)
-    np.add.at(out, values, weights.astype(np.int64))
+    piece = 1 << 20
+    for a in range(0, values.size, piece):
+        v, w = values[a:a + piece], weights[a:a + piece]
+        if w.size and int(w.max()) * w.size < 2**53:
+            out += np.rint(np.bincount(v, weights=w, minlength=out.size)).astype(np.int64)
+        else:
+            np.add.at(out, v, w.astype(np.int64))
     return out
 
 
@@ -238,8 +243,8 @@ def _peel(
             progress.advance(frontier.size)
         targets = succ[frontier]
         if targets.size > size // 16:
-            hit = np.bincount(targets, minlength=size).astype(degree.dtype)
-            degree -= hit
+            hit = np.bincount(targets, minlength=size)
+            np.subtract(degree, hit, out=degree, casting="unsafe")  # no converted copy of hit
             frontier = np.flatnonzero((degree == 0) & (hit > 0)).astype(succ.dtype)
         else:
             uniq, counts = np.unique(targets, return_counts=True)

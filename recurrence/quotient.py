@@ -54,7 +54,7 @@ from recurrence.statespace import (
     moves_dtype,
     state_space_summary,
 )
-from recurrence.symmetry import Rotations
+from recurrence.symmetry import Rotations, class_count
 
 __all__ = ["QuotientExploration", "class_dtype", "explore_quotient"]
 
@@ -181,9 +181,7 @@ class QuotientExploration:
             nxt = succ[c]
             a = np.where(moving, (a + self.rotation[c].astype(np.int64)) % self.sizes[nxt].astype(np.int64), a)
             c, steps = np.where(moving, nxt, c), steps + moving
-        words = np.array([int(self.group.rotate(self.words[k:k + 1], int(j))[0]) for k, j in
-                          zip(c.tolist(), a.tolist(), strict=True)], dtype=np.uint64)
-        return self.index.rank_batch(*self.group.arrays(words)), steps
+        return self.index.rank_batch(*self.group.arrays(_rotated(self.group, self.words[c], a))), steps
 
     def attractor_of(self, indices: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
         """The number of the attractor of the whole space each state given by (full) index ends on."""
@@ -272,9 +270,16 @@ def explore_quotient(
 
 
 def _representatives(group: Rotations, cars: int) -> tuple[U64, IntArray]:
-    parts = list(group.representatives(cars, CHUNK))
-    words = np.concatenate([w for w, _ in parts])
-    sizes = np.concatenate([s for _, s in parts]).astype(class_dtype(group.blocks))
+    """Every representative and class size, filled into arrays of the exact class count."""
+    total = class_count(group.ring, cars)
+    words = np.empty(total, dtype=np.uint64)
+    sizes = np.empty(total, dtype=class_dtype(group.blocks))
+    filled = 0
+    for w, q in group.representatives(cars, CHUNK):
+        words[filled:filled + w.size] = w
+        sizes[filled:filled + w.size] = q
+        filled += w.size
+    assert filled == total, "the representatives are the classes Burnside's lemma counts"
     return words, sizes
 
 
@@ -324,6 +329,15 @@ def _chunks(
         _WORKER = None
 
 
+def _rotated(group: Rotations, words: U64, turns: npt.NDArray[np.int64]) -> U64:
+    """Each word rotated by its own number of blocks."""
+    out = np.empty(words.size, dtype=np.uint64)
+    for i in np.unique(turns).tolist():
+        at = turns == i
+        out[at] = group.rotate(words[at], i)
+    return out
+
+
 def _expand(
     group: Rotations, index: StateIndex, words: U64, sizes: IntArray, succ: IntArray, rotation: IntArray,
     moves: IntArray, graph: GraphAnalysis,
@@ -334,11 +348,7 @@ def _expand(
     base = np.concatenate(([0], np.cumsum(q)[:-1])).astype(np.int64)
     owner = np.repeat(np.arange(classes.size), q)
     turn = np.arange(owner.size) - base[owner]
-    full_words = np.empty(owner.size, dtype=np.uint64)
-    for i in np.unique(turn).tolist():
-        at = turn == i
-        full_words[at] = group.rotate(words[classes[owner[at]]], i)
-    ranks = index.rank_batch(*group.arrays(full_words))
+    ranks = index.rank_batch(*group.arrays(_rotated(group, words[classes[owner]], turn)))
     # T(rot^i rep c) = rot^(i + o(c)) rep T(c): position of the successor among the expanded states
     nxt = np.searchsorted(classes, succ[classes[owner]])
     to = base[nxt] + (turn + rotation[classes[owner]].astype(np.int64)) % q[nxt]

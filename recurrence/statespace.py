@@ -239,8 +239,10 @@ def estimate_memory(ring: Ring, cars: int, *, symmetry: bool = True) -> int:
     batched step (about 24 bytes per site of each state of a chunk) and the
     index's table of ``(N + 1)(n + 1)`` exact ints.  With ``symmetry`` on a ring
     mapped to itself by a rotation, per rotation class instead (their exact number,
-    :func:`~recurrence.symmetry.class_count`): the same tables, the class's word
-    (8), its size and rotation, and the weighted in-degree (8).
+    :func:`~recurrence.symmetry.class_count`), at the peak of the graph analysis: the
+    successor, in-degree, peeling order (4 or 8 each), a temporary count 8 and two
+    masks, each class's size, rotation and moves; the word of each class (8) is
+    dropped during the analysis and rebuilt after it.
 
     Raises
     ------
@@ -249,7 +251,7 @@ def estimate_memory(ring: Ring, cars: int, *, symmetry: bool = True) -> int:
 
     >>> ring = Ring.uniform(28, 2, vmax=3, t_wait=1)
     >>> estimate_memory(ring, 14, symmetry=False) // 2**20, estimate_memory(ring, 14) // 2**20
-    (2976, 1704)
+    (2976, 1391)
     """
     size = state_space_size(ring, cars)
     table = table_entries(ring, cars) * (8 + 8 + 32 + 4 * (size.bit_length() // 30))
@@ -258,8 +260,8 @@ def estimate_memory(ring: Ring, cars: int, *, symmetry: bool = True) -> int:
         classes = class_count(ring, cars)
         index_bytes = 4 if classes < 2**31 else 8
         small = 1 if group.blocks < 2**8 else 4
-        per_class = 4 * index_bytes + 8 + 8 + 2 * small + moves_dtype(ring, cars)().itemsize
-        chunk = min(classes, CHUNK) * ring.sites * 40
+        per_class = 4 * index_bytes + 8 + 2 + 2 * small + moves_dtype(ring, cars)().itemsize
+        chunk = min(classes, CHUNK) * ring.sites * 24
         return classes * per_class + chunk + table + 64 * 2**20
     index_bytes = 4 if size < 2**31 else 8
     per_state = 4 * index_bytes + moves_dtype(ring, cars)().itemsize + 8 + 4 + 4

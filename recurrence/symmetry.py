@@ -35,6 +35,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
+from functools import cached_property
 import numpy as np
 import numpy.typing as npt
 
@@ -53,6 +54,9 @@ __all__ = [
 
 BLOCK_LIMIT = 1 << 22
 """Most values ``R`` one block may take for the quotient engine (its tables have ``R`` entries)."""
+
+TABLE_CELLS = 1 << 22
+"""Most cells ``R r`` of the block tables :meth:`Rotations.arrays` looks blocks up in."""
 
 WORD_LIMIT = 1 << 63
 """Words must stay below this (``R^m``): they are unsigned 64-bit integers with room for a shift."""
@@ -208,7 +212,40 @@ class Rotations:
         return out
 
     def arrays(self, words: U64) -> tuple[npt.NDArray[np.bool_], WaitArray]:
-        """Vectorized :meth:`state`: site-major ``(occupied, wait)``, the waits in the ring's wait dtype."""
+        """Vectorized :meth:`state`: site-major ``(occupied, wait)``, the waits in the ring's wait dtype.
+
+        The words are cut into blocks and each block is looked up in a table of its sites (when the
+        table has at most :data:`TABLE_CELLS` cells), else every digit is divided out."""
+        if self.radix * self.step > TABLE_CELLS:
+            return self._arrays_by_division(words)
+        occ_table, wait_table = self._block_tables
+        n, r, size = self.ring.sites, self.step, words.shape[0]
+        occupied = np.empty((n, size), dtype=np.bool_)
+        wait = np.zeros((n, size), dtype=wait_dtype(self.ring))
+        rest, radix = words.copy(), np.uint64(self.radix)
+        for j in reversed(range(self.blocks)):
+            block = (rest % radix).astype(np.intp)
+            rest //= radix
+            for i in range(r):
+                occupied[j * r + i] = occ_table[i][block]
+                if self.site_radix[i] > 2:
+                    wait[j * r + i] = wait_table[i][block]
+        return occupied, wait
+
+    @cached_property
+    def _block_tables(self) -> tuple[npt.NDArray[np.bool_], WaitArray]:
+        """Per site of a block, its occupancy and wait for each block value (shape ``(r, R)``)."""
+        codes = np.arange(self.radix, dtype=np.int64)
+        occ = np.empty((self.step, self.radix), dtype=np.bool_)
+        wait = np.zeros((self.step, self.radix), dtype=wait_dtype(self.ring))
+        for i in reversed(range(self.step)):
+            digit = codes % self.site_radix[i]
+            codes = codes // self.site_radix[i]
+            occ[i], wait[i] = digit > 0, np.maximum(digit - 1, 0)
+        return occ, wait
+
+    def _arrays_by_division(self, words: U64) -> tuple[npt.NDArray[np.bool_], WaitArray]:
+        """:meth:`arrays` digit by digit (place values)."""
         n, size = self.ring.sites, words.shape[0]
         occupied = np.empty((n, size), dtype=np.bool_)
         wait = np.zeros((n, size), dtype=wait_dtype(self.ring))
@@ -267,30 +304,37 @@ class Rotations:
         left must fit in the blocks left.  A full word is a representative iff ``p`` divides ``m``; ``p``
         is then its class size.
         """
-        m, big = self.blocks, np.uint64(self.radix)
         per = self.block_cars()
         groups = [np.flatnonzero(per == c).astype(np.uint64) for c in range(self.step + 1)]
-        prefix = np.arange(self.radix, dtype=np.uint64)
-        used, period = per.copy(), np.ones(self.radix, dtype=np.int64)
-        for t in range(1, m):
-            keep = (used <= cars) & (cars - used <= (m - t) * self.step)
-            prefix, used, period = prefix[keep], used[keep], period[keep]
-            if t < m - 1:
-                prefix, used, period = self._extend(prefix, used, period, t, per)
-        step = max(1, chunk // max(1, self.radix))
-        for a in range(0, prefix.size, step):
-            words, size = self._close(prefix[a:a + step], used[a:a + step], period[a:a + step], cars, groups, big)
-            if words.size:
-                yield words, size
+        start = np.arange(self.radix, dtype=np.uint64), per.astype(np.int32), np.ones(self.radix, dtype=np.int32)
+        yield from self._grow(*start, 1, cars, per, groups, chunk)
 
-    def _bound(self, prefix: U64, period: npt.NDArray[np.int64]) -> U64:
+    def _grow(self, prefix: U64, used: npt.NDArray[np.int32], period: npt.NDArray[np.int32], t: int, cars: int,
+              per: npt.NDArray[np.int64], groups: list[npt.NDArray[np.uint64]],
+              chunk: int) -> Iterator[tuple[U64, npt.NDArray[np.int64]]]:
+        """The representatives extending prenecklaces of ``t`` blocks, depth first in pieces (so that no
+        level holds more than about ``chunk`` prefixes), in increasing order."""
+        m = self.blocks
+        keep = (used <= cars) & (cars - used <= (m - t) * self.step)
+        prefix, used, period = prefix[keep], used[keep], period[keep]
+        step = max(1, chunk // self.radix)
+        for a in range(0, prefix.size, step):
+            piece = prefix[a:a + step], used[a:a + step], period[a:a + step]
+            if t == m - 1:
+                words, size = self._close(*piece, cars, groups, np.uint64(self.radix))
+                if words.size:
+                    yield words, size
+            else:
+                yield from self._grow(*self._extend(*piece, t, per), t + 1, cars, per, groups, chunk)
+
+    def _bound(self, prefix: U64, period: npt.NDArray[np.int32]) -> U64:
         """Block ``t − p`` of each prefix: the least block that may follow it."""
         radix = self.radix
         scale = np.array([radix**k for k in range(self.blocks)], dtype=np.uint64)
         return (prefix // scale[period - 1]) % np.uint64(radix)
 
-    def _extend(self, prefix: U64, used: npt.NDArray[np.int64], period: npt.NDArray[np.int64], t: int,
-                per: npt.NDArray[np.int64]) -> tuple[U64, npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+    def _extend(self, prefix: U64, used: npt.NDArray[np.int32], period: npt.NDArray[np.int32], t: int,
+                per: npt.NDArray[np.int64]) -> tuple[U64, npt.NDArray[np.int32], npt.NDArray[np.int32]]:
         """Every prenecklace of ``t + 1`` blocks, in increasing order, from those of ``t`` blocks."""
         low = self._bound(prefix, period).astype(np.int64)
         count = self.radix - low
@@ -298,9 +342,10 @@ class Rotations:
         first = np.cumsum(count) - count
         block = (np.arange(owner.size) - first[owner] + low[owner]).astype(np.int64)
         new_period = np.where(block == low[owner], period[owner], t + 1)
-        return prefix[owner] * np.uint64(self.radix) + block.astype(np.uint64), used[owner] + per[block], new_period
+        return (prefix[owner] * np.uint64(self.radix) + block.astype(np.uint64),
+                (used[owner] + per[block]).astype(np.int32), new_period.astype(np.int32))
 
-    def _close(self, prefix: U64, used: npt.NDArray[np.int64], period: npt.NDArray[np.int64], cars: int,
+    def _close(self, prefix: U64, used: npt.NDArray[np.int32], period: npt.NDArray[np.int32], cars: int,
                groups: list[npt.NDArray[np.uint64]], big: np.uint64) -> tuple[U64, npt.NDArray[np.int64]]:
         """The representatives whose first ``m − 1`` blocks are the given prefixes (increasing)."""
         need = cars - used

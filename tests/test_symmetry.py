@@ -70,8 +70,8 @@ def test_words_rotations_and_representatives_equal_the_naive_twins(ring: Ring) -
         assert words.tolist() == [group.word(s) for s in states]
         assert np.all(np.diff(words.astype(np.int64)) > 0)  # word order is rank order
         assert [group.state(w) for w in words.tolist()] == states
-        back = group.arrays(words)
-        assert np.array_equal(back[0], occ) and np.array_equal(back[1], wait)
+        for back in (group.arrays(words), group._arrays_by_division(words)):
+            assert np.array_equal(back[0], occ) and np.array_equal(back[1], wait)
         turned = group.rotate(words, 1)
         assert turned.tolist() == [group.word(rotate_state(ring, s, group.step)) for s in states]
         canon, offset = group.canonical(words)

@@ -1,0 +1,128 @@
+"""Tests of recurrence.quotient: every answer of the engine on rotation classes equals the whole space's."""
+
+from __future__ import annotations
+
+import tracemalloc
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from recurrence.claims import CLAIMS
+from recurrence.indexing import state_space_size
+from recurrence.model import ModelError, Ring
+from recurrence.patterns import check_pattern
+from recurrence.quotient import QuotientExploration, explore_quotient
+from recurrence.sector import Sector
+from recurrence.statespace import Exploration, estimate_memory, explore
+from recurrence.symmetry import Rotations, class_count
+from tests.small_rings import ring_id, small_rings
+
+NON_UNIFORM = [Ring(12, booths, vmax, t_wait) for booths in [(0, 3, 6, 9), (0, 1, 6, 7)]
+               for vmax in (1, 2, 3) for t_wait in (0, 1, 2)]
+PATTERNS = ["[1]01", "11", "[1:+]0", "~1[0]", "0~0", "[1:*]1"]
+
+
+def _pair(ring: Ring, cars: int) -> tuple[Exploration, QuotientExploration]:
+    full, quotient = explore(ring, cars, symmetry=False), explore(ring, cars)
+    assert isinstance(full, Exploration) and isinstance(quotient, QuotientExploration)
+    return full, quotient
+
+
+def _assert_same(full: Exploration, q: QuotientExploration, every_state: bool) -> None:
+    """Every field of the summary and the attractor table; the cycles; per state, when asked, the height,
+    attractor, transient and every image of the cascade."""
+    assert q.summary() == full.summary()
+    assert q.attractors() == full.attractors()
+    assert np.array_equal(q.recurrent_indices(), full.recurrent_indices())
+    assert np.array_equal(q.cycle_starts, full.cycle_starts) and q.periods == full.periods
+    assert q.classes == class_count(q.ring, q.cars) and int(q.sizes.sum()) == full.graph.size
+    if every_state:
+        ids = np.arange(full.graph.size, dtype=np.int64)
+        assert np.array_equal(q.heights(ids), full.heights(ids))
+        assert np.array_equal(q.attractor_of(ids), full.attractor_of(ids))
+        assert np.array_equal(q.transients(ids), full.transients(ids))
+        for k in (1, 2, len(full.graph.image_sizes)):
+            assert np.array_equal(q.in_image(k), full.in_image(k))
+
+
+def _symmetric(ring: Ring) -> bool:
+    return Rotations.of(ring) is not None
+
+
+@pytest.mark.parametrize("ring", [r for r in small_rings(8) if _symmetric(r)], ids=ring_id)
+def test_quotient_equals_full_on_every_state_of_small_rings(ring: Ring) -> None:
+    for cars in range(ring.sites + 1):
+        full, q = _pair(ring, cars)
+        _assert_same(full, q, every_state=full.graph.size <= 5000)
+
+
+@pytest.mark.parametrize("ring", NON_UNIFORM, ids=ring_id)
+def test_quotient_equals_full_on_non_uniform_symmetric_rings(ring: Ring) -> None:
+    for cars in range(ring.sites + 1):
+        full, q = _pair(ring, cars)
+        _assert_same(full, q, every_state=cars in (3, 6, 9))
+
+
+@st.composite
+def symmetric_rings(draw: st.DrawFn) -> tuple[Ring, int]:
+    r, m = draw(st.integers(1, 6)), draw(st.integers(2, 5))
+    block = draw(st.sets(st.integers(0, r - 1)))
+    booths = tuple(b + k * r for k in range(m) for b in sorted(block))
+    ring = Ring(r * m, booths, draw(st.integers(1, 5)), draw(st.integers(0, 3)))
+    return ring, draw(st.integers(0, ring.sites))
+
+
+@settings(max_examples=40, deadline=None)
+@given(symmetric_rings())
+def test_hypothesis_quotient_equals_full(case: tuple[Ring, int]) -> None:
+    ring, cars = case
+    if state_space_size(ring, cars) > 30_000:
+        return
+    full, q = _pair(ring, cars)
+    _assert_same(full, q, every_state=True)
+
+
+@pytest.mark.parametrize("ring", [Ring.uniform(8, 2, 3, 1), Ring.uniform(6, 6, 2, 2), Ring(12, (0, 3, 6, 9), 2, 1),
+                                  Ring(12, (0, 1, 6, 7), 3, 2)], ids=ring_id)
+def test_patterns_sectors_and_claims_answer_as_the_whole_space(ring: Ring) -> None:
+    for cars in range(1, ring.sites + 1):
+        full, q = _pair(ring, cars)
+        for text in PATTERNS:
+            assert check_pattern(q, text) == check_pattern(full, text)
+        a, b = Sector.from_exploration(full), Sector.from_exploration(q)
+        for name in ("occupied", "wait", "cycle_starts", "periods", "speed", "blocker", "successor"):
+            assert np.array_equal(getattr(a, name), getattr(b, name)), name
+        assert a.attractors() == b.attractors()
+        for c in CLAIMS.values():
+            if c.level == "sector" and c.applies(ring, cars):
+                assert c.check(a) == c.check(b), c.name
+
+
+def test_a_ring_without_symmetry_is_explored_whole() -> None:
+    ring = Ring(12, (0, 5), 2, 1)
+    assert isinstance(explore(ring, 4), Exploration)
+    assert estimate_memory(ring, 4) == estimate_memory(ring, 4, symmetry=False)
+    with pytest.raises(ModelError, match="no rotation symmetry"):
+        explore_quotient(ring, 4)
+
+
+@pytest.mark.parametrize(("ring", "cars"), [(Ring.uniform(20, 4, 3, 1), 10), (Ring.uniform(10, 10, 3, 3), 7)],
+                         ids=["N20-K4", "N10-K10"])
+def test_estimates_count_classes_and_bound_the_traced_peak(ring: Ring, cars: int) -> None:
+    need = estimate_memory(ring, cars)
+    assert need < estimate_memory(ring, cars, symmetry=False)
+    tracemalloc.start()
+    explore(ring, cars)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert peak <= need
+
+
+def test_jobs_give_the_same_quotient() -> None:
+    ring = Ring.uniform(20, 2, vmax=3, t_wait=1)
+    one, two = explore(ring, 6), explore(ring, 6, jobs=2)
+    assert isinstance(one, QuotientExploration) and isinstance(two, QuotientExploration)
+    assert one.summary() == two.summary()
+    assert np.array_equal(one.successor, two.successor) and np.array_equal(one.rotation, two.rotation)
