@@ -142,7 +142,7 @@ def test_state_space_every_orbit_against_reference(t_wait: int) -> None:
     rng = np.random.default_rng(t_wait)
     for i in rng.choice(e.graph.size, size=25, replace=False).tolist():
         orbit = analyze_orbit(ring, e.state(i))
-        a = attractors[int(e.graph.attractor[i])]
+        a = attractors[int(e.attractor_of(np.array([i]))[0])]
         assert (a.period, a.mean_speed) == (orbit.period, orbit.mean_speed)
 
 
@@ -152,8 +152,8 @@ def test_transients_longer_than_uint16() -> None:
     ring = Ring(2, (0,), vmax=1, t_wait=t_wait)
     e = explore(ring, 2)
     assert e.graph.max_transient == t_wait and len(e.graph.periods) == 1
-    assert int(e.graph.height[e.index.rank(State((0, 0)))]) == RECURRENT
-    assert int(e.graph.height[e.index.rank(State((1, 0)))]) == t_wait - 1
+    assert int(e.heights(np.array([e.index.rank(State((0, 0)))]))[0]) == RECURRENT
+    assert int(e.heights(np.array([e.index.rank(State((1, 0)))]))[0]) == t_wait - 1
     r = check_pattern(e, "[1:+]")  # a waiting car: last seen at wait 1, t_wait - 1 steps in
     assert (r.absent_from, r.height, r.witness, r.start) == (t_wait, t_wait - 1, State((1, 0)),
                                                               State((t_wait, 0)))

@@ -48,11 +48,12 @@ def _naive_absent_from(ring: Ring, cars: int, text: str) -> int | None:
         current, k = image, k + 1
 
 
+@pytest.mark.parametrize("symmetry", [True, False])
 @pytest.mark.parametrize("text", ["[1]01", "11", "[1:+]0", "~1[0]"])
 @pytest.mark.parametrize("ring", [Ring.uniform(6, 1, 2, 1), Ring.uniform(8, 2, 3, 2), Ring(7, (1, 2), 2, 1)])
-def test_absent_from_equals_iterated_images(ring: Ring, text: str) -> None:
+def test_absent_from_equals_iterated_images(ring: Ring, text: str, symmetry: bool) -> None:
     for cars in range(1, ring.sites + 1):
-        e = explore(ring, cars)
+        e = explore(ring, cars, symmetry=symmetry)
         r = check_pattern(e, text)
         assert r.absent_from == _naive_absent_from(ring, cars, text)
         if r.witness is not None:  # the witness orbit shows the pattern after `height` steps
@@ -66,7 +67,7 @@ def test_absent_from_equals_iterated_images(ring: Ring, text: str) -> None:
             if r.height is None:
                 assert analyze_orbit(ring, r.witness).transient == 0
             else:
-                assert e.graph.height[e.index.rank(r.start)] == 0  # a Garden-of-Eden state
+                assert e.heights(np.array([e.index.rank(r.start)]))[0] == 0  # a Garden-of-Eden state
 
 
 def test_recurrent_pattern_witness_is_recurrent() -> None:
@@ -99,19 +100,22 @@ def test_pattern_cli(capsys: pytest.CaptureFixture[str]) -> None:
 
 
 
+@pytest.mark.parametrize(("options", "need"), [(["--max-memory", "250M", "--no-symmetry"], "0.32"),
+                                               (["--max-memory", "200M"], "0.21")])
 def test_pattern_cli_refuses_the_whole_run_up_front(capsys: pytest.CaptureFixture[str],
-                                                     monkeypatch: pytest.MonkeyPatch) -> None:
-    """The largest sector is refused before any sector is explored."""
+                                                     monkeypatch: pytest.MonkeyPatch, options: list[str],
+                                                     need: str) -> None:
+    """The largest sector is refused before any sector is explored, on the whole space or on rotation classes."""
     import recurrence.cli as cli
 
     explored: list[int] = []
     monkeypatch.setattr(cli, "explore", lambda ring, n, **kw: explored.append(n))
     argv = ["pattern", "--sites", "24", "--booths", "2", "--vmax", "3", "--t-wait", "1", "--pattern", "[1]01",
-            "--max-memory", "250M"]
+            *options]
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert explored == [] and len(err.splitlines()) == 1
-    assert "the largest sector S(24, 12) has 6,054,958 states and needs about 0.32 GiB" in err
+    assert f"the largest sector S(24, 12) has 6,054,958 states and needs about {need} GiB" in err
 
 
 def test_pattern_cli_shows_the_sectors_finished_before_an_error(capsys: pytest.CaptureFixture[str],

@@ -13,6 +13,7 @@ from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 from recurrence.claims import CLAIMS, Claim, claim
@@ -414,3 +415,36 @@ def test_a_grid_counts_each_case_once() -> None:
         Grid(max_sites=10**12)
     with pytest.raises(ValueError, match="must be an integer"):
         Grid(vmax=(1.5,))  # type: ignore[arg-type]
+
+
+def _recurrent_car_on_site_one(sector: Sector) -> Witness | None:
+    """Not rotation invariant: the first recurrent state with a car on site 1."""
+    hit = np.flatnonzero(sector.occupied[1])
+    return None if hit.size == 0 else sector.witness(int(hit[0]), "a car on site 1")
+
+
+def _second_image_pattern_at_site_zero(sector: Sector) -> Witness | None:
+    """Not rotation invariant, through the whole space: the smallest state of T^2(S) with site 0 empty and
+    site 1 occupied, with the state two steps before it."""
+    e = sector.explored
+    ids = np.flatnonzero(e.in_image(2))
+    occ, _ = e.index.unrank_batch(ids)
+    bad = np.flatnonzero(~occ[0] & occ[1])
+    if bad.size == 0:
+        return None
+    i = int(ids[bad[0]])
+    return sector.witness(e.state(i), f"state {i}, height {int(e.heights(np.array([i]))[0])}, attractor "
+                                      f"{int(e.attractor_of(np.array([i]))[0])}")
+
+
+def test_verdicts_and_witnesses_are_the_same_with_and_without_symmetry() -> None:
+    grid = Grid(max_sites=8, vmax=(1, 2, 3), t_wait=(0, 1, 2), max_states=20_000)
+    mine = [Claim("site_one", "", "", applies=lambda ring, cars: ring.sites > 1, check=_recurrent_car_on_site_one),
+            Claim("t2_site_zero", "", "", applies=lambda ring, cars: ring.sites > 1,
+                  check=_second_image_pattern_at_site_zero)]
+    claims = [*CLAIMS.values(), *mine]
+    on, off = verify(grid, claims), verify(grid, claims, symmetry=False)
+    assert on.to_dict() == off.to_dict()
+    assert on["site_one"].status == "failed" and on["t2_site_zero"].status == "failed"
+    failed = {k for k, v in on.items() if v.status == "failed"}
+    assert {"lemma2", "lemma2_key_step", "lemma3", "prop4_queue"} <= failed  # their witnesses are compared too
