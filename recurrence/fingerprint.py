@@ -42,7 +42,8 @@ __all__ = ["ENGINE_MODULES", "claim_fingerprint", "code_digest", "engine_digest"
 
 ENGINE_MODULES = (
     "recurrence.model", "recurrence.indexing", "recurrence.batch", "recurrence.graph", "recurrence.statespace",
-    "recurrence.symmetry", "recurrence.quotient", "recurrence.patterns", "recurrence.theorem", "recurrence.sector", "recurrence.records", "recurrence.sweep",
+    "recurrence.symmetry", "recurrence.quotient", "recurrence.patterns", "recurrence.theorem", "recurrence.sector",
+    "recurrence.records", "recurrence.sweep",
 )
 """The modules whose source every fingerprint covers: the rule, the engine, the sector view, the records and
 the sweep that turns checks into outcomes."""

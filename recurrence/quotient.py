@@ -311,7 +311,7 @@ def _successors(
             rotation[start:start + c.size] = o
             moves[start:start + c.size] = mv
             bar.advance(c.size)
-    return succ, rotation, moves
+    return succ, rotation, moves  # type: ignore[return-value]
 
 
 def _chunks(

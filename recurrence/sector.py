@@ -29,8 +29,8 @@ import numpy.typing as npt
 
 from recurrence.batch import batch_speeds, booth_caps, booth_mask
 from recurrence.model import EMPTY, ModelError, Ring, State
-from recurrence.records import Witness
 from recurrence.quotient import QuotientExploration
+from recurrence.records import Witness
 from recurrence.statespace import Attractor, Exploration
 
 __all__ = ["SecondImages", "Sector", "StateSpaceNeeded"]

@@ -485,6 +485,11 @@ def explore(
         from recurrence.quotient import explore_quotient
 
         return explore_quotient(ring, cars, progress=progress, jobs=jobs)
+    return _explore_whole(ring, cars, progress, jobs)
+
+
+def _explore_whole(ring: Ring, cars: int, progress: bool | None, jobs: int) -> Exploration:
+    """Every state of ``S(N, n)``: the successor table and its functional graph."""
     index = StateIndex(ring, cars)
     succ, moves = _successor_table(index, progress, jobs)
     with Progress(succ.size, "basins", progress) as bar:
@@ -530,7 +535,8 @@ def state_graph(ring: Ring, cars: int, part: str | int = "all") -> Any:
             f"S({ring.sites}, {cars}) has {format_log2(state_space_log2(ring, cars))} states; networkx "
             f"needs about 500 bytes per edge, so state_graph stops at {GRAPH_LIMIT:,}"
         )
-    e = explore(ring, cars, symmetry=False)
+    _check_memory(ring, cars, None, symmetry=False)
+    e = _explore_whole(ring, cars, False, 1)
     keep = _part_mask(e, part)
     labels = [format_state(ring, e.state(i)) for i in range(e.graph.size)]
     g = nx.DiGraph()

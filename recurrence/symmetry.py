@@ -36,12 +36,13 @@ import math
 from collections.abc import Iterator
 from dataclasses import dataclass
 from functools import cached_property
+
 import numpy as np
 import numpy.typing as npt
 
 from recurrence.batch import WaitArray, wait_dtype
 from recurrence.indexing import StateIndex, state_space_size
-from recurrence.model import EMPTY, Ring, State, _check_ring, format_state
+from recurrence.model import EMPTY, Ring, State, _check_ring
 
 __all__ = [
     "BLOCK_LIMIT",

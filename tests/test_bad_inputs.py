@@ -181,7 +181,7 @@ CASES: list[tuple[str, list[str], str]] = [
     ("scan-cars-empty-item", _with(SCAN, "--cars", "1,,2"), "expected integers like 1-4"),
     ("scan-csv-empty", _with(SCAN, "--csv", ""), "argument --csv: expected a file name"),
     ("scan-max-memory-inf", _with(SCAN, "--max-memory", "infG"), "expected a size like 3G"),
-    ("scan-too-large", _with(SCAN, "--max-memory", "1K"), "the scan's largest sector S(6, 3)"),
+    ("scan-too-large", _with(SCAN, "--max-memory", "1K"), "the scan's largest sector S(6, 4)"),
     # verify: claims files, and the sampled sweep's options
     ("verify-claims-from-missing", _with(VERIFY, "--claims-from", "nothere.py"), "cannot read the claims file"),
     ("verify-list-claims-missing", [*VERIFY, "--list-claims", "--claims-from", "nothere.py"],
@@ -257,14 +257,16 @@ def test_full_disk_is_one_line_exit_2(argv: list[str], tmp_path: Path) -> None:
 
 _INTERRUPT = """
 import os, signal, sys
+import recurrence.quotient as q
 import recurrence.statespace as ss
 from recurrence.cli import main
-real = ss._chunk
-def chunk(start):
-    if start == 0:  # Ctrl-C: SIGINT to the whole process group, workers included
-        os.killpg(0, signal.SIGINT)
-    return real(start)
-ss._chunk = chunk
+def interrupting(real):
+    def chunk(start):
+        if start == 0:  # Ctrl-C: SIGINT to the whole process group, workers included
+            os.killpg(0, signal.SIGINT)
+        return real(start)
+    return chunk
+ss._chunk, q._chunk = interrupting(ss._chunk), interrupting(q._chunk)  # the whole space, rotation classes
 sys.exit(main(["states", "--sites", "20", "--booths", "2", "--vmax", "3", "--t-wait", "1", "--cars", "10",
                "--quiet", "--jobs", sys.argv[1]]))
 """

@@ -120,3 +120,29 @@ def test_python_dash_m() -> None:
 def test_every_json_spells_the_ring_one_way(capsys: pytest.CaptureFixture[str], argv: list[str]) -> None:
     data = _json(capsys, argv)
     assert data["ring"] == {"sites": 12, "booth_sites": [0, 6], "vmax": 3, "t_wait": 2}
+
+
+@pytest.mark.parametrize("argv", [
+    ["states", "--sites", "12", "--booth-sites", "0,1,6,7", "--vmax", "3", "--t-wait", "1", "--cars", "6"],
+    ["states", "--sites", "8", "--booths", "8", "--vmax", "2", "--t-wait", "2", "--cars", "5", "--jobs", "2"],
+    ["pattern", "--sites", "9", "--booths", "3", "--vmax", "2", "--t-wait", "1", "--pattern", "[1]01"],
+    ["verify", "--quick", "--store", "{store}", "--jobs", "1"],
+], ids=["states-non-uniform", "states-every-site-a-booth", "pattern", "verify"])
+def test_no_symmetry_prints_the_same_json(argv: list[str], capsys: pytest.CaptureFixture[str],
+                                           tmp_path: pytest.TempPathFactory) -> None:
+    outs = []
+    for i, extra in enumerate([[], ["--no-symmetry"]]):
+        args = [a.replace("{store}", str(tmp_path / f"s{i}.db")) for a in argv]  # type: ignore[operator]
+        code = main([*args, *extra, "--json", "--quiet"])
+        outs.append((code, json.loads(capsys.readouterr().out)))
+    assert outs[0] == outs[1]
+
+
+def test_states_lists_rotations_of_an_attractor_once(capsys: pytest.CaptureFixture[str]) -> None:
+    argv = ["states", "--sites", "6", "--booths", "2", "--vmax", "2", "--t-wait", "1", "--cars", "4", "--quiet"]
+    assert main([*argv, "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert [(a["period"], a["basin_size"], a["rotations"]) for a in data["attractors"]] == [(2, 13, 2), (2, 15, 1)]
+    assert data["attractor_count"] == 3 and data["states"] == 2 * 13 + 15
+    assert main(argv) == 0
+    assert "attractors: 3, 2 up to rotation" in capsys.readouterr().out

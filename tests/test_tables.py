@@ -69,7 +69,7 @@ def test_to_pandas_has_exact_and_float_columns() -> None:
 
 
 def test_refuses_up_front_what_would_not_fit() -> None:
-    with pytest.raises(MemoryLimitError, match=r"largest sector S\(6, 3\).*nothing was computed"):
+    with pytest.raises(MemoryLimitError, match=r"largest sector S\(6, 4\).*nothing was computed"):
         scan(RINGS[0], max_memory=1024)
 
 
