@@ -112,3 +112,33 @@ def test_large_first_round_uses_the_same_peeling() -> None:
 def test_bad_tables(bad: list[int]) -> None:
     with pytest.raises(ValueError, match="successor"):
         analyze_functional_graph(np.array(bad, dtype=np.int64))
+
+
+@given(st.lists(st.integers(0, 10**6), min_size=1, max_size=60))
+def test_unit_weights_change_nothing(raw: list[int]) -> None:
+    succ = np.array([x % len(raw) for x in raw])
+    plain, weighted = analyze_functional_graph(succ), analyze_functional_graph(succ, weights=np.ones(len(raw), dtype=np.int64))
+    for name in ("image_sizes", "basin_sizes", "in_degree_histogram", "transient_histogram"):
+        assert getattr(plain, name) == getattr(weighted, name), name
+    assert np.array_equal(plain.height, weighted.height) and np.array_equal(plain.attractor, weighted.attractor)
+
+
+@given(st.lists(st.integers(0, 10**6), min_size=1, max_size=40), st.integers(2, 4))
+def test_weighted_graph_counts_the_graph_it_stands_for(raw: list[int], copies: int) -> None:
+    """A graph made of ``copies`` disjoint copies of ``succ`` analysed directly, and as ``succ`` with every
+    node weighted ``copies``: the same counts (a naive twin of the weighted analysis)."""
+    size = len(raw)
+    succ = np.array([x % size for x in raw])
+    many = np.concatenate([succ + k * size for k in range(copies)])
+    direct, weighted = analyze_functional_graph(many), analyze_functional_graph(succ, weights=np.full(size, copies))
+    assert direct.image_sizes == weighted.image_sizes
+    assert direct.in_degree_histogram == weighted.in_degree_histogram
+    assert direct.transient_histogram == weighted.transient_histogram
+    assert sorted(direct.basin_sizes) == sorted(b // copies for b in weighted.basin_sizes for _ in range(copies))
+    assert np.array_equal(direct.height[:size], weighted.height)
+
+
+def test_weighted_in_degrees_divide_by_the_class_size() -> None:
+    """Two classes of size 2 map onto a class of size 1 that maps to itself: its state has 5 preimages."""
+    g = analyze_functional_graph(np.array([2, 2, 2]), weights=np.array([2, 2, 1]))
+    assert g.in_degree_histogram == {0: 4, 5: 1} and g.image_sizes == (5, 1)
