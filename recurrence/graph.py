@@ -242,15 +242,31 @@ def _peel(
         if progress is not None:
             progress.advance(frontier.size)
         targets = succ[frontier]
+        del frontier  # kept in order
         if targets.size > size // 16:
-            hit = np.bincount(targets, minlength=size)
-            np.subtract(degree, hit, out=degree, casting="unsafe")  # no converted copy of hit
-            frontier = np.flatnonzero((degree == 0) & (hit > 0)).astype(succ.dtype)
+            frontier = _drop_by_counts(degree, targets)
         else:
             uniq, counts = np.unique(targets, return_counts=True)
             degree[uniq] -= counts.astype(degree.dtype)
             frontier = uniq[degree[uniq] == 0]
     return order[:filled], bounds
+
+
+def _drop_by_counts(degree: IntArray, targets: IntArray, pieces: int = 4) -> IntArray:
+    """Subtract from ``degree`` how often each node occurs in ``targets``; return the nodes (increasing)
+    whose degree dropped to zero.  Counted one range of nodes at a time, so that the count table is a
+    quarter of the nodes."""
+    size = degree.shape[0]
+    step = -(-size // pieces)
+    found = []
+    for lo in range(0, size, step):
+        hi = min(size, lo + step)
+        part = targets[(targets >= lo) & (targets < hi)]
+        hit = np.bincount(part - lo, minlength=hi - lo)
+        seg = degree[lo:hi]
+        np.subtract(seg, hit, out=seg, casting="unsafe")  # no converted copy of hit
+        found.append(np.flatnonzero((seg == 0) & (hit > 0)) + lo)
+    return np.concatenate(found).astype(targets.dtype)
 
 
 def _rounds(bounds: list[int]) -> list[tuple[int, int]]:
@@ -303,9 +319,11 @@ def label_permutation(
 
 def _settle_backwards(
     succ: IntArray, order: IntArray, bounds: list[int], attractor: IntArray
-) -> npt.NDArray[np.uint32]:
-    """Attractor and transient length of the peeled states, last round first."""
-    depth = np.zeros(succ.shape[0], dtype=np.uint32)
+) -> npt.NDArray[np.unsignedinteger[Any]]:
+    """Attractor and transient length of the peeled states, last round first (a transient is at most the
+    number of rounds, which sets the integer type of the lengths)."""
+    kind = next(t for t in (np.uint8, np.uint16, np.uint32) if len(bounds) < np.iinfo(t).max)
+    depth: npt.NDArray[np.unsignedinteger[Any]] = np.zeros(succ.shape[0], dtype=kind)
     for a, b in reversed(_rounds(bounds)):
         states = order[a:b]
         nxt = succ[states]
