@@ -1,6 +1,6 @@
 """Benchmark of the rotation quotient: the engine on rotation classes against the whole space, side by side.
 
-Run:  python benchmarks/bench_symmetry.py [--jobs 2] [--big] [--big-full]
+Run:  python benchmarks/bench_symmetry.py [--jobs 2] [--big] [--big-full] [--skip-ratios]
 
 1. uniform rings with K = 2, 3, 4, 6 and 12 booths, each sector explored whole (``symmetry=False``) and on
    rotation classes, one fresh process per run so that each peak resident memory is its own; the summaries
@@ -24,11 +24,11 @@ from recurrence.model import Ring
 from recurrence.statespace import explore
 from recurrence.symmetry import class_count
 
-CASES = [  # (N, K, V_max, t_wait, n): sectors of 10^6 - 10^7 states
+CASES = [  # (N, K, V_max, t_wait, n): sectors of 4·10^6 - 1.5·10^7 states
     (24, 2, 3, 1, 12),
     (24, 3, 3, 1, 12),
-    (20, 4, 3, 1, 10),
-    (18, 6, 3, 1, 9),
+    (24, 4, 3, 1, 10),
+    (24, 6, 3, 1, 10),
     (12, 12, 3, 2, 9),
 ]
 
@@ -93,10 +93,12 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--big", action="store_true", help="also the N = 28 half-filled sector")
     parser.add_argument("--big-full", action="store_true", help="and its whole space")
+    parser.add_argument("--skip-ratios", action="store_true", help="only the N = 28 sector")
     args = parser.parse_args()
     print(f"machine: {platform.machine()}, {mp.cpu_count()} cores, Python {platform.python_version()}, "
           f"numpy {np.__version__}")
-    bench_ratios(args.jobs)
+    if not args.skip_ratios:
+        bench_ratios(args.jobs)
     if args.big or args.big_full:
         bench_big(args.jobs, args.big_full)
 
