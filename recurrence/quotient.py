@@ -212,8 +212,9 @@ class QuotientExploration:
 
     def summary(self) -> StateSpace:
         """The :class:`~recurrence.statespace.StateSpace` table of the whole space."""
-        return state_space_summary(self.ring, self.cars, self.index, self.graph, self.attractors(),
-                                   self.recurrent.cycle_states, self.recurrent.cycle_starts)
+        first: dict[int, int] = {}  # the cycles over one quotient cycle are the rotations of each other
+        rotation_of = tuple(first.setdefault(g, i) for i, g in enumerate(self.recurrent.group.tolist()))
+        return state_space_summary(self.ring, self.cars, self.graph, self.attractors(), rotation_of)
 
     @cached_property
     def _down(self) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:

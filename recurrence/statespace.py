@@ -193,8 +193,8 @@ class Exploration:
     def summary(self) -> StateSpace:
         """The :class:`StateSpace` table."""
         g = self.graph
-        return state_space_summary(self.ring, self.cars, self.index, g, self.attractors(), g.cycle_states,
-                                   g.cycle_starts)
+        return state_space_summary(self.ring, self.cars, g, self.attractors(),
+                                   cycle_classes(self.ring, self.index, g.cycle_states, g.cycle_starts))
 
 
 def attractor_table(
@@ -214,10 +214,10 @@ def attractor_table(
 
 
 def state_space_summary(
-    ring: Ring, cars: int, index: StateIndex, g: GraphAnalysis, attractors: tuple[Attractor, ...],
-    cycle_states: npt.NDArray[np.int64], cycle_starts: npt.NDArray[np.int64],
+    ring: Ring, cars: int, g: GraphAnalysis, attractors: tuple[Attractor, ...], rotation_of: tuple[int, ...],
 ) -> StateSpace:
-    """The :class:`StateSpace` from the counts of ``g`` and the attractor table."""
+    """The :class:`StateSpace` from the counts of ``g``, the attractor table and, per attractor, the first
+    attractor that is a rotation of it."""
     ensemble: Fraction | None = None
     if cars:
         total = Fraction(0)
@@ -226,8 +226,7 @@ def state_space_summary(
         ensemble = total / g.size
     return StateSpace(ring, cars, g.size, g.image_sizes, g.garden_of_eden, g.recurrent,
                       attractors, g.max_transient, g.transient_histogram, g.in_degree_histogram,
-                      ensemble, ring_theorem_speed(ring, cars),
-                      cycle_classes(ring, index, cycle_states, cycle_starts))
+                      ensemble, ring_theorem_speed(ring, cars), rotation_of)
 
 
 def estimate_memory(ring: Ring, cars: int, *, symmetry: bool = True) -> int:
