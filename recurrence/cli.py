@@ -908,7 +908,7 @@ def _add_verify(sub: Any) -> None:
     p.add_argument("--t-wait", type=_range_list("t_wait", None, MAX_T_WAIT), default=(0, 1, 2, 3), metavar="LIST",
                    help="default 0-3")
     p.add_argument("--max-states", type=_integer("max states", None, 2**62), default=None, metavar="M",
-                   help="skip sectors S(N, n) larger than this (default 250000)")
+                   help="skip sectors S(N, n) larger than this (default 1000000000)")
     p.add_argument("--quick", action="store_true", help="a grid of seconds: N <= 7, sectors <= 20000 states")
     p.add_argument("--claims", metavar="NAMES",
                    help="comma-separated claims to compute, 'all' for every built-in one (default: every "
@@ -969,7 +969,7 @@ def _sampled_grid(args: argparse.Namespace) -> Any:
 
 def _grid(args: argparse.Namespace) -> Grid:
     max_sites = args.max_sites if args.max_sites is not None else (7 if args.quick else 12)
-    max_states = args.max_states if args.max_states is not None else (20_000 if args.quick else 250_000)
+    max_states = args.max_states if args.max_states is not None else (20_000 if args.quick else 1_000_000_000)
     return Grid(max_sites, args.min_sites, args.vmax, args.t_wait, max_states)
 
 

@@ -138,7 +138,7 @@ def verdicts_table(verdicts: Verdicts, *, diagrams: bool = True,
 
     >>> from recurrence.sweep import verify
     >>> print(verdicts_table(verify(Grid(max_sites=3, vmax=(2,), t_wait=(0,)), ["prop2"])))
-    grid: N = 1..3, every K | N, V_max [2], t_wait [0], n = 1..N, sectors above 250,000 states skipped
+    grid: N = 1..3, every K | N, V_max [2], t_wait [0], n = 1..N, sectors above 1,000,000,000 states skipped
     cases per piece of Theorem 1: a1 3, a2 1, a3 2, a4 5
     claim              all        L=1        L<=Vmax    L>Vmax     skipped  verdict   fails up to
     prop2              -          -          -          -          -        UNCHECKED

@@ -68,6 +68,10 @@ VerdictStatus = Literal["held", "failed", "unchecked", "refuted", "no counterexa
 """``held``/``failed``/``unchecked`` for an exhaustive sweep; a sampled one (:mod:`recurrence.sampled`)
 says ``refuted``, ``no counterexample`` or ``unchecked``, never ``held``."""
 
+MAX_STATES = 1_000_000_000
+"""Default cap on a sector's states: above every sector of the default grid (the largest, N = 12 with every
+site a booth and t_wait = 3, has 6.9·10^7 states, explored on its 5.8·10^6 rotation classes)."""
+
 MAX_CASES = 1_000_000
 """The most (ring, car count) cases a grid may have: beyond it, listing the cases alone takes minutes."""
 
@@ -97,7 +101,7 @@ class Grid:
     min_sites: int = 1
     vmax: tuple[int, ...] = (1, 2, 3, 4)
     t_wait: tuple[int, ...] = (0, 1, 2, 3)
-    max_states: int = 250_000
+    max_states: int = MAX_STATES
 
     def __post_init__(self) -> None:
         for what in ("max_sites", "min_sites", "max_states"):
@@ -185,7 +189,7 @@ def check_ring(
     ring: Ring,
     claims: Iterable[Claim | str] | None = None,
     *,
-    max_states: int = 250_000,
+    max_states: int = MAX_STATES,
     max_memory: int | None = None,
     run: str = "",
     fingerprints: Mapping[str, str] | None = None,
