@@ -117,7 +117,8 @@ def test_bad_tables(bad: list[int]) -> None:
 @given(st.lists(st.integers(0, 10**6), min_size=1, max_size=60))
 def test_unit_weights_change_nothing(raw: list[int]) -> None:
     succ = np.array([x % len(raw) for x in raw])
-    plain, weighted = analyze_functional_graph(succ), analyze_functional_graph(succ, weights=np.ones(len(raw), dtype=np.int64))
+    ones = np.ones(len(raw), dtype=np.int64)
+    plain, weighted = analyze_functional_graph(succ), analyze_functional_graph(succ, weights=ones)
     for name in ("image_sizes", "basin_sizes", "in_degree_histogram", "transient_histogram"):
         assert getattr(plain, name) == getattr(weighted, name), name
     assert np.array_equal(plain.height, weighted.height) and np.array_equal(plain.attractor, weighted.attractor)
