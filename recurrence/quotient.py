@@ -56,7 +56,7 @@ from recurrence.statespace import (
 )
 from recurrence.symmetry import Rotations, class_count
 
-__all__ = ["QuotientExploration", "class_dtype", "explore_quotient"]
+__all__ = ["QuotientExploration", "Recurrent", "class_dtype", "explore_quotient"]
 
 U64 = npt.NDArray[np.uint64]
 IntArray = npt.NDArray[np.integer[Any]]
@@ -158,7 +158,12 @@ class QuotientExploration:
         return self.recurrent.cycle_states
 
     def class_of(self, ranks: npt.NDArray[np.int64]) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
-        """The class of each full index, and the rotation ``a`` with ``state = rot^a(rep)``."""
+        """The class of each full index, and the rotation ``a`` with ``state = rot^a(rep)``.
+
+        >>> q = explore_quotient(Ring.uniform(4, 2, vmax=1, t_wait=0), 1)
+        >>> [a.tolist() for a in q.class_of(np.arange(4))], q.class_state(0, 1) == q.state(2)
+        ([[0, 1, 0, 1], [0, 0, 1, 1]], True)
+        """
         words = self.group.words(*self.index.unrank_batch(ranks))
         canon, offset = self.group.canonical(words)
         c = np.searchsorted(self.words, canon).astype(np.int64)
@@ -254,6 +259,12 @@ def explore_quotient(
     ------
     ModelError
         If the ring has no rotation symmetry the engine can use (:meth:`Rotations.of` is ``None``).
+
+    Examples
+    --------
+    >>> q = explore_quotient(Ring.uniform(6, 2, vmax=2, t_wait=1), 4)
+    >>> q.classes, q.graph.size, q.sizes.tolist()[:4], [a.period for a in q.attractors()]
+    (23, 41, [2, 2, 2, 2], [2, 2, 2])
     """
     group = Rotations.of(ring)
     if group is None:

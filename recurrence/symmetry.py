@@ -20,7 +20,7 @@ recursion of Fredricksen, Kessler and Maiorana.
 
 Examples
 --------
->>> from recurrence.model import Ring, parse_state
+>>> from recurrence.model import Ring, format_state, parse_state
 >>> ring = Ring.uniform(6, 2, vmax=2, t_wait=1)
 >>> rotation_step(ring), rotation_step(Ring(6, (0, 1), 2, 1))
 (3, 6)
@@ -87,7 +87,7 @@ def rotation_step(ring: Ring) -> int:
 def rotate_state(ring: Ring, state: State, sites: int) -> State:
     """The state moved ``sites`` sites forward round the ring (the reference rotation).
 
-    >>> from recurrence.model import parse_state
+    >>> from recurrence.model import format_state, parse_state
     >>> ring = Ring.uniform(6, 2, vmax=2, t_wait=1)
     >>> format_state(ring, rotate_state(ring, parse_state(ring, "[1]00[0]10"), 3))
     '[0]10[1]00'
@@ -161,6 +161,8 @@ class Rotations:
         ``R``, the values one block takes.
     place : ndarray of uint64
         The place value of each site's digit in the word.
+    site_radix : tuple of int
+        The values each site's digit takes: 2, or ``t_wait + 2`` on a booth.
     """
 
     ring: Ring
@@ -258,7 +260,15 @@ class Rotations:
         return occupied, wait
 
     def rotate(self, words: U64, blocks: int = 1) -> U64:
-        """The words of the states moved ``blocks`` blocks forward (``blocks * r`` sites)."""
+        """The words of the states moved ``blocks`` blocks forward (``blocks * r`` sites).
+
+        >>> from recurrence.model import format_state, parse_state
+        >>> ring = Ring.uniform(6, 2, vmax=2, t_wait=1)
+        >>> rot = Rotations.of(ring)
+        >>> w = np.array([rot.word(parse_state(ring, "[1:1]00[0]10"))], dtype=np.uint64)
+        >>> format_state(ring, rot.state(int(rot.rotate(w)[0])))
+        '[0]10[1:1]00'
+        """
         r, top = np.uint64(self.radix), np.uint64(self.radix ** (self.blocks - 1))
         out = words.copy()
         for _ in range(blocks % self.blocks):
@@ -266,7 +276,12 @@ class Rotations:
         return out
 
     def canonical(self, words: U64) -> tuple[U64, npt.NDArray[np.int64]]:
-        """The representative of each word's class and the least ``j`` with ``rotate(word, j)`` equal to it."""
+        """The representative of each word's class and the least ``j`` with ``rotate(word, j)`` equal to it.
+
+        >>> rot = Rotations.of(Ring.uniform(4, 2, vmax=1, t_wait=0))
+        >>> [rot.state(w).cells for w in (1, 4)], [c.tolist() for c in rot.canonical(np.array([1, 4], np.uint64))]
+        ([(-1, -1, -1, 0), (-1, 0, -1, -1)], [[1, 1], [0, 1]])
+        """
         best, offset, cur = words.copy(), np.zeros(words.shape[0], dtype=np.int64), words
         for j in range(1, self.blocks):
             cur = self.rotate(cur)
@@ -276,7 +291,12 @@ class Rotations:
         return best, offset
 
     def period(self, words: U64) -> npt.NDArray[np.int64]:
-        """The size of each word's class: the least ``q >= 1`` with ``rotate(word, q) == word``."""
+        """The size of each word's class: the least ``q >= 1`` with ``rotate(word, q) == word``.
+
+        >>> rot = Rotations.of(Ring.uniform(4, 2, vmax=1, t_wait=0))
+        >>> rot.period(np.array([1, 5], dtype=np.uint64)).tolist()  # one car; a car in each block
+        [2, 1]
+        """
         out = np.full(words.shape[0], self.blocks, dtype=np.int64)
         cur = words
         for q in range(1, self.blocks):
@@ -288,7 +308,11 @@ class Rotations:
     # --- the representatives -------------------------------------------------------------------
 
     def block_cars(self) -> npt.NDArray[np.int64]:
-        """The number of cars of each block value ``0 … R − 1``."""
+        """The number of cars of each block value ``0 … R − 1``.
+
+        >>> Rotations.of(Ring.uniform(4, 2, vmax=1, t_wait=1)).block_cars().tolist()  # booth digit 0..2, site 0..1
+        [0, 1, 1, 2, 1, 2]
+        """
         cars = np.zeros(self.radix, dtype=np.int64)
         codes = np.arange(self.radix, dtype=np.int64)
         for d in reversed(self.site_radix[:self.step]):
@@ -304,6 +328,13 @@ class Rotations:
         ``b >=`` its block ``t − p`` (the period grows to ``t + 1`` when ``b`` is larger), and the cars
         left must fit in the blocks left.  A full word is a representative iff ``p`` divides ``m``; ``p``
         is then its class size.
+
+        >>> from recurrence.model import format_state
+        >>> ring = Ring.uniform(4, 2, vmax=1, t_wait=0)
+        >>> rot = Rotations.of(ring)
+        >>> [([format_state(ring, rot.state(w)) for w in ws.tolist()], q.tolist())
+        ...  for ws, q in rot.representatives(2, 64)]
+        [(['[0]0[1]1', '[0]1[0]1', '[0]1[1]0', '[1]0[1]0'], [2, 1, 2, 1])]
         """
         per = self.block_cars()
         groups = [np.flatnonzero(per == c).astype(np.uint64) for c in range(self.step + 1)]
