@@ -128,7 +128,10 @@ class Sector:
     exploration : Exploration, QuotientExploration or None
         The whole state space, when the sector was built from it (needed by
         claims about ``T^k(S)`` or basins); on a ring with a rotation symmetry
-        it is explored on rotation classes, and answers as the whole space.
+        it is explored on rotation classes, and answers as the whole space
+        through ``state``, ``heights``, ``attractor_of``, ``transients``,
+        ``in_image``, ``attractors`` and ``summary`` (its ``successor``,
+        ``moves`` and ``graph`` arrays are per class there).
     second_images : SecondImages or None
         States known to lie in ``T²(S)`` besides the recurrent ones (a sampled
         sector: the second images of its sampled initial states), for claims

@@ -483,7 +483,7 @@ def test_cascade_and_diagram_refuse_the_whole_run_up_front(tmp_path: Path,
                                                            capsys: pytest.CaptureFixture[str]) -> None:
     out = str(tmp_path / "x.png")
     argv = ["plot", "cascade", "--sites", "24", "--booths", "2", "--vmax", "3", "--t-wait", "1", "-o", out,
-            "--max-memory", "250M"]
+            "--max-memory", "200M"]
     assert main(argv) == 2
     assert "the largest sector S(24, 12) has 6,054,958 states" in capsys.readouterr().err
     argv = ["plot", "diagram", "--vmax", "3", "--t-wait", "1", "--booth-density", "1/10",
