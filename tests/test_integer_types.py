@@ -140,9 +140,9 @@ def test_state_space_every_orbit_against_reference(t_wait: int) -> None:
     e = explore(ring, 2)
     attractors = e.attractors()
     rng = np.random.default_rng(t_wait)
-    for i in rng.choice(e.graph.size, size=25, replace=False).tolist():
+    for i in rng.choice(e.index.size, size=25, replace=False).tolist():
         orbit = analyze_orbit(ring, e.state(i))
-        a = attractors[int(e.graph.attractor[i])]
+        a = attractors[int(e.attractor_of(np.array([i]))[0])]
         assert (a.period, a.mean_speed) == (orbit.period, orbit.mean_speed)
 
 
@@ -151,9 +151,9 @@ def test_transients_longer_than_uint16() -> None:
     t_wait = 65536
     ring = Ring(2, (0,), vmax=1, t_wait=t_wait)
     e = explore(ring, 2)
-    assert e.graph.max_transient == t_wait and len(e.graph.periods) == 1
-    assert int(e.graph.height[e.index.rank(State((0, 0)))]) == RECURRENT
-    assert int(e.graph.height[e.index.rank(State((1, 0)))]) == t_wait - 1
+    assert e.summary().max_transient == t_wait and len(e.periods) == 1
+    assert int(e.heights(np.array([e.index.rank(State((0, 0)))]))[0]) == RECURRENT
+    assert int(e.heights(np.array([e.index.rank(State((1, 0)))]))[0]) == t_wait - 1
     r = check_pattern(e, "[1:+]")  # a waiting car: last seen at wait 1, t_wait - 1 steps in
     assert (r.absent_from, r.height, r.witness, r.start) == (t_wait, t_wait - 1, State((1, 0)),
                                                               State((t_wait, 0)))
@@ -170,7 +170,7 @@ def test_pattern_checker_at_wait_boundaries(t_wait: int) -> None:
         orbit = analyze_orbit(ring, parse_state(ring, "[1]00"))
         on_cycle = [s for s in orbit.cycle if pattern.matches(ring, s, 0)]
         assert r.absent_from is None and r.witness in on_cycle
-        every = [e.state(i) for i in range(e.graph.size)]
+        every = [e.state(i) for i in range(e.index.size)]
         assert r.matching == sum(pattern.matches(ring, s, 0) for s in every)
     with pytest.raises(ModelError, match="it can never match"):  # a wait the ring cannot have
         check_pattern(e, f"[1:{t_wait + 1}]")

@@ -118,7 +118,7 @@ def test_key_step_sites_equal_the_pattern_matcher() -> None:
     for ring in SMALL:
         for cars in range(ring.sites + 1):
             e = explore(ring, cars)
-            occ, wait = e.index.unrank_batch(np.arange(e.graph.size, dtype=np.int64))
+            occ, wait = e.index.unrank_batch(np.arange(e.index.size, dtype=np.int64))
             hit = _key_step_sites(ring, occ, wait)
             assert np.array_equal(hit.any(axis=0), match_states(ring, pattern, occ, wait))
             for p in np.flatnonzero(hit.any(axis=0))[:3].tolist():

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from fractions import Fraction
+from typing import Any
 
 import numpy as np
 import pytest
@@ -64,10 +65,21 @@ def test_blocked_equals_speed_below_cap() -> None:
     assert np.array_equal(sec.blocked, free & (sec.speed < sec.caps[:, None]))
 
 
-def test_the_exploration_behind_a_sector_is_read_only() -> None:
-    e = explore(RINGS[0], 3)
+@pytest.mark.parametrize("symmetry", [False, True])
+def test_the_exploration_behind_a_sector_is_read_only(symmetry: bool) -> None:
+    e: Any = explore(RINGS[0], 3, symmetry=symmetry)
     sec = Sector.from_exploration(e)
-    for array in (e.successor, e.moves, e.graph.height, e.graph.attractor, e.graph.cycle_states, sec.wait,
+    prefix = "class_" if symmetry else ""
+    successor, moves, graph = (getattr(e, prefix + name) for name in ("successor", "moves", "graph"))
+    for array in (successor, moves, graph.height, graph.attractor, graph.cycle_states, sec.wait,
                   e.index._int64_table):
         with pytest.raises(ValueError, match="read-only"):
             array[0] = 0
+
+
+def test_whole_space_arrays_are_not_offered_on_rotation_classes() -> None:
+    """On rotation classes the per-class arrays have their own names: code indexing by state fails loudly."""
+    sec = Sector.from_exploration(explore(RINGS[0], 3))
+    for name in ("successor", "moves", "graph"):
+        with pytest.raises(AttributeError):
+            getattr(sec.explored, name)
