@@ -1185,8 +1185,7 @@ def _run_pattern(args: argparse.Namespace) -> int:
     counts = [args.cars] if args.cars is not None else list(range(1, ring.sites + 1))
     check_sectors(ring, counts, args.max_memory)  # the whole run, before any sector is built
     if not args.json:
-        print(f"pattern {pattern.text} on N = {ring.sites}, booths at {list(ring.booths)}, "
-              f"V_max = {ring.vmax}, t_wait = {ring.t_wait}")
+        print(f"pattern {pattern.text} on {ring_words(ring)}")
     rows: list[tuple[int, PatternResult]] = []
     try:
         for n in counts:

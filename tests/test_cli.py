@@ -179,3 +179,19 @@ def test_verify_on_another_rule_leaves_the_paper_claims_unchecked(
         verdict = data["claims"][name]
         assert verdict["status"] == "unchecked"
         assert verdict["reason"] == "it speaks of rule tollbooth; the grid's rings run rule fi"
+
+
+IRREGULAR = ["--sites", "12", "--booth-sites", "6,0", "--vmax", "2", "--t-wait", "1,2", "--rule", "fi"]
+
+
+@pytest.mark.parametrize("argv", [
+    ["orbit", *IRREGULAR, "--state", "[1:2]00000[1:1]00000"],
+    ["states", *IRREGULAR, "--cars", "3", "--quiet", "--jobs", "1"],
+    ["pattern", *IRREGULAR, "--pattern", "[1]01", "--cars", "3", "--quiet"],
+    ["ensemble", *IRREGULAR, "--cars", "3", "--samples", "2", "--weighting", "placement", "--quiet"],
+])
+def test_every_text_report_names_the_waits_and_the_rule(capsys: pytest.CaptureFixture[str], argv: list[str]) -> None:
+    assert main(argv) == 0
+    head = capsys.readouterr().out.splitlines()[0]
+    # booth 0 waits 2 and booth 6 waits 1, listed in the order of the sorted booth sites
+    assert "t_wait = [2, 1]" in head and "rule fi" in head
