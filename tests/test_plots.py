@@ -549,3 +549,19 @@ def test_cli_bad_width_is_one_line(argv: list[str], message: str, capsys: pytest
     assert main(["plot", "spacetime", *RING, "--state", "[0]01110[1:1]00101", *argv, "-o", "s.png"]) == 2
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1
+
+
+def _title_words(fig: Figure) -> str:
+    return " ".join((fig.get_suptitle() or fig.axes[0].get_title()).split())
+
+
+def test_titles_name_per_booth_waits_and_the_rule() -> None:
+    """Booth 0 waits 2 and booth 6 waits 1 (given as sites 6,0 with waits 1,2); the rule is fi."""
+    ring = Ring(12, (6, 0), vmax=2, t_wait=(1, 2), rule="fi")
+    figures = [plots.spacetime(analyze_orbit(ring, parse_state(ring, "[1:2]00000[1:1]00000"))),
+               plots.image_cascade([analyze_state_space(ring, 2)])]
+    small = Ring(6, (3, 0), vmax=2, t_wait=(1, 0), rule="fi")
+    figures.append(plots.basins(small, 2))
+    for fig, waits in zip(figures, ["[2, 1]", "[2, 1]", "[0, 1]"], strict=True):
+        title = _title_words(fig)
+        assert f"= {waits}" in title and "rule fi" in title, title

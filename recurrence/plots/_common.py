@@ -11,7 +11,7 @@ from matplotlib.legend_handler import HandlerTuple
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
-from recurrence.model import ModelError
+from recurrence.model import ModelError, Ring
 from recurrence.plots.layout import LegendEntry
 from recurrence.plots.style import Style
 
@@ -26,6 +26,7 @@ __all__ = [
     "integer_locator",
     "legend",
     "params_tex",
+    "ring_tex",
     "set_fonts",
     "speed_tex",
     "text_width",
@@ -109,6 +110,21 @@ def speed_tex(value: Fraction | None) -> str:
 def params_tex(vmax: int, t_wait: int, d: Fraction) -> str:
     return (rf"$t_{{\rm wait}} = {t_wait}$, $d_{{\rm booth}} = {frac_tex(d)}$, "
             rf"$V_{{\max}} = {vmax}$")
+
+
+def ring_tex(ring: Ring, *, tex: bool = True) -> str:
+    """A ring's parameters for a title: per-booth waits in the order of its booth sites, and a rule other
+    than the paper's by name.
+
+    >>> ring_tex(Ring(12, (6, 0), 2, (1, 2), rule="fi"), tex=False)
+    'N = 12, booths at [0, 6], V_max = 2, t_wait = [2, 1], rule fi'
+    """
+    waits = ring.t_wait if ring.equal_waits else list(ring.waits)
+    rule = "" if ring.rule == "tollbooth" else f", rule {ring.rule}"
+    if not tex:
+        return f"N = {ring.sites}, booths at {list(ring.booths)}, V_max = {ring.vmax}, t_wait = {waits}{rule}"
+    return (rf"$N = {ring.sites}$, booths at {list(ring.booths)}, $V_{{\max}} = {ring.vmax}$, "
+            rf"$t_{{\rm wait}} = {waits}${rule}")
 
 
 def _handle(entry: LegendEntry, style: Style) -> Any:

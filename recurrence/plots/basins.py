@@ -15,7 +15,7 @@ from matplotlib.figure import Figure
 
 from recurrence.indexing import format_log2, state_space_log2
 from recurrence.model import ModelError, Ring
-from recurrence.plots._common import AUTO, figure_of, fitted, speed_tex, text_width, title_of
+from recurrence.plots._common import AUTO, figure_of, fitted, ring_tex, speed_tex, text_width, title_of
 from recurrence.plots.layout import legend_columns, radial_layout, shelf_pack
 from recurrence.plots.style import style_for
 
@@ -182,8 +182,7 @@ def basins(
     what = {"all": "every state", "recurrent": "recurrent states"}.get(str(part),
                                                                         f"basin of attractor {part}")
     heading = title_of(title,
-                       f"State graph ({what}): N = {ring.sites}, booths at {list(ring.booths)}, "
-                       f"V_max = {ring.vmax}, t_wait = {ring.t_wait}, n = {cars}\n"
+                       f"State graph ({what}): {ring_tex(ring, tex=False)}, n = {cars}\n"
                        f"|S| = {space.size}, Garden of Eden {space.garden_of_eden}, recurrent {space.recurrent},"
                        f" {len(space.attractors)} attractor(s); arrows s → T(s)")
     if heading:

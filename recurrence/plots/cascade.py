@@ -15,7 +15,16 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from recurrence.model import ModelError
-from recurrence.plots._common import AUTO, figure_of, fitted, frac_tex, integer_locator, set_fonts, title_of
+from recurrence.plots._common import (
+    AUTO,
+    figure_of,
+    fitted,
+    frac_tex,
+    integer_locator,
+    ring_tex,
+    set_fonts,
+    title_of,
+)
 from recurrence.plots.style import style_for
 
 if TYPE_CHECKING:
@@ -90,8 +99,7 @@ def image_cascade(spaces: Sequence[StateSpace], *, ax: Axes | None = None, width
     ax.set_ylabel(r"$|T^k(S(N, n))|$ (states)")
     ax.xaxis.set_major_locator(integer_locator())
     ring = spaces[0].ring
-    text = title_of(title, rf"Image cascade: $N = {ring.sites}$, booths at {list(ring.booths)}, "
-                           rf"$V_{{\max}} = {ring.vmax}$, $t_{{\rm wait}} = {ring.t_wait}$"
+    text = title_of(title, f"Image cascade: {ring_tex(ring)}"
                            "\n(star: recurrent states, where the images stop shrinking)")
     if text:
         ax.set_title(fitted(fig, text, style.font, style, share=0.8), fontsize=style.font)

@@ -14,7 +14,16 @@ from matplotlib.figure import Figure
 
 from recurrence.model import ModelError, step
 from recurrence.orbits import Orbit
-from recurrence.plots._common import AUTO, figure_of, fitted, integer_locator, set_fonts, speed_tex, title_of
+from recurrence.plots._common import (
+    AUTO,
+    figure_of,
+    fitted,
+    integer_locator,
+    ring_tex,
+    set_fonts,
+    speed_tex,
+    title_of,
+)
 from recurrence.plots.style import BOOTH_SHADE, MIN_FONT_PT, speed_colour, style_for
 
 __all__ = ["spacetime"]
@@ -151,8 +160,7 @@ def spacetime(
     top.set_xticks(list(ring.booths), labels=["booth"] * len(ring.booths), fontsize=style.small)
     speed = orbit.mean_speed
     text = title_of(title,
-                    rf"$N = {ring.sites}$, booths at {list(ring.booths)}, $V_{{\max}} = {ring.vmax}$, "
-                    rf"$t_{{\rm wait}} = {ring.t_wait}$, $n = {orbit.cars}$: "
+                    rf"{ring_tex(ring)}, $n = {orbit.cars}$: "
                     rf"$\mu = {orbit.transient}$, $\lambda = {orbit.period}$, "
                     rf"$\langle V\rangle = {speed_tex(speed)}$")
     if text:
