@@ -565,3 +565,20 @@ def test_titles_name_per_booth_waits_and_the_rule() -> None:
     for fig, waits in zip(figures, ["[2, 1]", "[2, 1]", "[0, 1]"], strict=True):
         title = _title_words(fig)
         assert f"= {waits}" in title and "rule fi" in title, title
+
+
+@pytest.mark.parametrize("width", [None, 3.4, 7.0])
+def test_cascade_legend_hides_no_point(width: float | None) -> None:
+    """At one column the legend of nine car counts was drawn over the lines it names."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    ring = Ring(10, (6, 0), vmax=2, t_wait=(1, 2))
+    fig = plots.image_cascade([analyze_state_space(ring, n) for n in range(1, 10)], width=width)
+    FigureCanvasAgg(fig).draw()
+    legends = fig.legends + [a.get_legend() for a in fig.axes if a.get_legend()]
+    assert len(legends) == 1
+    box = legends[0].get_window_extent()
+    ax = fig.axes[0]
+    points = np.concatenate([ax.transData.transform(np.asarray(line.get_xydata())) for line in ax.lines])
+    assert not [p for p in points if box.x0 <= p[0] <= box.x1 and box.y0 <= p[1] <= box.y1]
+    assert not _outside(fig, legends[0])

@@ -23,8 +23,10 @@ from recurrence.plots._common import (
     integer_locator,
     ring_tex,
     set_fonts,
+    text_width,
     title_of,
 )
+from recurrence.plots.layout import legend_columns
 from recurrence.plots.style import style_for
 
 if TYPE_CHECKING:
@@ -72,6 +74,7 @@ def image_cascade(spaces: Sequence[StateSpace], *, ax: Axes | None = None, width
     if not spaces:
         raise ModelError("give at least one state space")
     style = style_for(width)
+    own = ax is None
     if ax is None:
         fig = Figure(figsize=(7, 4.6) if width is None else (width, width * 0.66), layout="constrained")
         ax = fig.add_subplot()
@@ -105,8 +108,23 @@ def image_cascade(spaces: Sequence[StateSpace], *, ax: Axes | None = None, width
         ax.set_title(fitted(fig, text, style.font, style, share=0.8), fontsize=style.font)
     ax.grid(True, which="major", alpha=0.3)
     set_fonts(ax, style)
-    ax.legend(fontsize=style.small, loc="upper right")
+    if own:
+        _legend_below(fig, ax, style.small)
+    else:
+        ax.legend(fontsize=style.small, loc="upper right")
     return fig
+
+
+def _legend_below(fig: Figure, ax: Axes, size: float) -> None:
+    """The legend under the axes, in as many columns as fit, the figure made taller by its rows
+    (inside the axes it hid the lines it names on a one-column figure)."""
+    handles, names = ax.get_legend_handles_labels()
+    ncol = legend_columns([text_width(fig, n, size) for n in names], fig.get_size_inches()[0] * 72 - 8,
+                          handle=2.8 * size, spacing=2 * size)
+    rows = -(-len(names) // ncol)
+    w, h = fig.get_size_inches()
+    fig.set_size_inches(w, h + rows * 1.4 * size / 72)
+    fig.legend(handles, names, loc="outside lower center", ncol=ncol, fontsize=size, frameon=False)
 
 
 def _plain_log_labels(ax: Axes, values: Sequence[int]) -> None:
