@@ -582,3 +582,15 @@ def test_cascade_legend_hides_no_point(width: float | None) -> None:
     points = np.concatenate([ax.transData.transform(np.asarray(line.get_xydata())) for line in ax.lines])
     assert not [p for p in points if box.x0 <= p[0] <= box.x1 and box.y0 <= p[1] <= box.y1]
     assert not _outside(fig, legends[0])
+
+
+@pytest.mark.parametrize("width", [None, 3.4, 7.0])
+def test_basins_graph_fills_its_axes(width: float | None) -> None:
+    """The axes spanned the packed discs, not the drawn tree: a third of the figure stayed empty."""
+    fig = plots.basins(Ring(6, (3, 0), vmax=2, t_wait=(1, 0)), 2, width=width)
+    ax = fig.axes[0]
+    points = np.concatenate([np.asarray(c.get_offsets()) for c in ax.collections])
+    low, high = points.min(axis=0), points.max(axis=0)
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    assert x0 <= low[0] and high[0] <= x1 and y0 <= low[1] and high[1] <= y1
+    assert (high[1] - low[1]) / (y1 - y0) > 0.7

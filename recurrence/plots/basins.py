@@ -110,6 +110,8 @@ def basins(
                          f"attractor {index}: " + rf"$\lambda = {a.period}$, "
                          rf"$\langle V\rangle = {speed_tex(a.mean_speed)}$"
                          f"\nbasin {a.basin_size} states"))
+    left, right, top, bottom = _bounds(pos, captions)
+    extent_x, extent_y = right - left, top - bottom
     style = style_for(width)
     own = ax is None
     if ax is None:
@@ -170,8 +172,8 @@ def basins(
         ax.text(cx, cy, text, ha="center", va="top", fontsize=style.small, gid="caption")
     ax.set_aspect("equal")
     ax.set_axis_off()
-    ax.set_xlim(-0.6, extent_x + 0.6)
-    ax.set_ylim(-extent_y - 0.2, 0.4)
+    ax.set_xlim(left, right)
+    ax.set_ylim(bottom, top)
     handles, names = ax.get_legend_handles_labels()
     available = fig.get_size_inches()[0] * 72 - 8
     ncol = legend_columns([text_width(fig, n, style.small) for n in names], available,
@@ -187,4 +189,25 @@ def basins(
                        f" {len(space.attractors)} attractor(s); arrows s → T(s)")
     if heading:
         ax.set_title(fitted(fig, heading, style.font, style, share=0.85), fontsize=style.font)
+    if own:
+        _drop_spare_height(fig, ax)
     return fig
+
+
+def _drop_spare_height(fig: Figure, ax: Axes) -> None:
+    """Make the figure shorter by the height its equal-aspect axes leave empty above and below the graph."""
+    fig.draw_without_rendering()
+    given, used = ax.get_position(original=True), ax.get_position()
+    w, h = fig.get_size_inches()
+    spare = (given.height - used.height) * h
+    if spare > 0.05:
+        fig.set_size_inches(w, h - spare)
+
+
+def _bounds(pos: dict[str, tuple[float, float]],
+            captions: list[tuple[float, float, str]]) -> tuple[float, float, float, float]:
+    """``(left, right, top, bottom)`` of what is drawn: the nodes with room for their labels beside them
+    and above, and the two-line captions below (not the packed discs, which trees rarely fill)."""
+    xs = [x for x, _ in pos.values()]
+    ys = [y for _, y in pos.values()] + [y for _, y, _ in captions]
+    return min(xs) - 2.0, max(xs) + 2.0, max(ys) + 0.8, min(ys) - 1.2
