@@ -222,8 +222,8 @@ def _booth_car_sampler(ring: Ring, cars: int) -> Callable[[np.random.Generator],
     would be integers of millions of bits) by :func:`~recurrence.indexing.draw_booth_cars`.
     """
     if not ring.equal_waits:
-        raise ModelError("random states weighted by state need one t_wait for every booth "
-                         "(use weighting='placement')")
+        raise ModelError("random states weighted by state need one t_wait for every booth; with "
+                         "per-booth waits: use --weighting placement (weighting=\"placement\")")
     if state_space_log2(ring, cars) > _CUMULATIVE_BITS:
         return lambda rng: draw_booth_cars(ring, cars, lambda q: _below(rng, q))
     lo, weights = _booth_car_weights(ring, cars)
