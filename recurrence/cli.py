@@ -624,7 +624,7 @@ def _run_states(args: argparse.Namespace) -> int:
     if len(ss.attractors) > 40:
         print(f"  ... {len(ss.attractors) - 40} more (use --json for all)")
     print("in-degree histogram: " + ", ".join(f"{k}: {v:,}" for k, v in ss.in_degree_histogram.items()))
-    print(f"ensemble <V> = {exact(ss.ensemble_mean_speed)}; {predictions.describe(ring, ss.cars)}")
+    print(f"ensemble <V> = {exact(ss.ensemble_mean_speed) or '-'}; {predictions.describe(ring, ss.cars)}")
     return 0
 
 

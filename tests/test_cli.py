@@ -197,3 +197,10 @@ def test_every_text_report_names_the_waits_and_the_rule(capsys: pytest.CaptureFi
     head = capsys.readouterr().out.splitlines()[0]
     # booth 0 waits 2 and booth 6 waits 1, listed in the order of the sorted booth sites
     assert "t_wait = [2, 1]" in head and "rule fi" in head
+
+
+def test_states_without_cars_prints_no_python_none(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["states", "--sites", "6", "--booths", "2", "--vmax", "2", "--t-wait", "1", "--cars", "0",
+                 "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert "None" not in out and "ensemble <V> = -;" in out
