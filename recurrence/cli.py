@@ -853,6 +853,8 @@ def _run_ensemble(args: argparse.Namespace) -> int:
     opts: dict[str, Any] = {"max_steps": args.max_steps, "max_memory": args.max_memory,
                             "progress": progress}
     if args.scan is not None:
+        if not ring.booths:
+            raise UsageError("--scan needs at least one booth: it grows N at a fixed booth spacing N/K")
         if not ring.is_uniform or not ring.equal_waits or args.states_file is not None:
             raise UsageError("--scan needs uniform booths (--booths), one t_wait and --cars or --density")
         if args.max_steps is None:

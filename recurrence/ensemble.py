@@ -930,7 +930,8 @@ def format_scan(results: Sequence[EnsembleResult]) -> str:
         return "finite-size scan: no sizes"
     first = results[0]
     lines = [f"finite-size scan: d_booth = {first.ring.booth_density}, V_max = {first.ring.vmax}, "
-             f"t_wait = {first.ring.t_wait}, rho = {first.density}; "
+             f"t_wait = {first.ring.t_wait}" + ("" if first.ring.rule == "tollbooth" else f", rule {first.ring.rule}")
+             + f", rho = {first.density}; "
              + (f"Theorem 1: {exact(first.theorem) or 'n/a'}" if first.ring.rule == "tollbooth"
                 else predictions.describe(first.ring, first.cars)),
              f"{'N':>6}  {'n':>5}  {'closed':>6}  {'open':>4}  {'speeds':>6}  {'mean <V>':>8}  "
