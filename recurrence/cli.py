@@ -439,7 +439,8 @@ def _add_orbit(sub: Any) -> None:
     state.add_argument("--state", help="the state in text notation, e.g. 1100101[1]00")
     state.add_argument("--state-file", metavar="FILE",
                        help="read the state from a file (lines starting with # are skipped, the rest joined)")
-    p.add_argument("--method", choices=("brent", "floyd"), default="brent")
+    p.add_argument("--method", choices=("brent", "floyd"), default="brent",
+                   help="cycle finding: Brent's or Floyd's algorithm (default brent), the same orbit")
     p.add_argument("--max-steps", type=_integer("max steps", None, MAX_STEPS), default=None, metavar="M",
                    help="stop when no cycle is found within M steps of T (default: 10^8 / N, "
                         "between 10^3 and 10^7: a few minutes)")
@@ -504,13 +505,15 @@ def _run_orbit(args: argparse.Namespace) -> int:
 def _add_theorem(sub: Any) -> None:
     p = sub.add_parser("theorem", help="Theorem 1: case, critical densities, exact <V>",
                        description="Evaluate Theorem 1 of the paper exactly.")
-    p.add_argument("--vmax", type=_VMAX, required=True, metavar="V")
-    p.add_argument("--t-wait", type=_T_WAIT, required=True, metavar="W")
+    p.add_argument("--vmax", type=_VMAX, required=True, metavar="V", help="V_max, at least 1")
+    p.add_argument("--t-wait", type=_T_WAIT, required=True, metavar="W",
+                   help="t_wait, at least 0 (one wait for every booth)")
     p.add_argument("--booth-density", type=_fraction("booth density"), metavar="P/Q", help="d_booth = 1/L")
     p.add_argument("--sites", type=_SITES, metavar="N", help="with --booths: d_booth = K/N")
-    p.add_argument("--booths", type=_integer("booth count", 1, MAX_SITES), metavar="K")
+    p.add_argument("--booths", type=_integer("booth count", 1, MAX_SITES), metavar="K",
+                   help="the number K of booths, with --sites N (d_booth = K/N)")
     p.add_argument("--density", type=_fraction("density"), metavar="P/Q", help="evaluate <V> at this density")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(handler=_run_theorem)
 
 
@@ -593,12 +596,12 @@ def _add_states(sub: Any) -> None:
     p = sub.add_parser("states", help="the whole state space S(N, n): cascade, attractors, basins",
                        description="Enumerate S(N, n), apply T to all of it and analyse the state graph.")
     add_ring_arguments(p)
-    p.add_argument("--cars", type=_CARS, required=True, metavar="n")
+    p.add_argument("--cars", type=_CARS, required=True, metavar="n", help="the number of cars n")
     add_resource_arguments(p)
     p.add_argument("--jobs", type=_jobs, default=usable_cpus(), metavar="J",
                    help="processes building the successor table, at most the processors this process "
                         "may use (default: all of them)")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(handler=_run_states)
 
 
@@ -697,10 +700,12 @@ def _add_plot(sub: Any) -> None:
                     "(about 15 s with the defaults; the README's docs/fig1.png)")
     add_points(q, "10,20", "50")
     q = add("diagram", "fundamental diagram <V>(rho) and J(rho) of Theorem 1 with exact ring points")
-    q.add_argument("--vmax", type=_VMAX, required=True, metavar="V")
-    q.add_argument("--t-wait", type=_T_WAIT, required=True, metavar="W")
+    q.add_argument("--vmax", type=_VMAX, required=True, metavar="V", help="V_max, at least 1")
+    q.add_argument("--t-wait", type=_T_WAIT, required=True, metavar="W",
+                   help="t_wait, at least 0 (one wait for every booth)")
     q.add_argument("--booth-density", required=True, metavar="P/Q", help="d_booth = 1/L")
-    q.add_argument("--quantity", choices=("both", "speed", "flux"), default="both")
+    q.add_argument("--quantity", choices=("both", "speed", "flux"), default="both",
+                   help="draw <V>(rho), J(rho) or both (default both)")
     add_points(q, "", "")
     q.add_argument("--max-memory", type=_memory, metavar="SIZE",
                    help="refuse runs estimated above this (default: 80%% of available memory)")
@@ -718,7 +723,7 @@ def _add_plot(sub: Any) -> None:
     q = add("basins", "the state graph of a tiny ring: attractor cycles, transient trees, "
                       "Garden-of-Eden leaves")
     add_ring_arguments(q)
-    q.add_argument("--cars", type=_CARS, required=True, metavar="n")
+    q.add_argument("--cars", type=_CARS, required=True, metavar="n", help="the number of cars n")
     q.add_argument("--part", type=_part, default="all", help="all, recurrent, or an attractor index")
     q.add_argument("--labels", action=argparse.BooleanOptionalAction, default=None,
                    help="write state labels (default: for at most 30 states)")
@@ -840,7 +845,7 @@ def _add_ensemble(sub: Any) -> None:
     p.add_argument("--witnesses", type=_integer("witnesses", None, 10**6), default=3, metavar="W",
                    help="show up to W open or disagreeing rows with their states (default 3)")
     add_resource_arguments(p)
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(handler=_run_ensemble)
 
 
@@ -955,7 +960,8 @@ def _add_verify(sub: Any) -> None:
                                    "(unchecked), 2 on bad input.")
     p.add_argument("--max-sites", type=_integer("max sites", None, MAX_SITES), default=None, metavar="N",
                    help="largest ring (default 12)")
-    p.add_argument("--min-sites", type=_integer("min sites", None, MAX_SITES), default=1, metavar="N")
+    p.add_argument("--min-sites", type=_integer("min sites", None, MAX_SITES), default=1, metavar="N",
+                   help="smallest ring (default 1)")
     p.add_argument("--vmax", type=_range_list("vmax", None, MAX_VMAX), default=(1, 2, 3, 4), metavar="LIST",
                    help="default 1-4")
     p.add_argument("--t-wait", type=_range_list("t_wait", None, MAX_T_WAIT), default=(0, 1, 2, 3), metavar="LIST",
@@ -979,7 +985,7 @@ def _add_verify(sub: Any) -> None:
     p.add_argument("--store", type=_path, metavar="FILE", help=f"results database (default {default_store_path()})")
     p.add_argument("--from-store", action="store_true", help="report stored results, compute nothing")
     p.add_argument("--report", metavar="FILE", help="also write the verdicts as Markdown")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="print JSON")
     add_resource_arguments(p)
     _add_sampled_arguments(p)
     p.set_defaults(handler=_run_verify)
@@ -1123,8 +1129,10 @@ def _add_scan(sub: Any) -> None:
                    help="ring sizes, e.g. 10,12 or 8-12")
     p.add_argument("--booths", type=_BOOTHS, required=True, metavar="K",
                    help="K uniform booths on each ring (0: no booths)")
-    p.add_argument("--vmax", type=_range_list("vmax", 1, MAX_VMAX), required=True, metavar="LIST")
-    p.add_argument("--t-wait", type=_range_list("t_wait", 0, MAX_T_WAIT), required=True, metavar="LIST")
+    p.add_argument("--vmax", type=_range_list("vmax", 1, MAX_VMAX), required=True, metavar="LIST",
+                   help="values of V_max, e.g. 1-3 or 2,4: one ring each")
+    p.add_argument("--t-wait", type=_range_list("t_wait", 0, MAX_T_WAIT), required=True, metavar="LIST",
+                   help="values of t_wait, e.g. 0-2: one ring each, one wait for every booth")
     p.add_argument("--rule", type=_rules, default=("tollbooth",), metavar="LIST",
                    help="rules, e.g. tollbooth,fi (default: tollbooth, the paper's)")
     p.add_argument("--cars", type=_range_list("cars", 0, MAX_SITES), metavar="LIST",
@@ -1174,7 +1182,7 @@ def _add_pattern(sub: Any) -> None:
     p.add_argument("--cars", type=_CARS, metavar="n", help="one car count (default: every 1..N)")
     add_resource_arguments(p)
     p.add_argument("--diagram", action="store_true", help="print each witness's orbit")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(handler=_run_pattern)
 
 

@@ -221,3 +221,22 @@ def test_ensemble_scan_without_booths_says_why(capsys: pytest.CaptureFixture[str
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert "--scan needs at least one booth" in err and len(err.strip().splitlines()) == 1
+
+
+def test_every_option_has_help_text() -> None:
+    import argparse
+
+    from recurrence.cli import build_parser
+
+    missing: list[str] = []
+
+    def walk(parser: argparse.ArgumentParser, path: str) -> None:
+        for action in parser._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                for name, sub in action.choices.items():
+                    walk(sub, f"{path} {name}")
+            elif action.option_strings and not action.help:
+                missing.append(f"{path} {action.option_strings[-1]}")
+
+    walk(build_parser(), "recurrence")
+    assert missing == []
