@@ -726,7 +726,7 @@ def _add_plot(sub: Any) -> None:
     q.add_argument("--cars", type=_CARS, required=True, metavar="n", help="the number of cars n")
     q.add_argument("--part", type=_part, default="all", help="all, recurrent, or an attractor index")
     q.add_argument("--labels", action=argparse.BooleanOptionalAction, default=None,
-                   help="write state labels (default: for at most 30 states)")
+                   help="write state labels (default: for at most 30 states, when no two overlap)")
     p.set_defaults(handler=_run_plot)
 
 

@@ -594,3 +594,19 @@ def test_basins_graph_fills_its_axes(width: float | None) -> None:
     (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
     assert x0 <= low[0] and high[0] <= x1 and y0 <= low[1] and high[1] <= y1
     assert (high[1] - low[1]) / (y1 - y0) > 0.7
+
+
+def _label_boxes(fig: Figure) -> list[Any]:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    FigureCanvasAgg(fig).draw()
+    return [t.get_window_extent() for t in fig.axes[0].texts if _gid(t) == "state-label"]
+
+
+@pytest.mark.parametrize("width", [None, 3.4, 7.0])
+def test_basins_state_labels_do_not_overlap(width: float | None) -> None:
+    """At one column the labels of this graph ran into each other; by default only labels that fit are drawn."""
+    ring = Ring(6, (3, 0), vmax=2, t_wait=(1, 0))
+    boxes = _label_boxes(plots.basins(ring, 2, width=width))
+    assert not [(a, b) for i, a in enumerate(boxes) for b in boxes[i + 1:] if a.overlaps(b)]
+    assert len(_label_boxes(plots.basins(ring, 2, width=width, labels=True))) == 20  # asked for: always drawn

@@ -55,7 +55,8 @@ def basins(
     ax : Axes, optional
         Draw into this Axes.
     labels : bool, optional
-        Write each state's text notation beside it (default: at most 30 states).
+        Write each state's text notation beside it (default: at most 30 states, and only when no two
+        labels overlap at the figure's size).
     max_states : int
         Refuse larger graphs, which are no longer readable.
     width : float, optional
@@ -156,6 +157,7 @@ def basins(
         ax.scatter([pos[v][0] for v in loops], [pos[v][1] for v in loops], marker="o", s=260,
                    facecolors="none", edgecolors=_RECURRENT_COLOUR, linewidths=1.2, zorder=2,
                    gid="fixed-points", label="fixed point (period 1)")
+    auto_labels = labels is None
     if labels is None:
         labels = graph.number_of_nodes() <= 30
     if labels:
@@ -191,7 +193,19 @@ def basins(
         ax.set_title(fitted(fig, heading, style.font, style, share=0.85), fontsize=style.font)
     if own:
         _drop_spare_height(fig, ax)
+    if auto_labels and labels:
+        _drop_overlapping_labels(fig, ax)
     return fig
+
+
+def _drop_overlapping_labels(fig: Figure, ax: Axes) -> None:
+    """Remove the state labels when any two of them overlap at the figure's size: they could not be read."""
+    fig.draw_without_rendering()
+    texts = [t for t in ax.texts if t.get_gid() == "state-label"]
+    boxes = [t.get_window_extent() for t in texts]
+    if any(a.overlaps(b) for i, a in enumerate(boxes) for b in boxes[i + 1:]):
+        for t in texts:
+            t.remove()
 
 
 def _drop_spare_height(fig: Figure, ax: Axes) -> None:
