@@ -92,6 +92,8 @@ ORBIT = ["orbit", "--vmax", "3", "--t-wait", "2"]
         (["theorem", "--vmax", "3", "--t-wait", "1", "--booth-density", "a/b"],
          "booth density must be a fraction"),
         (["nonsense"], "invalid choice"),
+        (["ensemble", "--sites", "12", "--booth-sites", "6,0", "--vmax", "2", "--t-wait", "1,2", "--cars", "3"],
+         "per-booth waits: use --weighting placement"),
     ],
 )
 def test_bad_input_one_line_exit_2(
@@ -161,10 +163,12 @@ def test_scan_compares_rules_side_by_side(capsys: pytest.CaptureFixture[str]) ->
     lines = capsys.readouterr().out.splitlines()
     assert lines[0] == "N = 4, booths at [0], V_max = 2, t_wait = 0"
     assert lines[1].split() == ["n", "rho", "tollbooth", "<V>", "(ensemble)", "fi", "<V>", "(ensemble)"]
-    # one car: 0 -> 2 -> 0 (b = 4, then 2), <V> = 2 under both rules; three cars: fi moves only the car with
-    # the empty site ahead (1/3), the green wave moves the whole cluster one site (1); a full ring stays
+    # one car: 0 -> 2 -> 0 (b = 4, then 2), <V> = 2 under both rules; two cars: every state reaches a cycle of
+    # period 2 on which each car moves one site a step (<V> = 1 under both rules); three cars: fi moves only
+    # the car with the empty site ahead (1/3), the green wave moves the whole cluster one site (1); a full
+    # ring stays
     assert [line.split() for line in lines[2:]] == [
-        ["1", "1/4", "2", "2", "2", "2"], lines[3].split(), ["3", "3/4", "1", "1", "1/3", "1/3"],
+        ["1", "1/4", "2", "2", "2", "2"], ["2", "1/2", "1", "1", "1", "1"], ["3", "3/4", "1", "1", "1/3", "1/3"],
         ["4", "1", "0", "0", "0", "0"]]
 
 
@@ -207,3 +211,60 @@ def test_states_lists_rotations_of_an_attractor_once(capsys: pytest.CaptureFixtu
     assert data["attractor_count"] == 3 and data["states"] == 2 * 13 + 15
     assert main(argv) == 0
     assert "attractors: 3, 2 up to rotation" in capsys.readouterr().out
+
+
+IRREGULAR = ["--sites", "12", "--booth-sites", "6,0", "--vmax", "2", "--t-wait", "1,2", "--rule", "fi"]
+
+
+@pytest.mark.parametrize("argv", [
+    ["orbit", *IRREGULAR, "--state", "[1:2]00000[1:1]00000"],
+    ["states", *IRREGULAR, "--cars", "3", "--quiet", "--jobs", "1"],
+    ["pattern", *IRREGULAR, "--pattern", "[1]01", "--cars", "3", "--quiet"],
+    ["ensemble", *IRREGULAR, "--cars", "3", "--samples", "2", "--weighting", "placement", "--quiet"],
+])
+def test_every_text_report_names_the_waits_and_the_rule(capsys: pytest.CaptureFixture[str], argv: list[str]) -> None:
+    assert main(argv) == 0
+    head = capsys.readouterr().out.splitlines()[0]
+    # booth 0 waits 2 and booth 6 waits 1, listed in the order of the sorted booth sites
+    assert "t_wait = [2, 1]" in head and "rule fi" in head
+
+
+def test_states_without_cars_prints_no_python_none(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["states", "--sites", "6", "--booths", "2", "--vmax", "2", "--t-wait", "1", "--cars", "0",
+                 "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert "None" not in out and "ensemble <V> = -;" in out
+
+
+def test_ensemble_scan_names_its_rule(capsys: pytest.CaptureFixture[str]) -> None:
+    argv = ["ensemble", "--sites", "20", "--booths", "2", "--vmax", "2", "--t-wait", "1", "--scan", "20",
+            "--density", "1/2", "--samples", "1", "--rule", "fi", "--quiet"]
+    assert main(argv) == 0
+    assert "rule fi" in capsys.readouterr().out.splitlines()[0]
+
+
+def test_ensemble_scan_without_booths_says_why(capsys: pytest.CaptureFixture[str]) -> None:
+    argv = ["ensemble", "--sites", "20", "--booths", "0", "--vmax", "2", "--t-wait", "1", "--scan", "20",
+            "--density", "1/4", "--samples", "1", "--rule", "fi", "--quiet"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "--scan needs at least one booth" in err and len(err.strip().splitlines()) == 1
+
+
+def test_every_option_has_help_text() -> None:
+    import argparse
+
+    from recurrence.cli import build_parser
+
+    missing: list[str] = []
+
+    def walk(parser: argparse.ArgumentParser, path: str) -> None:
+        for action in parser._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                for name, sub in action.choices.items():
+                    walk(sub, f"{path} {name}")
+            elif action.option_strings and not action.help:
+                missing.append(f"{path} {action.option_strings[-1]}")
+
+    walk(build_parser(), "recurrence")
+    assert missing == []

@@ -549,3 +549,64 @@ def test_cli_bad_width_is_one_line(argv: list[str], message: str, capsys: pytest
     assert main(["plot", "spacetime", *RING, "--state", "[0]01110[1:1]00101", *argv, "-o", "s.png"]) == 2
     err = capsys.readouterr().err
     assert message in err and err.count("\n") == 1
+
+
+def _title_words(fig: Figure) -> str:
+    return " ".join((fig.get_suptitle() or fig.axes[0].get_title()).split())
+
+
+def test_titles_name_per_booth_waits_and_the_rule() -> None:
+    """Booth 0 waits 2 and booth 6 waits 1 (given as sites 6,0 with waits 1,2); the rule is fi."""
+    ring = Ring(12, (6, 0), vmax=2, t_wait=(1, 2), rule="fi")
+    figures = [plots.spacetime(analyze_orbit(ring, parse_state(ring, "[1:2]00000[1:1]00000"))),
+               plots.image_cascade([analyze_state_space(ring, 2)])]
+    small = Ring(6, (3, 0), vmax=2, t_wait=(1, 0), rule="fi")
+    figures.append(plots.basins(small, 2))
+    for fig, waits in zip(figures, ["[2, 1]", "[2, 1]", "[0, 1]"], strict=True):
+        title = _title_words(fig)
+        assert f"= {waits}" in title and "rule fi" in title, title
+
+
+@pytest.mark.parametrize("width", [None, 3.4, 7.0])
+def test_cascade_legend_hides_no_point(width: float | None) -> None:
+    """At one column the legend of nine car counts was drawn over the lines it names."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    ring = Ring(10, (6, 0), vmax=2, t_wait=(1, 2))
+    fig = plots.image_cascade([analyze_state_space(ring, n) for n in range(1, 10)], width=width)
+    FigureCanvasAgg(fig).draw()
+    legends = fig.legends + [a.get_legend() for a in fig.axes if a.get_legend()]
+    assert len(legends) == 1
+    box = legends[0].get_window_extent()
+    ax = fig.axes[0]
+    points = np.concatenate([ax.transData.transform(np.asarray(line.get_xydata())) for line in ax.lines])
+    assert not [p for p in points if box.x0 <= p[0] <= box.x1 and box.y0 <= p[1] <= box.y1]
+    assert not _outside(fig, legends[0])
+
+
+@pytest.mark.parametrize("width", [None, 3.4, 7.0])
+def test_basins_graph_fills_its_axes(width: float | None) -> None:
+    """The axes spanned the packed discs, not the drawn tree: a third of the figure stayed empty."""
+    fig = plots.basins(Ring(6, (3, 0), vmax=2, t_wait=(1, 0)), 2, width=width)
+    ax = fig.axes[0]
+    points = np.concatenate([np.asarray(c.get_offsets()) for c in ax.collections])
+    low, high = points.min(axis=0), points.max(axis=0)
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    assert x0 <= low[0] and high[0] <= x1 and y0 <= low[1] and high[1] <= y1
+    assert (high[1] - low[1]) / (y1 - y0) > 0.7
+
+
+def _label_boxes(fig: Figure) -> list[Any]:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    FigureCanvasAgg(fig).draw()
+    return [t.get_window_extent() for t in fig.axes[0].texts if _gid(t) == "state-label"]
+
+
+@pytest.mark.parametrize("width", [None, 3.4, 7.0])
+def test_basins_state_labels_do_not_overlap(width: float | None) -> None:
+    """At one column the labels of this graph ran into each other; by default only labels that fit are drawn."""
+    ring = Ring(6, (3, 0), vmax=2, t_wait=(1, 0))
+    boxes = _label_boxes(plots.basins(ring, 2, width=width))
+    assert not [(a, b) for i, a in enumerate(boxes) for b in boxes[i + 1:] if a.overlaps(b)]
+    assert len(_label_boxes(plots.basins(ring, 2, width=width, labels=True))) == 20  # asked for: always drawn

@@ -15,7 +15,7 @@ from matplotlib.figure import Figure
 
 from recurrence.indexing import format_log2, state_space_log2
 from recurrence.model import ModelError, Ring
-from recurrence.plots._common import AUTO, figure_of, fitted, speed_tex, text_width, title_of
+from recurrence.plots._common import AUTO, figure_of, fitted, ring_tex, speed_tex, text_width, title_of
 from recurrence.plots.layout import legend_columns, radial_layout, shelf_pack
 from recurrence.plots.style import style_for
 
@@ -55,7 +55,8 @@ def basins(
     ax : Axes, optional
         Draw into this Axes.
     labels : bool, optional
-        Write each state's text notation beside it (default: at most 30 states).
+        Write each state's text notation beside it (default: at most 30 states, and only when no two
+        labels overlap at the figure's size).
     max_states : int
         Refuse larger graphs, which are no longer readable.
     width : float, optional
@@ -110,6 +111,8 @@ def basins(
                          f"attractor {index}: " + rf"$\lambda = {a.period}$, "
                          rf"$\langle V\rangle = {speed_tex(a.mean_speed)}$"
                          f"\nbasin {a.basin_size} states"))
+    left, right, top, bottom = _bounds(pos, captions)
+    extent_x, extent_y = right - left, top - bottom
     style = style_for(width)
     own = ax is None
     if ax is None:
@@ -154,6 +157,7 @@ def basins(
         ax.scatter([pos[v][0] for v in loops], [pos[v][1] for v in loops], marker="o", s=260,
                    facecolors="none", edgecolors=_RECURRENT_COLOUR, linewidths=1.2, zorder=2,
                    gid="fixed-points", label="fixed point (period 1)")
+    auto_labels = labels is None
     if labels is None:
         labels = graph.number_of_nodes() <= 30
     if labels:
@@ -170,8 +174,8 @@ def basins(
         ax.text(cx, cy, text, ha="center", va="top", fontsize=style.small, gid="caption")
     ax.set_aspect("equal")
     ax.set_axis_off()
-    ax.set_xlim(-0.6, extent_x + 0.6)
-    ax.set_ylim(-extent_y - 0.2, 0.4)
+    ax.set_xlim(left, right)
+    ax.set_ylim(bottom, top)
     handles, names = ax.get_legend_handles_labels()
     available = fig.get_size_inches()[0] * 72 - 8
     ncol = legend_columns([text_width(fig, n, style.small) for n in names], available,
@@ -182,10 +186,42 @@ def basins(
     what = {"all": "every state", "recurrent": "recurrent states"}.get(str(part),
                                                                         f"basin of attractor {part}")
     heading = title_of(title,
-                       f"State graph ({what}): N = {ring.sites}, booths at {list(ring.booths)}, "
-                       f"V_max = {ring.vmax}, t_wait = {ring.t_wait}, n = {cars}\n"
+                       f"State graph ({what}): {ring_tex(ring, tex=False)}, n = {cars}\n"
                        f"|S| = {space.size}, Garden of Eden {space.garden_of_eden}, recurrent {space.recurrent},"
                        f" {len(space.attractors)} attractor(s); arrows s → T(s)")
     if heading:
         ax.set_title(fitted(fig, heading, style.font, style, share=0.85), fontsize=style.font)
+    if own:
+        _drop_spare_height(fig, ax)
+    if auto_labels and labels:
+        _drop_overlapping_labels(fig, ax)
     return fig
+
+
+def _drop_overlapping_labels(fig: Figure, ax: Axes) -> None:
+    """Remove the state labels when any two of them overlap at the figure's size: they could not be read."""
+    fig.draw_without_rendering()
+    texts = [t for t in ax.texts if t.get_gid() == "state-label"]
+    boxes = [t.get_window_extent() for t in texts]
+    if any(a.overlaps(b) for i, a in enumerate(boxes) for b in boxes[i + 1:]):
+        for t in texts:
+            t.remove()
+
+
+def _drop_spare_height(fig: Figure, ax: Axes) -> None:
+    """Make the figure shorter by the height its equal-aspect axes leave empty above and below the graph."""
+    fig.draw_without_rendering()
+    given, used = ax.get_position(original=True), ax.get_position()
+    w, h = fig.get_size_inches()
+    spare = (given.height - used.height) * h
+    if spare > 0.05:
+        fig.set_size_inches(w, h - spare)
+
+
+def _bounds(pos: dict[str, tuple[float, float]],
+            captions: list[tuple[float, float, str]]) -> tuple[float, float, float, float]:
+    """``(left, right, top, bottom)`` of what is drawn: the nodes with room for their labels beside them
+    and above, and the two-line captions below (not the packed discs, which trees rarely fill)."""
+    xs = [x for x, _ in pos.values()]
+    ys = [y for _, y in pos.values()] + [y for _, y, _ in captions]
+    return min(xs) - 2.0, max(xs) + 2.0, max(ys) + 0.8, min(ys) - 1.2

@@ -15,7 +15,18 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from recurrence.model import ModelError
-from recurrence.plots._common import AUTO, figure_of, fitted, frac_tex, integer_locator, set_fonts, title_of
+from recurrence.plots._common import (
+    AUTO,
+    figure_of,
+    fitted,
+    frac_tex,
+    integer_locator,
+    ring_tex,
+    set_fonts,
+    text_width,
+    title_of,
+)
+from recurrence.plots.layout import legend_columns
 from recurrence.plots.style import style_for
 
 if TYPE_CHECKING:
@@ -63,6 +74,7 @@ def image_cascade(spaces: Sequence[StateSpace], *, ax: Axes | None = None, width
     if not spaces:
         raise ModelError("give at least one state space")
     style = style_for(width)
+    own = ax is None
     if ax is None:
         fig = Figure(figsize=(7, 4.6) if width is None else (width, width * 0.66), layout="constrained")
         ax = fig.add_subplot()
@@ -90,15 +102,29 @@ def image_cascade(spaces: Sequence[StateSpace], *, ax: Axes | None = None, width
     ax.set_ylabel(r"$|T^k(S(N, n))|$ (states)")
     ax.xaxis.set_major_locator(integer_locator())
     ring = spaces[0].ring
-    text = title_of(title, rf"Image cascade: $N = {ring.sites}$, booths at {list(ring.booths)}, "
-                           rf"$V_{{\max}} = {ring.vmax}$, $t_{{\rm wait}} = {ring.t_wait}$"
+    text = title_of(title, f"Image cascade: {ring_tex(ring)}"
                            "\n(star: recurrent states, where the images stop shrinking)")
     if text:
         ax.set_title(fitted(fig, text, style.font, style, share=0.8), fontsize=style.font)
     ax.grid(True, which="major", alpha=0.3)
     set_fonts(ax, style)
-    ax.legend(fontsize=style.small, loc="upper right")
+    if own:
+        _legend_below(fig, ax, style.small)
+    else:
+        ax.legend(fontsize=style.small, loc="upper right")
     return fig
+
+
+def _legend_below(fig: Figure, ax: Axes, size: float) -> None:
+    """The legend under the axes, in as many columns as fit, the figure made taller by its rows
+    (inside the axes it hid the lines it names on a one-column figure)."""
+    handles, names = ax.get_legend_handles_labels()
+    ncol = legend_columns([text_width(fig, n, size) for n in names], fig.get_size_inches()[0] * 72 - 8,
+                          handle=2.8 * size, spacing=2 * size)
+    rows = -(-len(names) // ncol)
+    w, h = fig.get_size_inches()
+    fig.set_size_inches(w, h + rows * 1.4 * size / 72)
+    fig.legend(handles, names, loc="outside lower center", ncol=ncol, fontsize=size, frameon=False)
 
 
 def _plain_log_labels(ax: Axes, values: Sequence[int]) -> None:
