@@ -10,8 +10,10 @@ The draw is exact.  With the ``"state"`` weighting every state of ``S(N, n)``
 is equally likely (docs/model.md, "Orbits, averages"): the number ``m`` of cars
 on booths is drawn with the integer weight ``C(B, m) C(N − B, n − m) (t_wait + 1)^m``
 by an exactly uniform integer (rejection on random bytes, never a float), then
-the booth and plain sites uniformly, then each booth car's wait uniformly.  With
-``"placement"`` the ``n`` sites are drawn uniformly, then the waits.
+the booth and plain sites uniformly, then each booth car's wait uniformly.  When
+booths have their own waits, the set of booths holding cars is drawn with the
+weight ``C(N − B, n − m)`` times the product of their ``t_b + 1``, again by exact
+integers.  With ``"placement"`` the ``n`` sites are drawn uniformly, then the waits.
 
 The generator is numpy's ``default_rng(seed)``; states come out car-major (one
 row per sample: the sorted car sites and their waits), the layout of the batched
@@ -90,11 +92,17 @@ def random_arrays(
     is_booth = np.zeros(ring.sites, dtype=bool)
     is_booth[list(ring.booths)] = True
     booths, others = np.flatnonzero(is_booth), np.flatnonzero(~is_booth)
-    draw_m = _booth_car_sampler(ring, cars) if weighting == "state" else None
+    by_state = weighting == "state"
+    draw_m = _booth_car_sampler(ring, cars) if by_state and ring.equal_waits else None
+    draw_set = _booth_set_sampler(ring, cars) if by_state and not ring.equal_waits else None
     pos = np.empty((samples, cars), dtype=dtype)
     wait = np.zeros((samples, cars), dtype=dtype)
     for r in range(samples):
-        if draw_m is None:
+        if draw_set is not None:
+            chosen = draw_set(rng)
+            sites = np.concatenate([np.array(chosen, dtype=np.int64),
+                                    rng.choice(others, size=cars - len(chosen), replace=False)])
+        elif draw_m is None:
             sites = rng.choice(ring.sites, size=cars, replace=False)
         else:
             m = draw_m(rng)
@@ -212,6 +220,54 @@ def _booth_car_weights(ring: Ring, cars: int) -> tuple[int, list[int]]:
         w = w * (b - m) * (cars - m) * t1 // ((m + 1) * (free - cars + m + 1))
         weights.append(w)
     return lo, weights
+
+
+SUBSET_TABLE = 200_000
+"""The most exact integers :func:`_booth_set_sampler` tabulates (booths times booth cars, per-booth waits)."""
+
+
+def _booth_set_sampler(ring: Ring, cars: int) -> Callable[[np.random.Generator], list[int]]:
+    """Exact sampler of the booths that hold a car in a uniform state of ``S(N, n)`` when booths have
+    their own waits: a set ``B'`` of ``m`` booths has weight ``C(N − K, n − m)`` times the product of
+    ``t_b + 1`` over ``B'`` (its cars' waits).
+
+    The count ``m`` is drawn from ``e_m(t + 1) C(N − K, n − m)``, then each booth in turn joins with
+    probability ``(t_b + 1) e_{j−1}(rest) / e_j(this and rest)``, ``j`` the booths still to choose: the
+    elementary symmetric sums ``e_j`` of the suffixes of the booth list, exact integers, and exactly
+    uniform integer draws.
+
+    Raises
+    ------
+    ModelError
+        If the table of sums would exceed :data:`SUBSET_TABLE` integers.
+    """
+    booths = list(ring.booths)
+    w = [ring.wait_at(b) + 1 for b in booths]
+    k, free = len(w), ring.sites - len(w)
+    lo, hi = max(0, cars - free), min(k, cars)
+    if (k + 1) * (hi + 1) > SUBSET_TABLE:
+        raise ModelError(f"random states weighted by state with per-booth waits need a table of "
+                         f"{(k + 1) * (hi + 1):,} exact integers, above {SUBSET_TABLE:,}: "
+                         "use --weighting placement (weighting=\"placement\")")
+    suffix = [[1] + [0] * hi]  # suffix[k - i][j] = e_j(w[i:])
+    for wi in reversed(w):
+        nxt = suffix[-1]
+        suffix.append([1] + [nxt[j] + wi * nxt[j - 1] for j in range(1, hi + 1)])
+    suffix.reverse()
+    cumulative = list(accumulate(suffix[0][m] * math.comb(free, cars - m) for m in range(lo, hi + 1)))
+
+    def draw(rng: np.random.Generator) -> list[int]:
+        j = lo + bisect_right(cumulative, _below(rng, cumulative[-1]))
+        chosen = []
+        for i in range(k):
+            if j == 0:
+                break
+            if _below(rng, suffix[i][j]) < w[i] * suffix[i + 1][j - 1]:
+                chosen.append(booths[i])
+                j -= 1
+        return chosen
+
+    return draw
 
 
 def _booth_car_sampler(ring: Ring, cars: int) -> Callable[[np.random.Generator], int]:

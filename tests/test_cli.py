@@ -92,8 +92,6 @@ ORBIT = ["orbit", "--vmax", "3", "--t-wait", "2"]
         (["theorem", "--vmax", "3", "--t-wait", "1", "--booth-density", "a/b"],
          "booth density must be a fraction"),
         (["nonsense"], "invalid choice"),
-        (["ensemble", "--sites", "12", "--booth-sites", "6,0", "--vmax", "2", "--t-wait", "1,2", "--cars", "3"],
-         "per-booth waits: use --weighting placement"),
     ],
 )
 def test_bad_input_one_line_exit_2(

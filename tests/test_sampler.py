@@ -28,12 +28,14 @@ RINGS = [
 
 def _every_state(ring: Ring, cars: int) -> set[State]:
     """S(N, n) by brute force over every cell tuple (the naive twin of the sampler's support)."""
-    values = [range(-1, ring.t_wait + 1) if x in ring.booth_set else (EMPTY, 0) for x in range(ring.sites)]
+    values = [range(-1, ring.wait_at(x) + 1) if x in ring.booth_set else (EMPTY, 0) for x in range(ring.sites)]
     return {State(c) for c in itertools.product(*values) if sum(v != EMPTY for v in c) == cars}
 
 
 @pytest.mark.parametrize(("ring", "cars"), [(Ring(4, (0,), vmax=1, t_wait=2), 2), (Ring(5, (0, 2), 2, 1), 3),
-                                            (Ring(3, (0, 1), vmax=1, t_wait=2), 2)])
+                                            (Ring(3, (0, 1), vmax=1, t_wait=2), 2),
+                                            (Ring(5, (2, 0), 2, (1, 3)), 3), (Ring(4, (0, 1, 2), 1, (0, 2, 1)), 2),
+                                            (Ring(4, (0, 1, 2, 3), 1, (3, 0, 1, 0)), 3)])
 def test_state_weighting_is_uniform_over_the_enumerated_state_space(ring: Ring, cars: int) -> None:
     space = _every_state(ring, cars)
     draws = 400 * len(space)
@@ -124,3 +126,11 @@ def test_rejection_draw_of_booth_cars_follows_the_exact_weights(ring: Ring, cars
     for k, w in enumerate(weights):
         p = Fraction(w, total)
         assert abs(counts[lo + k] - draws * p) <= 5 * math.sqrt(draws * p * (1 - p)) + 1
+
+
+def test_per_booth_waits_beyond_the_exact_table_are_refused(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(sampler, "SUBSET_TABLE", 11)
+    ring = Ring(8, (0, 2, 4), 1, (1, 2, 3))  # (3 + 1) booths-table rows times (3 + 1) counts = 16 > 11
+    with pytest.raises(ModelError, match="need a table of 16 exact integers, above 11: use --weighting placement"):
+        sampler.random_states(ring, 4, 1)
+    assert len(sampler.random_states(ring, 4, 2, weighting="placement")) == 2
