@@ -397,15 +397,19 @@ def add_ring_arguments(parser: argparse.ArgumentParser, *, required: bool = True
     booths.add_argument("--booth-sites", type=_integers("booth site", 0, MAX_SITES - 1, empty=True, most=MAX_SITES),
                         metavar="i,j,...", help="explicit booth sites (empty: no booths)")
     g.add_argument("--vmax", type=_VMAX, required=required, metavar="V", help=f"1 <= V_max <= {MAX_VMAX}")
-    g.add_argument("--t-wait", type=_T_WAITS, required=required, metavar="W[,W2,...]",
+    g.add_argument("--t-wait", type=_T_WAITS, metavar="W[,W2,...]",
                    help=f"0 <= t_wait <= {MAX_T_WAIT}: one for every booth, or one per booth in the order of "
-                        "--booth-sites (of k*N/K for --booths)")
+                        "--booth-sites (of k*N/K for --booths); needed when the ring has booths")
     g.add_argument("--rule", type=_rule, default="tollbooth", metavar="NAME",
                    help="the rule T: tollbooth (the paper's, default) or fi (no green wave)")
 
 
 def ring_from_args(args: argparse.Namespace) -> Ring:
     """The :class:`Ring` described by :func:`add_ring_arguments` options."""
+    if args.t_wait is None:
+        if args.booths or args.booth_sites:
+            raise UsageError("the following arguments are required for a ring with booths: --t-wait")
+        args.t_wait = (0,)  # no booth, nothing to wait for
     if args.booths is not None:
         return Ring.uniform(args.sites, args.booths, args.vmax, _waits_of(args.t_wait), args.rule)
     return Ring(args.sites, args.booth_sites, args.vmax, _waits_of(args.t_wait), args.rule)

@@ -266,3 +266,15 @@ def test_every_option_has_help_text() -> None:
 
     walk(build_parser(), "recurrence")
     assert missing == []
+
+
+@pytest.mark.parametrize("booths", [["--booths", "0"], ["--booth-sites", ""]])
+def test_a_ring_without_booths_needs_no_t_wait(capsys: pytest.CaptureFixture[str], booths: list[str]) -> None:
+    argv = ["states", "--sites", "8", *booths, "--vmax", "2", "--cars", "3", "--rule", "fi", "--json", "--quiet"]
+    assert _json(capsys, argv)["ring"] == {"sites": 8, "booth_sites": [], "vmax": 2, "t_wait": 0, "rule": "fi"}
+
+
+def test_a_ring_with_booths_needs_a_t_wait(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["orbit", "--sites", "8", "--booths", "2", "--vmax", "2", "--state", "11001000"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and err.endswith("required for a ring with booths: --t-wait")
