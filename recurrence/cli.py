@@ -406,13 +406,12 @@ def add_ring_arguments(parser: argparse.ArgumentParser, *, required: bool = True
 
 def ring_from_args(args: argparse.Namespace) -> Ring:
     """The :class:`Ring` described by :func:`add_ring_arguments` options."""
-    if args.t_wait is None:
-        if args.booths or args.booth_sites:
-            raise UsageError("the following arguments are required for a ring with booths: --t-wait")
-        args.t_wait = (0,)  # no booth, nothing to wait for
+    if args.t_wait is None and (args.booths or args.booth_sites):
+        raise UsageError("the following arguments are required for a ring with booths: --t-wait")
+    waits = 0 if args.t_wait is None else _waits_of(args.t_wait)  # no booth, nothing to wait for
     if args.booths is not None:
-        return Ring.uniform(args.sites, args.booths, args.vmax, _waits_of(args.t_wait), args.rule)
-    return Ring(args.sites, args.booth_sites, args.vmax, _waits_of(args.t_wait), args.rule)
+        return Ring.uniform(args.sites, args.booths, args.vmax, waits, args.rule)
+    return Ring(args.sites, args.booth_sites, args.vmax, waits, args.rule)
 
 
 def ring_words(ring: Ring) -> str:
@@ -757,8 +756,6 @@ def _run_plot(args: argparse.Namespace) -> int:
 
 def _plot_figure(args: argparse.Namespace) -> Any:
     """The figure asked for, after checking the output format, the options and matplotlib."""
-    from recurrence.orbits import analyze_orbit
-    from recurrence.statespace import analyze_state_space
     suffix = args.output.rsplit(".", 1)[-1].lower() if "." in args.output else ""
     if suffix not in _PLOT_FORMATS:
         raise UsageError(f"cannot tell the format of {args.output!r}: end it in .png, .svg or .pdf")
@@ -785,9 +782,11 @@ def _plot_figure(args: argparse.Namespace) -> Any:
         return plots.fundamental_diagram(args.vmax, args.t_wait, d, points, quantity=args.quantity, **look)
     ring = ring_from_args(args)
     if args.figure == "spacetime":
+        from recurrence.orbits import analyze_orbit
+
         return plots.spacetime(analyze_orbit(ring, parse_state(ring, args.state)), periods=args.periods, **look)
     if args.figure == "cascade":
-        from recurrence.statespace import check_sectors
+        from recurrence.statespace import analyze_state_space, check_sectors
 
         cars = list(args.cars if args.cars is not None else range(1, ring.sites))
         check_sectors(ring, cars, args.max_memory)  # the whole run, before any sector is built

@@ -651,15 +651,11 @@ def random_states(
     return tuple(engine.decode(ring, batch))
 
 
-def _check_ensemble(ring: Ring, cars: int, samples: int, weighting: str) -> None:
-    check(ring, cars, samples, weighting)
-
-
 def _random_batch(
     ring: Ring, cars: int, samples: int, seed: int, weighting: Weighting, max_memory: int | None
 ) -> engine.Batch:
     """The states of :func:`recurrence.sampler.random_arrays`, after checking the arguments and the memory."""
-    _check_ensemble(ring, cars, samples, weighting)
+    check(ring, cars, samples, weighting)
     _check_int("seed", seed, minimum=0)
     _check_memory(ring, cars * samples, ring.sites * samples, max_memory)
     return engine.Batch(*random_arrays(ring, cars, samples, seed, weighting=weighting, dtype=engine.cell_dtype(ring)))
@@ -700,7 +696,7 @@ def random_ensemble(
     ({Fraction(10, 9): 4}, Fraction(10, 9), 'b2')
     """
     _check_steps(max_steps)
-    _check_ensemble(ring, cars, samples, weighting)
+    check(ring, cars, samples, weighting)
     _check_period_bound(ring, cars, max_steps)
     batch = _random_batch(ring, cars, samples, seed, weighting, max_memory)
     initial = engine.decode(ring, batch)

@@ -92,28 +92,22 @@ def random_arrays(
     is_booth = np.zeros(ring.sites, dtype=bool)
     is_booth[list(ring.booths)] = True
     booths, others = np.flatnonzero(is_booth), np.flatnonzero(~is_booth)
-    by_state = weighting == "state"
-    draw_m = _booth_car_sampler(ring, cars) if by_state and ring.equal_waits else None
-    draw_set = _booth_set_sampler(ring, cars) if by_state and not ring.equal_waits else None
+    draw_booths = _booth_sampler(ring, cars, booths) if weighting == "state" else None
+    limit = None if ring.equal_waits else geometry(ring).limit  # each booth car's wait up to its own booth's
     pos = np.empty((samples, cars), dtype=dtype)
     wait = np.zeros((samples, cars), dtype=dtype)
     for r in range(samples):
-        if draw_set is not None:
-            chosen = draw_set(rng)
-            sites = np.concatenate([np.array(chosen, dtype=np.int64),
-                                    rng.choice(others, size=cars - len(chosen), replace=False)])
-        elif draw_m is None:
+        if draw_booths is None:
             sites = rng.choice(ring.sites, size=cars, replace=False)
         else:
-            m = draw_m(rng)
-            sites = np.concatenate([rng.choice(booths, size=m, replace=False),
-                                    rng.choice(others, size=cars - m, replace=False)])
+            chosen = draw_booths(rng)
+            sites = np.concatenate([chosen, rng.choice(others, size=cars - chosen.size, replace=False)])
         pos[r] = np.sort(sites)
         on_booth = is_booth[pos[r]]
-        if ring.equal_waits:
+        if limit is None:
             wait[r, on_booth] = rng.integers(0, ring.t_wait + 1, size=int(on_booth.sum()))
-        else:  # each booth car's wait up to its own booth's
-            wait[r, on_booth] = rng.integers(0, geometry(ring).limit[pos[r][on_booth]] + 1)
+        else:
+            wait[r, on_booth] = rng.integers(0, limit[pos[r][on_booth]] + 1)
     return pos, wait
 
 
@@ -220,6 +214,19 @@ def _booth_car_weights(ring: Ring, cars: int) -> tuple[int, list[int]]:
         w = w * (b - m) * (cars - m) * t1 // ((m + 1) * (free - cars + m + 1))
         weights.append(w)
     return lo, weights
+
+
+def _booth_sampler(
+    ring: Ring, cars: int, booths: npt.NDArray[np.int64]
+) -> Callable[[np.random.Generator], npt.NDArray[np.int64]]:
+    """The booths holding cars in a uniform state of ``S(N, n)``: ``m`` of them drawn by its exact
+    weight, then ``m`` booths uniformly (one wait for every booth), or the set by its exact weight
+    (:func:`_booth_set_sampler`, per-booth waits)."""
+    if not ring.equal_waits:
+        draw_set = _booth_set_sampler(ring, cars)
+        return lambda rng: np.array(draw_set(rng), dtype=np.int64)
+    draw_m = _booth_car_sampler(ring, cars)
+    return lambda rng: rng.choice(booths, size=draw_m(rng), replace=False)
 
 
 SUBSET_TABLE = 200_000
