@@ -6,6 +6,9 @@
 (cgroup v2 ``memory.max`` minus ``memory.current``; cgroup v1
 ``memory.limit_in_bytes``), so that a run is refused up front rather than
 failing halfway with ``MemoryError``.
+
+:func:`check_jobs` is the one bound on worker processes, for the command line and the Python API
+alike: at least one, at most :func:`usable_cpus`.
 """
 
 from __future__ import annotations
@@ -13,19 +16,49 @@ from __future__ import annotations
 import os
 import posixpath
 
-__all__ = ["available_memory", "memory_limit", "usable_cpus"]
+__all__ = ["available_memory", "check_jobs", "memory_limit", "usable_cpus"]
 
 _FALLBACK = 8 * 2**30
 """Bytes assumed when nothing can be read (no ``/proc``, no ``sysconf``)."""
 
 
 def memory_limit(max_memory: int | None) -> int:
-    """The bytes a run may take: ``max_memory`` when given, else 80% of :func:`available_memory`.
+    """The bytes a run may take: ``max_memory`` when given (an int of at least 1), else 80% of
+    :func:`available_memory`.
 
     >>> memory_limit(2**20), memory_limit(None) > 0
     (1048576, True)
+    >>> memory_limit("3G")
+    Traceback (most recent call last):
+    ...
+    recurrence.model.ModelTypeError: max_memory must be an integer, got '3G'
     """
-    return available_memory() * 4 // 5 if max_memory is None else max_memory
+    from recurrence.model import _check_int
+
+    if max_memory is None:
+        return available_memory() * 4 // 5
+    return _check_int("max_memory", max_memory, 1)
+
+
+def check_jobs(jobs: object, name: str = "jobs") -> int:
+    """``jobs`` if it is an int from 1 to :func:`usable_cpus`: worker processes a run may fork.
+
+    >>> check_jobs(1)
+    1
+    >>> check_jobs(10**6)  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    recurrence.model.ModelError: jobs must be at most ..., got 1000000 (this process may use ... processors)
+    """
+    from recurrence.model import ModelError, ModelTypeError, _check_int
+
+    cpus = usable_cpus()
+    try:
+        return _check_int(name, jobs, 1, cpus)
+    except ModelTypeError:
+        raise
+    except ModelError as exc:
+        raise ModelError(f"{exc} (this process may use {cpus} processors)") from None
 
 
 def available_memory() -> int:

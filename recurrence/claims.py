@@ -38,6 +38,7 @@ True
 from __future__ import annotations
 
 import importlib.util
+import os
 import re
 import sys
 from collections.abc import Callable, Iterable
@@ -52,7 +53,7 @@ import numpy as np
 import numpy.typing as npt
 
 from recurrence.batch import booth_mask
-from recurrence.model import ModelError, Ring
+from recurrence.model import ModelError, ModelTypeError, Ring, _show
 from recurrence.patterns import LEMMA2_KEY_STEP, check_pattern, parse_pattern
 from recurrence.records import Witness
 from recurrence.sector import Sector
@@ -501,6 +502,8 @@ def load_claims(path: str | Path) -> tuple[Claim, ...]:
     >>> [c.name for c in load_claims(path)]
     ['never']
     """
+    if not isinstance(path, str | os.PathLike):
+        raise ModelTypeError(f"path must be the file name of a claims file (a str or a path), got {_show(path)}")
     file = Path(path)
     try:
         text = file.read_text(encoding="utf-8")

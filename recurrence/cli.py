@@ -21,15 +21,17 @@ from fractions import Fraction
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
 
-from recurrence import __version__, predictions
+from recurrence import __version__, costs, predictions
 from recurrence._exact import exact, parse_fraction
-from recurrence._resources import usable_cpus
+from recurrence._paths import check_name, check_output
+from recurrence._resources import check_jobs, usable_cpus
 from recurrence.model import (
     MAX_SITES,
     MAX_T_WAIT,
     MAX_VMAX,
     ModelError,
     Ring,
+    State,
     _check_int,
     format_state,
     parse_state,
@@ -52,6 +54,7 @@ if TYPE_CHECKING:  # the engines are imported by the commands that run them: --v
     from recurrence.sweep import Grid, Verdicts
 
 __all__ = [
+    "MAX_CYCLE_TEXT",
     "MAX_INPUT",
     "MAX_LIST",
     "MAX_MEMORY",
@@ -242,6 +245,9 @@ MAX_PIXELS = 10**8
 MAX_INPUT = 256 * 2**20
 """The largest ``--states-file`` read."""
 
+MAX_CYCLE_TEXT = 10_000
+"""The most characters of cycle states ``orbit`` prints (at least one state); ``--json`` prints all."""
+
 
 def _read_int(text: str, name: str, minimum: int | None, maximum: int) -> int:
     """An integer in ASCII digits within ``minimum … maximum``, else an argparse error naming ``name``.
@@ -313,12 +319,12 @@ def _integers(
 
 
 def _jobs(text: str) -> int:
-    """Worker processes: at least 1, at most the processors this process may run on."""
-    cpus = usable_cpus()
+    """Worker processes: :func:`~recurrence._resources.check_jobs`, the bound of the Python API too."""
+    jobs = _read_int(text, "--jobs", None, 2**62)
     try:
-        return _read_int(text, "--jobs", 1, cpus)
-    except argparse.ArgumentTypeError as exc:
-        raise argparse.ArgumentTypeError(f"{exc} (this process may use {cpus} processors)") from None
+        return check_jobs(jobs, "--jobs")
+    except ModelError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def _density(text: str, what: str) -> Fraction:
@@ -454,6 +460,32 @@ def _add_orbit(sub: Any) -> None:
     p.set_defaults(handler=_run_orbit)
 
 
+def _cycle_line(ring: Ring, cycle: Sequence[State], most: int = MAX_CYCLE_TEXT) -> str:
+    """``cycle: s0 -> s1 -> ...``, the states in text notation up to ``most`` characters (at least one
+    state), then how many were left out and how to see them all.
+
+    >>> ring = Ring(4, (), 1, 0)
+    >>> cycle = [State.from_cars(4, [x]) for x in range(4)]
+    >>> _cycle_line(ring, cycle)
+    'cycle: 1000 -> 0100 -> 0010 -> 0001'
+    >>> _cycle_line(ring, cycle, most=16)
+    'cycle: 1000 -> 0100 -> ... (2 of the 4 cycle states not shown; --json prints every one)'
+    """
+    shown: list[str] = []
+    length = 0
+    for s in cycle:
+        text = format_state(ring, s)
+        if shown and length + len(text) + 4 > most:
+            break
+        shown.append(text)
+        length += len(text) + 4
+    line = "cycle: " + " -> ".join(shown)
+    left = len(cycle) - len(shown)
+    if left:
+        line += f" -> ... ({left:,} of the {len(cycle):,} cycle states not shown; --json prints every one)"
+    return line
+
+
 def _state_text(args: argparse.Namespace) -> str:
     """``--state``, or the state of ``--state-file`` (a witness file of ``verify --sampled``, or a folded state)."""
     if args.state_file is None:
@@ -472,6 +504,7 @@ def _run_orbit(args: argparse.Namespace) -> int:
     max_steps = default_max_steps(ring) if args.max_steps is None else args.max_steps
     if max_steps < 1:
         raise UsageError(f"--max-steps must be at least 1, got {max_steps}")
+    costs.check_time(costs.orbit_estimate(ring, max_steps), args.max_time)
     orbit = analyze_orbit(ring, parse_state(ring, _state_text(args)), args.method, max_steps=max_steps,
                           max_memory=args.max_memory, progress=False if args.quiet else None)
     theorem = ring_theorem_speed(ring, orbit.cars)
@@ -497,7 +530,7 @@ def _run_orbit(args: argparse.Namespace) -> int:
     print(prediction)
     print("booth throughput (cars per timestep): "
           + ", ".join(f"{b}: {v}" for b, v in throughput.items()))
-    print("cycle: " + " -> ".join(format_state(ring, s) for s in orbit.cycle))
+    print(_cycle_line(ring, orbit.cycle))
     if args.diagram:
         print(spacetime_diagram(orbit))
     return 0
@@ -589,10 +622,40 @@ def _memory(text: str) -> int:
     return size
 
 
+_DURATION = re.compile(r"\s*([0-9]{1,12})\s*(s|m|min|h|d)?\s*", re.ASCII | re.IGNORECASE)
+
+
+def _duration(text: str) -> int:
+    """``"90"``, ``"90s"``, ``"10m"``, ``"2h"`` or ``"1d"``: seconds, at least 1, at most
+    :data:`recurrence.costs.MAX_TIME`.
+
+    >>> _duration("10m"), _duration("2h"), _duration("45")
+    (600, 7200, 45)
+    >>> _duration("soon")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: expected a duration like 90s, 10m or 2h, got 'soon'
+    """
+    from recurrence.costs import MAX_TIME
+
+    m = _DURATION.fullmatch(text)
+    if m is None:
+        raise argparse.ArgumentTypeError(f"expected a duration like 90s, 10m or 2h, got {text!r}")
+    unit = {"": 1, "s": 1, "m": 60, "min": 60, "h": 3600, "d": 86400}[(m.group(2) or "").lower()]
+    seconds = int(m.group(1)) * unit
+    if not 0 < seconds <= MAX_TIME:
+        raise argparse.ArgumentTypeError(f"the duration must be above 0 and at most {MAX_TIME:,} s, got {text!r}")
+    return seconds
+
+
 def add_resource_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add ``--max-memory`` and ``--quiet``."""
+    """Add ``--max-memory``, ``--max-time`` and ``--quiet``."""
     parser.add_argument("--max-memory", type=_memory, metavar="SIZE",
                         help="refuse runs estimated above this (default: 80%% of available memory)")
+    parser.add_argument("--max-time", type=_duration, metavar="TIME",
+                        help=f"refuse runs estimated above this, e.g. 90s, 20m, 3h (default: "
+                             f"{costs.format_seconds(Fraction(costs.DEFAULT_MAX_TIME))}; the estimate is printed "
+                             "before a long run starts)")
     parser.add_argument("--quiet", action="store_true", help="no progress bars")
 
 
@@ -620,6 +683,7 @@ def _add_states(sub: Any) -> None:
 def _run_states(args: argparse.Namespace) -> int:
     from recurrence.statespace import analyze_state_space
     ring = ring_from_args(args)
+    _check_explore_time(args, [(ring, args.cars)], not args.no_symmetry)
     ss = analyze_state_space(ring, args.cars, max_memory=args.max_memory,
                              progress=False if args.quiet else None, jobs=args.jobs, symmetry=not args.no_symmetry)
     if args.json:
@@ -627,6 +691,13 @@ def _run_states(args: argparse.Namespace) -> int:
         return 0
     _print_states(ring, ss)
     return 0
+
+
+def _check_explore_time(args: argparse.Namespace, cases: list[tuple[Ring, int]], symmetry: bool) -> None:
+    """Refuse the exploration of ``cases`` above ``--max-time``; print its estimate when it is long."""
+    if cases:
+        estimate = costs.check_time(costs.explore_estimate(cases, symmetry), args.max_time)
+        costs.announce(estimate, False if args.quiet else None)
 
 
 def _print_states(ring: Ring, ss: StateSpace) -> None:
@@ -761,6 +832,7 @@ def _plot_figure(args: argparse.Namespace) -> Any:
         raise UsageError(f"cannot tell the format of {args.output!r}: end it in .png, .svg or .pdf")
     if args.dpi < 1:
         raise UsageError(f"--dpi must be at least 1, got {args.dpi}")
+    check_output(args.output, "-o")
     try:
         import matplotlib
 
@@ -884,6 +956,8 @@ def _run_ensemble(args: argparse.Namespace) -> int:
         if args.max_steps is None:
             largest = max(args.scan, default=ring.sites)
             opts["max_steps"] = ens.default_max_steps(int(_ensemble_density(args) * largest), args.samples)
+        rho = _ensemble_density(args)
+        _check_ensemble_time(args, args.samples, sum(int(rho * n) for n in set(args.scan)), opts["max_steps"])
         scan = ens.finite_size_scan(args.scan, spacing=ring.sites // len(ring.booths),
                                     vmax=ring.vmax, t_wait=ring.t_wait, density=_ensemble_density(args),
                                     samples=args.samples, seed=args.seed, weighting=args.weighting,
@@ -898,16 +972,25 @@ def _run_ensemble(args: argparse.Namespace) -> int:
         if args.max_steps is None:
             opts["max_steps"] = ens.default_max_steps(max((s.n_cars for s in states), default=0),
                                                       len(states))
+        _check_ensemble_time(args, len(states), max((s.n_cars for s in states), default=0), opts["max_steps"])
         res = ens.states_ensemble(ring, states, **opts)
     else:
         cars = int(_ensemble_density(args) * ring.sites)
         if args.max_steps is None:
             opts["max_steps"] = ens.default_max_steps(cars, args.samples)
+        _check_ensemble_time(args, args.samples, cars, opts["max_steps"])
         res = ens.random_ensemble(ring, cars, args.samples, seed=args.seed,
                                   weighting=args.weighting, **opts)
     print_json(res.to_json(args.witnesses)) if args.json else print(
         ens.format_ensemble(res, witnesses=args.witnesses))
     return 0
+
+
+def _check_ensemble_time(args: argparse.Namespace, rows: int, cars: int, steps: int) -> None:
+    """Refuse ``rows`` orbits of ``cars`` cars for up to ``steps`` steps above ``--max-time``; print the
+    estimate (an upper bound: rows that close stop early) when it is long."""
+    estimate = costs.check_time(costs.ensemble_estimate(rows, cars, steps), args.max_time)
+    costs.announce(estimate, False if args.quiet else None)
 
 
 def _ensemble_density(args: argparse.Namespace) -> Fraction:
@@ -1059,7 +1142,9 @@ def _chosen_claims(args: argparse.Namespace) -> tuple[Claim, ...]:
     from recurrence.claims import load_claims, resolve_claims
     files = list({str(Path(p).resolve()): p for p in args.claims_from}.values())  # each file once
     extra = [c for path in files for c in load_claims(path)]
-    names = None if args.claims is None else [n for n in args.claims.split(",") if n.strip()]
+    names = None if args.claims is None else [n.strip() for n in args.claims.split(",")]
+    if names is not None and not all(names):
+        raise UsageError(f"--claims expects comma-separated claim names, got {args.claims!r} (an empty item)")
     return resolve_claims(names, extra)
 
 
@@ -1075,9 +1160,14 @@ def _compute_verdicts(args: argparse.Namespace) -> Verdicts:
         raise UsageError("--sites, --spacing, --samples, --seed, --density and --max-steps need --sampled")
     grid, claims = _sampled_grid(args) if args.sampled else _grid(args), _chosen_claims(args)
     path = Path(args.store) if args.store is not None else default_store_path()
+    check_name(path, "--store", "open")  # its directory is made when missing
+    if args.report is not None:
+        check_output(args.report, "--report")
     _check_outputs(path, args.report, args.claims_from)
-    run: Callable[..., Verdicts] = functools.partial(verify, symmetry=not args.no_symmetry)
+    run: Callable[..., Verdicts] = functools.partial(verify, symmetry=not args.no_symmetry, max_time=args.max_time)
     if args.sampled:
+        if args.max_time is not None:
+            raise UsageError("--max-time is for the exhaustive sweep: a --sampled run is bounded by --max-steps")
         from recurrence.sampled import verify_sampled as run
     with ResultStore(path, readonly=args.from_store) as store:
         return run(grid, claims, store=store, jobs=args.jobs, scheduler=args.scheduler,
@@ -1168,10 +1258,14 @@ def _add_scan(sub: Any) -> None:
 def _run_scan(args: argparse.Namespace) -> int:
     from recurrence.tables import scan
 
+    if args.csv == "-" and args.json:
+        raise UsageError("--csv - and --json both write to standard output: choose one")
+    if args.csv not in (None, "-"):
+        check_output(args.csv, "--csv")
     rings = [Ring.uniform(n, args.booths, v, t, rule) for n in args.sites for v in args.vmax for t in args.t_wait
              for rule in args.rule]
     return _emit_scan(args, scan(rings, args.cars, max_memory=args.max_memory,
-                                 progress=False if args.quiet else None))
+                                 progress=False if args.quiet else None, max_time=args.max_time))
 
 
 def _emit_scan(args: argparse.Namespace, table: Any) -> int:
@@ -1215,6 +1309,7 @@ def _run_pattern(args: argparse.Namespace) -> int:
     pattern = parse_pattern(args.pattern, ring)
     counts = [args.cars] if args.cars is not None else list(range(1, ring.sites + 1))
     check_sectors(ring, counts, args.max_memory, symmetry=not args.no_symmetry)  # the whole run, up front
+    _check_explore_time(args, [(ring, n) for n in counts if n <= ring.sites], not args.no_symmetry)
     if not args.json:
         print(f"pattern {pattern.text} on {ring_words(ring)}")
     rows: list[tuple[int, PatternResult]] = []

@@ -40,6 +40,7 @@ from recurrence import predictions
 from recurrence._exact import exact
 from recurrence._progress import Progress
 from recurrence._resources import memory_limit
+from recurrence.costs import CAR_STEPS_PER_SECOND  # the engine's stated speed, one definition for every estimate
 from recurrence.indexing import format_bytes, format_count
 from recurrence.model import (
     ModelError,
@@ -84,8 +85,6 @@ _BYTES_PER_SITE = 8 * 3  # the initial states kept as State tuples, and their de
 WORK_BUDGET = 4 * 10**9
 """Car-steps (rows × cars × steps) of a run at the default step limit: a few minutes."""
 
-CAR_STEPS_PER_SECOND = 2 * 10**7
-"""The engine's speed on large rings, measured on the benchmark machine (two cores), for estimates."""
 
 MIN_DEFAULT_STEPS = 1000
 """The default step limit is refused below this: too few steps for the orbits of such a ring to close."""

@@ -112,8 +112,10 @@ class Ring:
         _check_int("sites", sites, minimum=1, maximum=MAX_SITES)
         _check_int("vmax", vmax, minimum=1, maximum=MAX_VMAX)
         given: object = booths
-        if isinstance(given, str | bytes) or not isinstance(given, Iterable):
-            raise ModelTypeError(f"booths must be a sequence of site indices, got {_show(given)}")
+        if isinstance(given, str | bytes | Mapping) or not isinstance(given, Iterable):
+            raise ModelTypeError(f"booths must be a sequence of site indices, got {_show(given)}"
+                                 + (" (a mapping: give the sites as booths and their waits as t_wait)"
+                                    if isinstance(given, Mapping) else ""))
         listed = tuple(given)
         for b in listed:
             if isinstance(b, bool) or not isinstance(b, int):
@@ -331,6 +333,21 @@ def _check_ring(ring: object, name: str = "ring") -> Ring:
     if not isinstance(ring, Ring):
         raise ModelTypeError(f"{name} must be a Ring, got {_show(ring)}")
     return ring
+
+
+def _check_bool(name: str, value: object) -> bool:
+    """``value`` if it is ``True`` or ``False`` (a truthy ``"no"`` or ``1`` is refused, not obeyed).
+
+    >>> _check_bool("symmetry", False)
+    False
+    >>> _check_bool("symmetry", "no")
+    Traceback (most recent call last):
+    ...
+    recurrence.model.ModelTypeError: symmetry must be True or False, got 'no'
+    """
+    if not isinstance(value, bool):
+        raise ModelTypeError(f"{name} must be True or False, got {_show(value)}")
+    return value
 
 
 def _check_text(name: str, text: object) -> str:

@@ -148,6 +148,7 @@ def floyd(
     plus the period is at least 11 (raise it with --max-steps)
     """
     _check_callable(f)
+    _check_max_steps(max_steps)
     tortoise, hare = f(x0), f(f(x0))
     rounds = 1
     while tortoise != hare:  # they meet after i rounds, the first multiple i of λ with i >= μ: i < μ + λ
@@ -190,6 +191,7 @@ def brent(
     plus the period is at least 11 (raise it with --max-steps)
     """
     _check_callable(f)
+    _check_max_steps(max_steps)
     power = lam = 1
     tortoise, hare = x0, f(x0)
     steps = 1
@@ -211,6 +213,11 @@ def brent(
     while tortoise != hare:
         tortoise, hare, mu = f(tortoise), f(hare), mu + 1
     return mu, lam
+
+
+def _check_max_steps(max_steps: object) -> None:
+    if max_steps is not None:
+        _check_int("max_steps", max_steps, 1)
 
 
 def _check_callable(f: object) -> None:

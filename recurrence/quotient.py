@@ -42,6 +42,7 @@ import numpy as np
 import numpy.typing as npt
 
 from recurrence._progress import Progress
+from recurrence._resources import check_jobs
 from recurrence.batch import batch_step
 from recurrence.graph import RECURRENT, GraphAnalysis, analyze_functional_graph, label_permutation
 from recurrence.indexing import StateIndex
@@ -272,6 +273,7 @@ def explore_quotient(
     >>> q.classes, q.class_graph.size, q.sizes.tolist()[:4], [a.period for a in q.attractors()]
     (23, 41, [2, 2, 2, 2], [2, 2, 2])
     """
+    check_jobs(jobs)
     group = Rotations.of(ring)
     if group is None:
         raise ModelError(f"the ring of {ring.sites} sites with booths {list(ring.booths)} has no rotation "

@@ -54,7 +54,7 @@ from recurrence.claims import Claim, resolve_claims
 from recurrence.ensemble import estimate_memory as engine_memory
 from recurrence.ensemble import random_states
 from recurrence.fingerprint import claim_fingerprint
-from recurrence.model import ModelError, Ring
+from recurrence.model import ModelError, ModelTypeError, Ring, _check_fraction, _show
 from recurrence.records import Outcome, RingResult, Witness
 from recurrence.sector import SecondImages, Sector, StateSpaceNeeded
 from recurrence.statespace import MemoryLimitError
@@ -68,6 +68,7 @@ from recurrence.sweep import (
     _ClaimRunError,
     _run,
     _where,
+    check_run_arguments,
     claims_of_run,
     sweep_rings,
     tally,
@@ -160,7 +161,9 @@ class SampledGrid:
             raise ModelError(f"no ring size of {list(self.sites)} is a multiple of a spacing of {list(self.spacing)}")
         object.__setattr__(self, "_rings", rings)
         if self.densities is not None:
-            object.__setattr__(self, "densities", tuple(Fraction(d) for d in self.densities))
+            if isinstance(self.densities, str | bytes) or not isinstance(self.densities, Iterable):
+                raise ModelTypeError(f"densities must be a sequence of Fraction, got {_show(self.densities)}")
+            object.__setattr__(self, "densities", tuple(_check_fraction("density", d) for d in self.densities))
             self._check_densities()
 
     def _check_densities(self) -> None:
@@ -567,9 +570,10 @@ def verify_sampled(
     ('sampled', 'no counterexample', True)
     """
     grid = SampledGrid() if grid is None else grid
+    if not isinstance(grid, SampledGrid):
+        raise ModelTypeError(f"grid must be a SampledGrid (recurrence.verify takes a Grid), got {_show(grid)}")
+    check_run_arguments(store=store, jobs=jobs, max_memory=max_memory, from_store=from_store)
     chosen = claims_of_run(claims)
-    if jobs < 1:
-        raise ModelError(f"jobs must be at least 1, got {jobs}")
     if isinstance(store, ResultStore):
         return _verify(grid, chosen, store, jobs, scheduler, max_memory, progress, from_store)
     with ResultStore(":memory:" if store is None else store, readonly=from_store) as opened:

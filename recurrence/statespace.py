@@ -21,7 +21,7 @@ import numpy as np
 import numpy.typing as npt
 
 from recurrence._progress import Progress
-from recurrence._resources import available_memory, memory_limit
+from recurrence._resources import available_memory, check_jobs, memory_limit
 from recurrence.batch import batch_step
 from recurrence.graph import RECURRENT, GraphAnalysis, analyze_functional_graph
 from recurrence.indexing import (
@@ -35,7 +35,7 @@ from recurrence.indexing import (
     state_space_size,
     table_entries,
 )
-from recurrence.model import ModelError, Ring, State, _check_int, format_state
+from recurrence.model import ModelError, Ring, State, _check_bool, _check_int, format_state
 from recurrence.records import record_dict
 from recurrence.symmetry import Rotations, class_count, cycle_classes
 
@@ -413,7 +413,7 @@ def successor_table(
     >>> succ.tolist(), moves.tolist()  # index 3 is [1]000, index 0 is [0]001
     ([3, 3, 0, 1], [1, 2, 2, 2])
     """
-    _check_int("jobs", jobs, minimum=1)
+    check_jobs(jobs)
     return _successor_table(StateIndex(ring, cars), progress, jobs)
 
 
@@ -494,7 +494,8 @@ def explore(
     >>> explore(Ring.uniform(12, 2, vmax=3, t_wait=2), 6, symmetry=False).attractors() == e.attractors()
     True
     """
-    _check_int("jobs", jobs, minimum=1)
+    check_jobs(jobs)
+    _check_bool("symmetry", symmetry)
     _check_memory(ring, cars, max_memory, symmetry)
     if symmetry and Rotations.of(ring) is not None:
         from recurrence.quotient import explore_quotient

@@ -24,7 +24,8 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any
 
-from recurrence.model import ModelError, Ring
+from recurrence._paths import check_name
+from recurrence.model import ModelError, ModelTypeError, Ring, _check_bool, _show
 from recurrence.records import RecordError, RingResult
 
 __all__ = ["ResultStore", "StoreError", "default_store_path", "ring_key", "store_files"]
@@ -125,8 +126,16 @@ class ResultStore:
     """
 
     def __init__(self, path: str | os.PathLike[str], *, readonly: bool = False) -> None:
+        if not isinstance(path, str | os.PathLike):
+            raise ModelTypeError(f"path must be a file name (a str or a path) or ':memory:', got {_show(path)}")
+        _check_bool("readonly", readonly)
         if str(path) == "":
             raise StoreError("the results store needs a file name, got an empty one")
+        if str(path) != ":memory:":
+            try:
+                check_name(path, "the results store", "open")  # its directory is made when missing
+            except ModelError as exc:
+                raise StoreError(str(exc)) from None
         self.memory = str(path) == ":memory:"
         self.path, self.readonly = Path(path), readonly
         if self.memory:

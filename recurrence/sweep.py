@@ -36,10 +36,11 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
 from recurrence._progress import Progress
-from recurrence._resources import memory_limit
+from recurrence._resources import check_jobs, memory_limit
 from recurrence.claims import Claim, ClaimError, resolve_claims
+from recurrence.costs import announce, check_time, time_limit, verify_estimate
 from recurrence.fingerprint import claim_fingerprint
-from recurrence.model import ModelError, Ring
+from recurrence.model import ModelError, ModelTypeError, Ring, _check_bool, _show
 from recurrence.orbits import analyze_orbit, spacetime_diagram
 from recurrence.records import Outcome, RingResult, Witness, ring_from_json, ring_to_json
 from recurrence.sector import Sector
@@ -57,6 +58,7 @@ __all__ = [
     "Verdict",
     "Verdicts",
     "check_ring",
+    "check_run_arguments",
     "group_of",
     "verify",
     "witness_diagram",
@@ -504,6 +506,7 @@ def verify(
     progress: bool | None = False,
     from_store: bool = False,
     symmetry: bool = True,
+    max_time: int | None = None,
 ) -> Verdicts:
     """Check claims over every ring of a grid; return their :class:`Verdicts`.
 
@@ -529,29 +532,67 @@ def verify(
     symmetry : bool
         Explore rings with a rotation symmetry on rotation classes (default; the verdicts and
         witnesses are those of the whole space); ``False`` explores every state.
+    max_time : int, optional
+        Refuse, before computing anything, a sweep whose time estimate
+        (:func:`recurrence.costs.verify_estimate` of the cases still to compute) exceeds this many
+        seconds (default :data:`recurrence.costs.DEFAULT_MAX_TIME`).
 
     Raises
     ------
     MemoryLimitError
         If a sector of the grid would not fit (nothing is computed).
+    recurrence.costs.TimeLimitError
+        If the sweep is estimated to take longer than ``max_time`` (nothing is computed).
     ClaimError
         If a claim's code raised; the other results are kept in the store.
     """
     grid = Grid() if grid is None else grid
+    if not isinstance(grid, Grid):
+        raise ModelTypeError(f"grid must be a Grid (recurrence.sampled.verify_sampled takes a SampledGrid), "
+                             f"got {_show(grid)}")
+    check_run_arguments(store=store, jobs=jobs, max_memory=max_memory, from_store=from_store)
+    _check_bool("symmetry", symmetry)
+    time_limit(max_time)
     chosen = claims_of_run(claims)
+    run = functools.partial(_verify, grid, chosen, jobs=jobs, scheduler=scheduler, max_memory=max_memory,
+                            progress=progress, from_store=from_store, symmetry=symmetry, max_time=max_time)
     if isinstance(store, ResultStore):
-        return _verify(grid, chosen, store, jobs, scheduler, max_memory, progress, from_store, symmetry)
+        return run(store)
     with ResultStore(":memory:" if store is None else store, readonly=from_store) as opened:
-        return _verify(grid, chosen, opened, jobs, scheduler, max_memory, progress, from_store, symmetry)
+        return run(opened)
 
 
-def _verify(grid: Grid, claims: tuple[Claim, ...], store: ResultStore, jobs: int, scheduler: str | None,
-            max_memory: int | None, progress: bool | None, from_store: bool, symmetry: bool) -> Verdicts:
+def check_run_arguments(*, store: object, jobs: object, max_memory: object, from_store: object) -> None:
+    """Refuse, naming the argument, what :func:`verify` and ``verify_sampled`` take: a store that is not a
+    :class:`~recurrence.store.ResultStore`, a file name or ``None``; ``jobs`` out of
+    :func:`~recurrence._resources.check_jobs`; a ``max_memory`` that is not a positive int; a
+    ``from_store`` that is not a bool.
+
+    >>> check_run_arguments(store=5, jobs=1, max_memory=None, from_store=False)
+    Traceback (most recent call last):
+    ...
+    recurrence.model.ModelTypeError: store must be a ResultStore, a file name or None, got 5
+    """
+    if store is not None and not isinstance(store, ResultStore | str | os.PathLike):
+        raise ModelTypeError(f"store must be a ResultStore, a file name or None, got {_show(store)}")
+    check_jobs(jobs)
+    if max_memory is not None:
+        memory_limit(max_memory)  # type: ignore[arg-type]  # checks it
+    _check_bool("from_store", from_store)
+
+
+def _verify(grid: Grid, claims: tuple[Claim, ...], store: ResultStore, *, jobs: int, scheduler: str | None,
+            max_memory: int | None, progress: bool | None, from_store: bool, symmetry: bool,
+            max_time: int | None) -> Verdicts:
     rings = grid.rings()
     keys = {c.name: claim_fingerprint(c) for c in claims}
 
     def plan(todo: list[tuple[Ring, list[Claim]]], run: str) -> RingCheck:
         _check_grid_memory(todo, grid.max_states, max_memory, symmetry)
+        cases = [(r, n) for r, _ in todo for n in range(1, r.sites + 1)
+                 if state_space_size(r, n) <= grid.max_states]
+        estimate = verify_estimate(cases, jobs if scheduler is None else 1, symmetry)
+        announce(check_time(estimate, max_time), progress)
         return functools.partial(_exhaustive, max_states=grid.max_states, max_memory=max_memory, run=run,
                                  symmetry=symmetry)
 

@@ -30,6 +30,7 @@ from typing import Any
 from recurrence._exact import exact
 from recurrence._progress import Progress
 from recurrence._resources import memory_limit
+from recurrence.costs import announce, check_time, explore_estimate, time_limit
 from recurrence.model import ModelError, Ring, format_state
 from recurrence.predictions import predicted_speed
 from recurrence.statespace import MemoryLimitError, explore, largest_sector, state_space_size
@@ -190,6 +191,7 @@ def scan(
     *,
     max_memory: int | None = None,
     progress: bool | None = False,
+    max_time: int | None = None,
 ) -> Scan:
     """Every attractor of every ``S(N, n)`` asked: one :class:`ScanRow` each.
 
@@ -197,20 +199,32 @@ def scan(
     ----------
     rings : Ring or iterable of Ring
     cars : iterable of int, optional
-        Car counts (those above a ring's sites are left out); default ``1 … N`` of each ring.
+        Car counts; default ``1 … N`` of each ring.  A count above a ring's sites is left out on that
+        ring; one above the sites of every ring is refused.
     max_memory : int, optional
         Refuse, before exploring anything, when the largest sector's estimate exceeds this many
         bytes (default: 80% of the memory available).
     progress : bool or None
-        A progress bar over the sectors (``None``: only on a terminal).
+        A progress bar over the sectors (``None``: only on a terminal); the time estimate is printed
+        with it when it is long (:func:`recurrence.costs.announce`).
+    max_time : int, optional
+        Refuse, before exploring anything, a scan estimated (:func:`recurrence.costs.explore_estimate`)
+        above this many seconds (default :data:`recurrence.costs.DEFAULT_MAX_TIME`).
 
     Raises
     ------
     MemoryLimitError
         If a sector would not fit (nothing is computed).
+    recurrence.costs.TimeLimitError
+        If the scan is estimated to take longer than ``max_time`` (nothing is computed).
+    ModelError
+        If a car count is above the sites of every ring.
     """
     todo = _sectors(rings, cars)
     _check_sectors(todo, max_memory)
+    time_limit(max_time)
+    if todo:
+        announce(check_time(explore_estimate(todo), max_time), progress)
     rows: list[ScanRow] = []
     with Progress(len(todo), "sectors", progress) as bar:
         for ring, n in todo:
@@ -227,6 +241,10 @@ def _sectors(rings: Ring | Iterable[Ring], cars: Iterable[int] | None) -> list[t
     if counts is not None and (not counts or any(isinstance(n, bool) or not isinstance(n, int) or n < 0
                                                  for n in counts)):
         raise ModelError(f"car counts must be integers of at least 0, got {counts}")
+    largest = max(r.sites for r in ring_list)
+    if counts is not None and counts[-1] > largest:
+        raise ModelError(f"cars {counts[-1]} is more than the {largest} sites of "
+                         f"{'the ring' if len(ring_list) == 1 else 'the largest ring'}: no sector S(N, n) has it")
     return [(r, n) for r in ring_list for n in (counts if counts is not None else range(1, r.sites + 1))
             if n <= r.sites]
 

@@ -1,0 +1,107 @@
+"""Output paths: a file that could not be written is refused before any work, not after it.
+
+:func:`check_output` is called by every command that writes a file (``verify --store`` and
+``--report``, ``scan --csv``, ``plot -o``) and by :class:`~recurrence.store.ResultStore`, before
+anything is computed: the name must be a non-empty ``str`` or path whose every component the
+file system accepts (``NAME_MAX``, ``PATH_MAX``), its directory must exist and be writable, and
+the file, if it exists, must be a writable file.  :func:`check_name` is the length check alone,
+for files only read.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from recurrence.model import ModelError, ModelTypeError, _show
+
+__all__ = ["check_name", "check_output"]
+
+_NAME_MAX = 255
+"""``NAME_MAX`` when the file system does not say (Linux, macOS and Windows all use 255)."""
+
+_PATH_MAX = 4096
+"""``PATH_MAX`` when the file system does not say (Linux)."""
+
+
+def check_name(path: object, what: str, verb: str = "use") -> Path:
+    """``path`` as a :class:`~pathlib.Path` if it is a non-empty name the file system accepts;
+    the message of a refusal reads ``cannot <verb> <what> <path>: ...``.
+
+    >>> check_name("results.sqlite", "the results store")
+    PosixPath('results.sqlite')
+    >>> check_name("x" * 300, "--report")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    recurrence.model.ModelError: cannot use --report 'xxxxxxxxxxxxxxxxxxxx'... (300 characters): a part of a file name
+    has at most 255 characters, this one 300
+    >>> check_name(5, "store")
+    Traceback (most recent call last):
+    ...
+    recurrence.model.ModelTypeError: store must be a file name (a str or a path), got 5
+    """
+    if not isinstance(path, str | os.PathLike):
+        raise ModelTypeError(f"{what} must be a file name (a str or a path), got {_show(path)}")
+    text = os.fspath(path)
+    if not isinstance(text, str):
+        raise ModelTypeError(f"{what} must be a file name (a str or a path), got {_show(path)}")
+    if not text.strip() or "\0" in text:
+        raise ModelError(f"{what} needs a file name, got {text!r}")
+    name_max, path_max = _limits(text)
+    longest = max(len(os.fsencode(part)) for part in Path(text).parts)
+    if longest > name_max:
+        raise ModelError(f"cannot {verb} {what} {_short(text)}: a part of a file name has at most {name_max} "
+                         f"characters, this one {longest}")
+    if len(os.fsencode(os.path.abspath(text))) >= path_max:
+        raise ModelError(f"cannot {verb} {what} {_short(text)}: a file name has fewer than {path_max} characters")
+    return Path(text)
+
+
+def check_output(path: object, what: str, verb: str = "write") -> Path:
+    """``path`` as a :class:`~pathlib.Path` if a file can be written there (see the module docstring).
+
+    >>> import tempfile, os
+    >>> d = tempfile.mkdtemp()
+    >>> check_output(os.path.join(d, "out.csv"), "--csv").name
+    'out.csv'
+    >>> check_output(os.path.join(d, "missing", "out.csv"), "--csv")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    recurrence.model.ModelError: cannot write --csv .../missing/out.csv: its directory does not exist
+    """
+    target = check_name(path, what, verb)
+    parent = target.parent
+    if not parent.is_dir():
+        state = f"{parent} is not a directory" if parent.exists() else "does not exist"
+        raise ModelError(f"cannot {verb} {what} {target}: its directory {state}")
+    if target.is_dir():
+        raise ModelError(f"cannot {verb} {what} {target}: it is a directory")
+    if target.exists() and not os.access(target, os.W_OK):
+        raise ModelError(f"cannot {verb} {what} {target}: permission denied")
+    if not target.exists() and not os.access(parent, os.W_OK | os.X_OK):
+        raise ModelError(f"cannot {verb} {what} {target}: its directory {parent} is not writable")
+    return target
+
+
+def _short(text: str) -> str:
+    """``text`` quoted, cut to 24 characters and its length when longer."""
+    return repr(text) if len(text) <= 24 else f"{text[:20]!r}... ({len(text)} characters)"
+
+
+def _limits(text: str) -> tuple[int, int]:
+    """``NAME_MAX`` and ``PATH_MAX`` of the nearest existing directory of ``text``."""
+    here = Path(os.path.abspath(text)).parent
+    while not _is_dir(here) and here != here.parent:
+        here = here.parent
+    try:
+        return os.pathconf(here, "PC_NAME_MAX"), os.pathconf(here, "PC_PATH_MAX")
+    except (OSError, ValueError, AttributeError):  # pragma: no cover - no pathconf
+        return _NAME_MAX, _PATH_MAX
+
+
+def _is_dir(path: Path) -> bool:
+    """Whether ``path`` is a directory; ``False`` for a name the file system refuses (too long)."""
+    try:
+        return path.is_dir()
+    except OSError:
+        return False
