@@ -48,7 +48,7 @@ def check_name(path: object, what: str, verb: str = "use") -> Path:
     if not text.strip() or "\0" in text:
         raise ModelError(f"{what} needs a file name, got {text!r}")
     name_max, path_max = _limits(text)
-    longest = max(len(os.fsencode(part)) for part in Path(text).parts)
+    longest = max((len(os.fsencode(part)) for part in Path(text).parts), default=0)
     if longest > name_max:
         raise ModelError(f"cannot {verb} {what} {_short(text)}: a part of a file name has at most {name_max} "
                          f"characters, this one {longest}")

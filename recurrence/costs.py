@@ -196,11 +196,16 @@ def sector_units(ring: Ring, cars: int, symmetry: bool = True) -> int:
     (1826, 3612)
     """
     from recurrence.indexing import state_space_size
-    from recurrence.symmetry import Rotations, class_count
+    from recurrence.symmetry import class_count
 
-    if symmetry and Rotations.of(ring) is not None:
-        return class_count(ring, cars)
-    return state_space_size(ring, cars)
+    return class_count(ring, cars) if _on_classes(ring, symmetry) else state_space_size(ring, cars)
+
+
+def _on_classes(ring: Ring, symmetry: bool) -> bool:
+    """Whether :func:`recurrence.statespace.explore` works on the rotation classes of ``ring``."""
+    from recurrence.symmetry import Rotations
+
+    return symmetry and Rotations.of(ring) is not None
 
 
 def explore_estimate(cases: Sequence[tuple[Ring, int]], symmetry: bool = True) -> Estimate:
@@ -216,18 +221,18 @@ def explore_estimate(cases: Sequence[tuple[Ring, int]], symmetry: bool = True) -
     (True, '2 sectors of 3,122 rotation classes')
     """
     from recurrence.indexing import format_count, state_space_size
+    from recurrence.symmetry import class_count
 
     states = classes = 0
     for ring, cars in cases:
-        units = sector_units(ring, cars, symmetry)
-        if symmetry and units != state_space_size(ring, cars):
-            classes += units
+        if _on_classes(ring, symmetry):
+            classes += class_count(ring, cars)
         else:
-            states += units
+            states += state_space_size(ring, cars)
     seconds = Fraction(states, STATES_PER_SECOND) + Fraction(classes, CLASSES_PER_SECOND)
     where = f"S({cases[0][0].sites}, {cases[0][1]})" if len(cases) == 1 else f"{len(cases):,} sectors"
-    what = ", ".join(x for x in (f"{format_count(states)} states" if states else "",
-                                 f"{format_count(classes)} rotation classes" if classes else "") if x)
+    what = " and ".join(x for x in (f"{format_count(states)} states" if states else "",
+                                    f"{format_count(classes)} rotation classes" if classes else "") if x)
     rate = (f"{STATES_PER_SECOND:,} states" if states or not classes else "") + \
            (" or " if states and classes else "") + (f"{CLASSES_PER_SECOND:,} classes" if classes else "")
     return Estimate(seconds, f"{where} of {what or '0 states'}", f"{rate} a second")

@@ -210,6 +210,43 @@ CASES: list[tuple[str, list[str], str]] = [
     # orbit: a state file and the step limit
     ("orbit-state-file-missing", [*ORBIT[:-2], "--state-file", "nothere.txt"], "cannot read nothere.txt"),
     ("orbit-max-steps-zero", [*ORBIT, "--max-steps", "0"], "--max-steps must be at least 1"),
+    # file names the file system refuses, and directories that are not there: refused before any work
+    ("verify-store-300-characters", _with(VERIFY, "--store", "s" * 300), "a part of a file name has at most"),
+    ("verify-report-300-characters", [*VERIFY, "--report", "r" * 300 + ".md"], "a part of a file name has at most"),
+    ("verify-report-path-too-long", [*VERIFY, "--report", "/".join(["d" * 200] * 30)],
+     "a file name has fewer than"),
+    ("scan-csv-300-characters", _with(SCAN, "--csv", "c" * 300), "a part of a file name has at most"),
+    ("scan-csv-missing-directory", _with(SCAN, "--csv", "missing/t.csv"), "its directory does not exist"),
+    ("scan-csv-a-directory", _with(SCAN, "--csv", "."), "it is a directory"),
+    ("plot-output-300-characters", _with(FIG1, "-o", "p" * 300 + ".png"), "a part of a file name has at most"),
+    ("plot-output-missing-directory", _with(FIG1, "-o", "missing/x.png"), "its directory does not exist"),
+    ("plot-output-under-a-file", _with(CASCADE, "-o", "binary.bin/c.png"), "binary.bin is not a directory"),
+    # scan: car counts no ring has, and two tables on one standard output
+    ("scan-cars-above-sites", _with(SCAN, "--cars", "7"), "cars 7 is more than the 6 sites of the ring"),
+    ("scan-cars-above-every-ring", [*_with(SCAN, "--sites", "4,6"), "--cars", "2,9"],
+     "cars 9 is more than the 6 sites of the largest ring"),
+    ("scan-csv-stdout-and-json", [*SCAN, "--csv", "-", "--json"], "--csv - and --json both write to standard output"),
+    # verify: an empty claim name
+    ("verify-claims-empty-item", [*VERIFY, "--claims", "theorem1,,prop1"], "(an empty item)"),
+    ("verify-claims-empty", [*VERIFY, "--claims", ""], "(an empty item)"),
+    # --max-time: its syntax, and runs estimated above it (refused before any work)
+    ("states-max-time-zero", [*STATES, "--max-time", "0"], "the duration must be above 0"),
+    ("states-max-time-word", [*STATES, "--max-time", "soon"], "expected a duration like 90s"),
+    ("states-max-time-huge", [*STATES, "--max-time", "999999999999d"], "at most 1,000,000,000 s"),
+    ("states-over-max-time", ["states", "--sites", "24", "--booth-sites", "0,7", "--vmax", "3", "--t-wait", "1",
+                              "--cars", "12", "--max-time", "1", "--quiet"],
+     "S(24, 12) of 6,054,958 states: about 13 s at 500,000 states a second; the limit is 1 s (raise it with --max-time)"),
+    ("pattern-over-the-default-time", ["pattern", "--sites", "9", "--booths", "3", "--vmax", "1000000", "--t-wait",
+                                       "300", "--pattern", "[1]01", "--max-memory", "1024T", "--quiet"],
+     "the limit is 30 min (raise it with --max-time)"),
+    ("scan-over-max-time", [*_with(SCAN, "--sites", "20"), "--max-time", "1s"], "the limit is 1 s"),
+    ("ensemble-over-max-time", ["ensemble", "--sites", "1000000", "--booths", "100000", "--vmax", "2", "--t-wait",
+                                "1", "--density", "1/2", "--samples", "4", "--max-time", "60", "--quiet"],
+     "4 rows of 500,000 cars for up to 2,000 steps: at most about 3 min 20 s at 20,000,000 car-steps a second"),
+    ("ensemble-scan-over-max-time", [*ENSEMBLE, "--scan", "1200,2400", "--max-steps", "100000", "--max-time", "10"],
+     "2 rows of 1,800 cars for up to 100,000 steps: at most about 18 s"),
+    ("orbit-over-max-time", [*ORBIT, "--max-steps", "10000000000"], "the limit is 30 min (raise it with --max-time)"),
+    ("verify-sampled-max-time", [*SAMPLED, "--max-time", "1h"], "--max-time is for the exhaustive sweep"),
 ]
 
 
@@ -232,6 +269,30 @@ def test_bad_input_is_one_line_exit_2(
     assert message in err, err
     assert "Traceback" not in err
     assert _snapshot(tmp_path) == before
+
+
+@pytest.mark.parametrize(("argv", "work", "message"), [
+    pytest.param(_with(FIG1, "-o", "missing/x.png"), "recurrence.plots.figure1", "its directory does not exist",
+                 id="plot-fig1"),
+    pytest.param(_with(CASCADE, "-o", "p" * 300 + ".png"), "recurrence.plots.image_cascade",
+                 "a part of a file name", id="plot-cascade"),
+    pytest.param(_with(SCAN, "--csv", "missing/t.csv"), "recurrence.tables.scan", "its directory does not exist",
+                 id="scan-csv"),
+    pytest.param([*VERIFY, "--report", "missing/r.md"], "recurrence.sweep.verify", "its directory does not exist",
+                 id="verify-report"),
+    pytest.param(_with(VERIFY, "--store", "s" * 300), "recurrence.sweep.verify", "a part of a file name",
+                 id="verify-store"),
+])
+def test_an_output_that_cannot_be_written_is_refused_before_any_work(
+    argv: list[str], work: str, message: str, tmp_path: Path, capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(work, lambda *a, **k: pytest.fail(f"{work} ran before the output was checked"))
+    assert main(argv) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and err.count("\n") == 1 and message in err
+    assert not any(tmp_path.iterdir())
 
 
 def test_case_ids_are_distinct() -> None:

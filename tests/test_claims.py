@@ -301,3 +301,12 @@ def test_a_claim_speaks_of_the_rules_it_declares() -> None:
     assert claim("theorem1").rules == ("tollbooth",)
     with pytest.raises(ClaimError, match="rules must be a non-empty tuple of rule names"):
         Claim("x", "q", "p", applies=fi_only.applies, check=fi_only.check, rules=("nagel",))
+
+
+@pytest.mark.parametrize("path", [5, None, b"claims.py"])
+def test_load_claims_refuses_what_is_not_a_file_name(path: object) -> None:
+    from recurrence.claims import load_claims
+
+    with pytest.raises(TypeError, match="path must be the file name of a claims file") as info:
+        load_claims(path)  # type: ignore[arg-type]
+    assert isinstance(info.value, ModelError)

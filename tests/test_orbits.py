@@ -185,3 +185,46 @@ def test_orbit_of_a_ring_too_large_for_the_reference_is_refused_up_front() -> No
     state = State.from_cars(100_000, range(0, 100_000, 2))
     with pytest.raises(StepLimitError, match=r"5,000,050,000 Python iterations\); evolve large rings with"):
         analyze_orbit(ring, state, max_steps=1000)
+
+
+def test_orbit_cli_prints_a_long_cycle_cut_short_and_says_how_to_see_it_all(
+    capsys: pytest.CaptureFixture[str]
+) -> None:
+    from recurrence.cli import MAX_CYCLE_TEXT, main
+
+    argv = ["orbit", "--sites", "3", "--booths", "1", "--vmax", "1", "--t-wait", "4096", "--state", "[1]00",
+            "--max-steps", "20000", "--quiet"]
+    assert main(argv) == 0
+    line = next(x for x in capsys.readouterr().out.splitlines() if x.startswith("cycle: "))
+    assert len(line) <= MAX_CYCLE_TEXT + 200
+    shown = line.split(" -> ... (")[0].removeprefix("cycle: ").split(" -> ")
+    assert line.endswith(f"({4099 - len(shown):,} of the 4,099 cycle states not shown; --json prints every one)")
+    assert main([*argv, "--json"]) == 0
+    import json
+
+    cycle = json.loads(capsys.readouterr().out)["cycle"]
+    assert len(cycle) == 4099 and cycle[:len(shown)] == shown
+
+
+def test_orbit_cli_prints_a_short_cycle_whole(capsys: pytest.CaptureFixture[str]) -> None:
+    from recurrence.cli import main
+
+    assert main(["orbit", "--sites", "12", "--booths", "2", "--vmax", "3", "--t-wait", "2",
+                 "--state", "[0]01110[1:1]00101"]) == 0
+    line = next(x for x in capsys.readouterr().out.splitlines() if x.startswith("cycle: "))
+    assert line.count(" -> ") == 2 and "not shown" not in line
+
+
+@pytest.mark.parametrize("method", [floyd, brent])
+@pytest.mark.parametrize(("max_steps", "kind", "message"), [
+    (-1, ValueError, "max_steps must be at least 1, got -1"),
+    (0, ValueError, "max_steps must be at least 1, got 0"),
+    (2.5, TypeError, "max_steps must be an integer, got 2.5"),
+    ("9", TypeError, "max_steps must be an integer"),
+])
+def test_cycle_detection_refuses_a_bad_step_limit(
+    method: Callable[..., tuple[int, int]], max_steps: object, kind: type[Exception], message: str
+) -> None:
+    with pytest.raises(kind, match=message) as info:
+        method(0, lambda x: (x + 1) % 5, max_steps=max_steps)
+    assert isinstance(info.value, ModelError)

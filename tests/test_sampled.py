@@ -387,3 +387,33 @@ def test_orbit_state_file(capsys: pytest.CaptureFixture[str], tmp_path: Path) ->
                      "--state-file", str(bad)])
         err = capsys.readouterr().err
         assert code == 2 and message in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize(("densities", "kind", "message"), [
+    ((0.5,), TypeError, "density must be a Fraction or an int (exact), got 0.5"),
+    (("1/2",), TypeError, "density must be a Fraction or an int (exact), got '1/2'"),
+    ("1/2", TypeError, "densities must be a sequence of Fraction"),
+])
+def test_sampled_grid_refuses_inexact_densities(densities: object, kind: type[Exception], message: str) -> None:
+    with pytest.raises(kind) as info:
+        SampledGrid(sites=(20,), spacing=(5,), densities=densities)  # type: ignore[arg-type]
+    assert isinstance(info.value, ModelError) and message in str(info.value)
+
+
+@pytest.mark.parametrize(("kwargs", "kind", "message"), [
+    ({"grid": "grid"}, TypeError, "grid must be a SampledGrid"),
+    ({"jobs": 10**6}, ValueError, "jobs must be at most"),
+    ({"jobs": "2"}, TypeError, "jobs must be an integer"),
+    ({"max_memory": -1}, ValueError, "max_memory must be at least 1"),
+    ({"store": 5}, TypeError, "store must be a ResultStore, a file name or None"),
+])
+def test_verify_sampled_refuses_bad_arguments_naming_them(
+    kwargs: dict[str, object], kind: type[Exception], message: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import recurrence.sweep as sweep
+
+    monkeypatch.setattr(sweep, "ProcessPoolExecutor", lambda *a, **k: pytest.fail("a worker pool was started"))
+    args = {"grid": TINY, "store": ":memory:", **kwargs}
+    with pytest.raises(kind, match=message) as info:
+        verify_sampled(args.pop("grid"), ["prop3"], **args)  # type: ignore[arg-type]
+    assert isinstance(info.value, ModelError)

@@ -170,3 +170,22 @@ def test_attractor_moves_and_periods_exact_beyond_int16(capsys: pytest.CaptureFi
     data = json.loads(capsys.readouterr().out)
     assert [(a["period"], a["mean_speed"]) for a in data["attractors"]] == [(257, "3/257")]
     assert data["ensemble_mean_speed"] == "3/257"
+
+
+@pytest.mark.parametrize(("kwargs", "kind", "message"), [
+    ({"jobs": 10**6}, ValueError, "jobs must be at most"),
+    ({"symmetry": "no"}, TypeError, "symmetry must be True or False, got 'no'"),
+    ({"max_memory": "3G"}, TypeError, "max_memory must be an integer"),
+])
+def test_explore_refuses_bad_arguments_before_forking(
+    kwargs: dict[str, object], kind: type[Exception], message: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import multiprocessing as mp
+
+    from recurrence.model import ModelError
+    from recurrence.statespace import explore
+
+    monkeypatch.setattr(mp, "get_context", lambda *a: pytest.fail("a worker pool was started"))
+    with pytest.raises(kind, match=message) as info:
+        explore(Ring.uniform(12, 2, 3, 2), 6, **kwargs)  # type: ignore[arg-type]
+    assert isinstance(info.value, ModelError)

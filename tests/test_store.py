@@ -254,3 +254,23 @@ def test_the_default_store_is_in_the_user_cache(xdg: str | None, expected: str,
     else:
         monkeypatch.setenv("XDG_CACHE_HOME", xdg)
     assert default_store_path() == Path(os.path.expanduser(expected))
+
+
+@pytest.mark.parametrize(("path", "kwargs", "kind", "message"), [
+    (5, {}, TypeError, "path must be a file name (a str or a path) or ':memory:', got 5"),
+    (None, {}, TypeError, "path must be a file name (a str or a path) or ':memory:', got None"),
+    (":memory:", {"readonly": "no"}, TypeError, "readonly must be True or False"),
+    ("s" * 300, {}, ValueError, "cannot open the results store 'ssssssssssssssssssss'... (300 characters)"),
+    ("s" * 300, {"readonly": True}, ValueError, "a part of a file name has at most"),
+])
+def test_result_store_refuses_bad_arguments_naming_them(
+    path: object, kwargs: dict[str, object], kind: type[Exception], message: str, tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from recurrence.model import ModelError
+
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(kind) as info:
+        ResultStore(path, **kwargs)  # type: ignore[arg-type]
+    assert isinstance(info.value, ModelError) and message in str(info.value)
+    assert not any(tmp_path.iterdir())

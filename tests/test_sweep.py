@@ -448,3 +448,42 @@ def test_verdicts_and_witnesses_are_the_same_with_and_without_symmetry() -> None
     assert on["site_one"].status == "failed" and on["t2_site_zero"].status == "failed"
     failed = {k for k, v in on.items() if v.status == "failed"}
     assert {"lemma2", "lemma2_key_step", "lemma3", "prop4_queue"} <= failed  # their witnesses are compared too
+
+
+# --- bad arguments: refused naming the argument, before any store is opened or process forked --------
+
+
+def _no_workers(*args: object, **kwargs: object) -> None:
+    raise AssertionError("a worker pool was started")
+
+
+@pytest.mark.parametrize(("kwargs", "kind", "message"), [
+    ({"grid": "grid"}, TypeError, "grid must be a Grid"),
+    ({"jobs": "2"}, TypeError, "jobs must be an integer, got '2'"),
+    ({"jobs": 0}, ValueError, "jobs must be at least 1, got 0"),
+    ({"jobs": 10**6}, ValueError, "jobs must be at most"),
+    ({"max_memory": "3G"}, TypeError, "max_memory must be an integer, got '3G'"),
+    ({"max_memory": -1}, ValueError, "max_memory must be at least 1, got -1"),
+    ({"store": 5}, TypeError, "store must be a ResultStore, a file name or None, got 5"),
+    ({"symmetry": "no"}, TypeError, "symmetry must be True or False, got 'no'"),
+    ({"from_store": 1}, TypeError, "from_store must be True or False, got 1"),
+    ({"max_time": 0}, ValueError, "max_time must be at least 1"),
+])
+def test_verify_refuses_bad_arguments_naming_them(
+    kwargs: dict[str, Any], kind: type[Exception], message: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import recurrence.sweep as sweep
+    from recurrence.model import ModelError
+
+    monkeypatch.setattr(sweep, "ProcessPoolExecutor", _no_workers)
+    args = {"grid": Grid(max_sites=3), "store": ":memory:", **kwargs}
+    with pytest.raises(kind, match=message) as info:
+        verify(args.pop("grid"), ["prop1"], **args)
+    assert isinstance(info.value, ModelError)
+
+
+def test_verify_admits_every_usable_processor() -> None:
+    from recurrence._resources import usable_cpus
+
+    v = verify(Grid(max_sites=3), ["prop1"], store=":memory:", jobs=usable_cpus())
+    assert v["prop1"].status == "held"

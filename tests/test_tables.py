@@ -95,3 +95,19 @@ def test_cli_csv_file_and_table(capsys: pytest.CaptureFixture[str], tmp_path: Pa
     assert text[0].split("\t") == list(COLUMNS) and len(text) > 1
     assert main(["scan", "--sites", "6", "--booths", "4", "--vmax", "2", "--t-wait", "1"]) == 2
     assert "does not divide" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(("rings", "cars", "message"), [
+    ([Ring.uniform(10, 2, 2, 1)], [3, 70], "cars 70 is more than the 10 sites of the ring"),
+    ([Ring.uniform(10, 2, 2, 1)], [11], "cars 11 is more than the 10 sites of the ring"),
+    ([Ring.uniform(4, 1, 2, 1), Ring.uniform(6, 2, 2, 1)], [2, 7], "cars 7 is more than the 6 sites of the largest"),
+])
+def test_scan_refuses_car_counts_no_ring_has(rings: list[Ring], cars: list[int], message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        scan(rings, cars)
+
+
+def test_scan_leaves_out_on_each_ring_the_counts_above_its_sites() -> None:
+    small, large = Ring.uniform(4, 1, 2, 1), Ring.uniform(6, 2, 2, 1)
+    table = scan([small, large], [2, 5])
+    assert {(r.sites, r.cars) for r in table} == {(4, 2), (6, 2), (6, 5)}
