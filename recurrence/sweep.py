@@ -588,11 +588,11 @@ def _verify(grid: Grid, claims: tuple[Claim, ...], store: ResultStore, *, jobs: 
     keys = {c.name: claim_fingerprint(c) for c in claims}
 
     def plan(todo: list[tuple[Ring, list[Claim]]], run: str) -> RingCheck:
-        _check_grid_memory(todo, grid.max_states, max_memory, symmetry)
         cases = [(r, n) for r, _ in todo for n in range(1, r.sites + 1)
                  if state_space_size(r, n) <= grid.max_states]
-        estimate = verify_estimate(cases, jobs if scheduler is None else 1, symmetry)
-        announce(check_time(estimate, max_time), progress)
+        estimate = check_time(verify_estimate(cases, jobs if scheduler is None else 1, symmetry), max_time)
+        _check_grid_memory(todo, grid.max_states, max_memory, symmetry)  # the time first: it is quicker
+        announce(estimate, progress)
         return functools.partial(_exhaustive, max_states=grid.max_states, max_memory=max_memory, run=run,
                                  symmetry=symmetry)
 
