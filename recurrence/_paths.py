@@ -26,7 +26,7 @@ _PATH_MAX = 4096
 
 def check_name(path: object, what: str, verb: str = "use") -> Path:
     """``path`` as a :class:`~pathlib.Path` if it is a non-empty name the file system accepts;
-    the message of a refusal reads ``cannot <verb> <what> <path>: ...``.
+    the message of a refusal reads ``cannot <verb> <what> <path>: ...`` (``what`` may be empty).
 
     >>> check_name("results.sqlite", "the results store")
     PosixPath('results.sqlite')
@@ -40,20 +40,21 @@ def check_name(path: object, what: str, verb: str = "use") -> Path:
     ...
     recurrence.model.ModelTypeError: store must be a file name (a str or a path), got 5
     """
+    name = what or "the output"
     if not isinstance(path, str | os.PathLike):
-        raise ModelTypeError(f"{what} must be a file name (a str or a path), got {_show(path)}")
+        raise ModelTypeError(f"{name} must be a file name (a str or a path), got {_show(path)}")
     text = os.fspath(path)
     if not isinstance(text, str):
-        raise ModelTypeError(f"{what} must be a file name (a str or a path), got {_show(path)}")
+        raise ModelTypeError(f"{name} must be a file name (a str or a path), got {_show(path)}")
     if not text.strip() or "\0" in text:
-        raise ModelError(f"{what} needs a file name, got {text!r}")
+        raise ModelError(f"{name} needs a file name, got {text!r}")
     name_max, path_max = _limits(text)
     longest = max((len(os.fsencode(part)) for part in Path(text).parts), default=0)
     if longest > name_max:
-        raise ModelError(f"cannot {verb} {what} {_short(text)}: a part of a file name has at most {name_max} "
+        raise ModelError(f"cannot {verb} {_name(what, _short(text))}: a part of a file name has at most {name_max} "
                          f"characters, this one {longest}")
     if len(os.fsencode(os.path.abspath(text))) >= path_max:
-        raise ModelError(f"cannot {verb} {what} {_short(text)}: a file name has fewer than {path_max} characters")
+        raise ModelError(f"cannot {verb} {_name(what, _short(text))}: a file name has fewer than {path_max} characters")
     return Path(text)
 
 
@@ -73,14 +74,19 @@ def check_output(path: object, what: str, verb: str = "write") -> Path:
     parent = target.parent
     if not parent.is_dir():
         state = f"{parent} is not a directory" if parent.exists() else "does not exist"
-        raise ModelError(f"cannot {verb} {what} {target}: its directory {state}")
+        raise ModelError(f"cannot {verb} {_name(what, str(target))}: its directory {state}")
     if target.is_dir():
-        raise ModelError(f"cannot {verb} {what} {target}: it is a directory")
+        raise ModelError(f"cannot {verb} {_name(what, str(target))}: it is a directory")
     if target.exists() and not os.access(target, os.W_OK):
-        raise ModelError(f"cannot {verb} {what} {target}: permission denied")
+        raise ModelError(f"cannot {verb} {_name(what, str(target))}: permission denied")
     if not target.exists() and not os.access(parent, os.W_OK | os.X_OK):
-        raise ModelError(f"cannot {verb} {what} {target}: its directory {parent} is not writable")
+        raise ModelError(f"cannot {verb} {_name(what, str(target))}: its directory {parent} is not writable")
     return target
+
+
+def _name(what: str, path: str) -> str:
+    """``what`` and ``path``, or ``path`` alone when ``what`` is empty."""
+    return f"{what} {path}" if what else path
 
 
 def _short(text: str) -> str:

@@ -832,7 +832,7 @@ def _plot_figure(args: argparse.Namespace) -> Any:
         raise UsageError(f"cannot tell the format of {args.output!r}: end it in .png, .svg or .pdf")
     if args.dpi < 1:
         raise UsageError(f"--dpi must be at least 1, got {args.dpi}")
-    check_output(args.output, "-o")
+    check_output(args.output, "")
     try:
         import matplotlib
 

@@ -321,10 +321,12 @@ def check_sectors(
     about 0.32 GiB of memory; the limit is 0.29 GiB (raise it with --max-memory)
     >>> check_sectors(ring, range(1, 25), max_memory=300 * 2**20)  # the quotient fits, the whole space not
     """
-    limit = memory_limit(max_memory)
     cases = [(ring, cars) for cars in cars_list]
     worst = largest_sector(cases, symmetry=symmetry)
-    if worst is not None and worst[0] > limit:
+    if worst is None:  # nothing to run, nothing to refuse
+        return
+    limit = memory_limit(max_memory)
+    if worst[0] > limit:
         need, _, cars = worst
         raise MemoryLimitError(
             f"{_sector_name(ring, cars, cases)} has {format_count(state_space_size(ring, cars))} states "
