@@ -37,7 +37,7 @@ def timed(run: Callable[[], object]) -> float:
     return time.perf_counter() - t0
 
 
-def report(what: str, units: int, seconds: float, stated: Fraction) -> None:
+def report(what: str, units: int, seconds: float, stated: int | Fraction) -> None:
     rate = units / seconds
     print(f"{what}: {units:,} in {seconds:.2f} s = {rate:,.0f} per second; stated {float(stated):,.0f} "
           f"(measured / stated = {rate / float(stated):.2f})")

@@ -161,9 +161,10 @@ class SampledGrid:
             raise ModelError(f"no ring size of {list(self.sites)} is a multiple of a spacing of {list(self.spacing)}")
         object.__setattr__(self, "_rings", rings)
         if self.densities is not None:
-            if isinstance(self.densities, str | bytes) or not isinstance(self.densities, Iterable):
-                raise ModelTypeError(f"densities must be a sequence of Fraction, got {_show(self.densities)}")
-            object.__setattr__(self, "densities", tuple(_check_fraction("density", d) for d in self.densities))
+            given: object = self.densities
+            if isinstance(given, str | bytes) or not isinstance(given, Iterable):
+                raise ModelTypeError(f"densities must be a sequence of Fraction, got {_show(given)}")
+            object.__setattr__(self, "densities", tuple(_check_fraction("density", d) for d in given))
             self._check_densities()
 
     def _check_densities(self) -> None:

@@ -235,7 +235,8 @@ CASES: list[tuple[str, list[str], str]] = [
     ("states-max-time-huge", [*STATES, "--max-time", "999999999999d"], "at most 1,000,000,000 s"),
     ("states-over-max-time", ["states", "--sites", "24", "--booth-sites", "0,7", "--vmax", "3", "--t-wait", "1",
                               "--cars", "12", "--max-time", "1", "--quiet"],
-     "S(24, 12) of 6,054,958 states: about 13 s at 500,000 states a second; the limit is 1 s (raise it with --max-time)"),
+     "S(24, 12) of 6,054,958 states: about 13 s at 500,000 states a second; the limit is 1 s "
+     "(raise it with --max-time)"),
     ("pattern-over-the-default-time", ["pattern", "--sites", "9", "--booths", "3", "--vmax", "1000000", "--t-wait",
                                        "300", "--pattern", "[1]01", "--max-memory", "1024T", "--quiet"],
      "the limit is 30 min (raise it with --max-time)"),

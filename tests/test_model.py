@@ -196,4 +196,4 @@ def test_type_errors_are_model_errors() -> None:
 @pytest.mark.parametrize("booths", [{0: 1}, {0: 1, 3: 2}, {}])
 def test_a_mapping_is_not_taken_for_the_booth_sites(booths: dict[int, int]) -> None:
     with pytest.raises(ModelTypeError, match=r"booths must be a sequence of site indices, got .*a mapping"):
-        Ring(6, booths, 2, 1)  # type: ignore[arg-type]
+        Ring(6, booths, 2, 1)
