@@ -573,7 +573,8 @@ def verify_sampled(
     grid = SampledGrid() if grid is None else grid
     if not isinstance(grid, SampledGrid):
         raise ModelTypeError(f"grid must be a SampledGrid (recurrence.verify takes a Grid), got {_show(grid)}")
-    check_run_arguments(store=store, jobs=jobs, max_memory=max_memory, from_store=from_store)
+    check_run_arguments(store=store, jobs=jobs, max_memory=max_memory, from_store=from_store, progress=progress,
+                        scheduler=scheduler)
     chosen = claims_of_run(claims)
     if isinstance(store, ResultStore):
         return _verify(grid, chosen, store, jobs, scheduler, max_memory, progress, from_store)

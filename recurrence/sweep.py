@@ -250,10 +250,12 @@ def _claims(claims: Iterable[Claim | str] | None) -> tuple[Claim, ...]:
     """Claim objects from claims or built-in names; ``None`` is every built-in claim."""
     if claims is None:
         return resolve_claims()
+    if not isinstance(claims, str | Claim | Iterable):
+        raise ModelTypeError(f"claims must be Claim objects or claim names, got {_show(claims)}")
     claims = [claims] if isinstance(claims, (str, Claim)) else list(claims)
     wrong = [c for c in claims if not isinstance(c, (str, Claim))]
     if wrong:
-        raise TypeError(f"claims must be Claim objects or claim names, got {wrong[0]!r}")
+        raise ModelTypeError(f"claims must be Claim objects or claim names, got {_show(wrong[0])}")
     out = tuple(c if isinstance(c, Claim) else resolve_claims([c])[0] for c in claims)
     if not out:
         raise ClaimError("no claim to check (claims=None checks every built-in claim)")
@@ -550,7 +552,8 @@ def verify(
     if not isinstance(grid, Grid):
         raise ModelTypeError(f"grid must be a Grid (recurrence.sampled.verify_sampled takes a SampledGrid), "
                              f"got {_show(grid)}")
-    check_run_arguments(store=store, jobs=jobs, max_memory=max_memory, from_store=from_store)
+    check_run_arguments(store=store, jobs=jobs, max_memory=max_memory, from_store=from_store, progress=progress,
+                        scheduler=scheduler)
     _check_bool("symmetry", symmetry)
     time_limit(max_time)
     chosen = claims_of_run(claims)
@@ -562,11 +565,13 @@ def verify(
         return run(opened)
 
 
-def check_run_arguments(*, store: object, jobs: object, max_memory: object, from_store: object) -> None:
+def check_run_arguments(*, store: object, jobs: object, max_memory: object, from_store: object,
+                        progress: object = None, scheduler: object = None) -> None:
     """Refuse, naming the argument, what :func:`verify` and ``verify_sampled`` take: a store that is not a
     :class:`~recurrence.store.ResultStore`, a file name or ``None``; ``jobs`` out of
     :func:`~recurrence._resources.check_jobs`; a ``max_memory`` that is not a positive int; a
-    ``from_store`` that is not a bool.
+    ``from_store`` that is not a bool, a ``progress`` neither a bool nor ``None``, a ``scheduler``
+    neither a str nor ``None``.
 
     >>> check_run_arguments(store=5, jobs=1, max_memory=None, from_store=False)
     Traceback (most recent call last):
@@ -579,6 +584,10 @@ def check_run_arguments(*, store: object, jobs: object, max_memory: object, from
     if max_memory is not None:
         memory_limit(max_memory)  # type: ignore[arg-type]  # checks it
     _check_bool("from_store", from_store)
+    if progress is not None:
+        _check_bool("progress", progress)
+    if scheduler is not None and not isinstance(scheduler, str):
+        raise ModelTypeError(f"scheduler must be the address of a Dask scheduler (a str), got {_show(scheduler)}")
 
 
 def _verify(grid: Grid, claims: tuple[Claim, ...], store: ResultStore, *, jobs: int, scheduler: str | None,

@@ -468,6 +468,10 @@ def _no_workers(*args: object, **kwargs: object) -> None:
     ({"symmetry": "no"}, TypeError, "symmetry must be True or False, got 'no'"),
     ({"from_store": 1}, TypeError, "from_store must be True or False, got 1"),
     ({"max_time": 0}, ValueError, "max_time must be at least 1"),
+    ({"progress": "no"}, TypeError, "progress must be True or False, got 'no'"),
+    ({"scheduler": 5}, TypeError, "scheduler must be the address of a Dask scheduler (a str), got 5"),
+    ({"claims": 5}, TypeError, "claims must be Claim objects or claim names, got 5"),
+    ({"claims": [None]}, TypeError, "claims must be Claim objects or claim names, got None"),
 ])
 def test_verify_refuses_bad_arguments_naming_them(
     kwargs: dict[str, Any], kind: type[Exception], message: str, monkeypatch: pytest.MonkeyPatch
@@ -476,10 +480,10 @@ def test_verify_refuses_bad_arguments_naming_them(
     from recurrence.model import ModelError
 
     monkeypatch.setattr(sweep, "ProcessPoolExecutor", _no_workers)
-    args = {"grid": Grid(max_sites=3), "store": ":memory:", **kwargs}
-    with pytest.raises(kind, match=message) as info:
-        verify(args.pop("grid"), ["prop1"], **args)
-    assert isinstance(info.value, ModelError)
+    args = {"grid": Grid(max_sites=3), "claims": ["prop1"], "store": ":memory:", **kwargs}
+    with pytest.raises(kind) as info:
+        verify(args.pop("grid"), args.pop("claims"), **args)
+    assert isinstance(info.value, ModelError) and message in str(info.value)
 
 
 def test_verify_admits_every_usable_processor() -> None:
