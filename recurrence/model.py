@@ -346,14 +346,20 @@ def _check_text(name: str, text: object) -> str:
     return text
 
 
-def _decimal(digits: str) -> int | None:
-    """The value of a run of ASCII digits; ``None`` when it is longer than any count the model allows.
+_WAIT_DIGITS = len(str(MAX_T_WAIT))
+"""The most significant digits a wait may have: those of :data:`MAX_T_WAIT` (a longer run is refused unread)."""
 
-    >>> _decimal("007"), _decimal("9" * 40)
-    (7, None)
+
+def _decimal(digits: str) -> int | None:
+    """The value of a run of ASCII digits; ``None`` when it has more significant digits than
+    :data:`MAX_T_WAIT`, the largest count the model allows (a value of as many digits is read; the
+    caller compares it with its bound).
+
+    >>> _decimal("007"), _decimal("9" * 40), _decimal(str(MAX_T_WAIT)) == MAX_T_WAIT
+    (7, None, True)
     """
     significant = digits.lstrip("0") or "0"
-    return int(significant) if len(significant) <= 18 else None
+    return int(significant) if len(significant) <= _WAIT_DIGITS else None
 
 
 @dataclass(frozen=True)

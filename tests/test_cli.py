@@ -278,3 +278,12 @@ def test_a_ring_with_booths_needs_a_t_wait(capsys: pytest.CaptureFixture[str]) -
     assert main(["orbit", "--sites", "8", "--booths", "2", "--vmax", "2", "--state", "11001000"]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and err.endswith("required for a ring with booths: --t-wait")
+
+
+def test_orbit_reads_a_wait_of_the_largest_t_wait(capsys: pytest.CaptureFixture[str]) -> None:
+    big = str(2**62)
+    argv = ["orbit", "--sites", "2", "--booths", "1", "--vmax", "1", "--t-wait", big, "--state", f"[1:{big}]1",
+            "--max-steps", "3"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "larger than t_wait" not in err and "no cycle found within the step limit of 3 steps" in err

@@ -191,3 +191,37 @@ def test_type_errors_are_model_errors() -> None:
         Ring(10, (7,), vmax=2.0, t_wait=0)  # type: ignore[arg-type]
     assert isinstance(info.value, TypeError) and isinstance(info.value, ModelError)
     assert str(info.value) == "vmax must be an integer, got 2.0"
+
+
+@st.composite
+def _big_wait_states(draw: st.DrawFn) -> tuple[Ring, State]:
+    """A ring whose waits reach up to MAX_T_WAIT, and any state of it."""
+    from recurrence.model import MAX_T_WAIT
+
+    sites = draw(st.integers(1, 8))
+    booths = tuple(sorted(draw(st.sets(st.integers(0, sites - 1), min_size=1, max_size=sites))))
+    big = st.one_of(st.integers(0, MAX_T_WAIT), st.integers(MAX_T_WAIT - 10, MAX_T_WAIT),
+                    st.sampled_from([10**18 - 1, 10**18, MAX_T_WAIT]))
+    waits = tuple(draw(big) for _ in booths)
+    ring = Ring(sites, booths, draw(st.integers(1, 3)), waits)
+    cells = [EMPTY if not draw(st.booleans()) else
+             (draw(st.integers(0, ring.wait_at(x))) if x in ring.booth_set else 0) for x in range(sites)]
+    return ring, State(tuple(cells))
+
+
+@given(_big_wait_states())
+def test_text_notation_round_trips_every_wait_up_to_the_largest(rs: tuple[Ring, State]) -> None:
+    ring, state = rs
+    assert parse_state(ring, format_state(ring, state)) == state
+    assert parse_state(ring, format_state(ring, state, align=True)) == state
+
+
+def test_the_largest_wait_reads_back_and_one_more_is_refused() -> None:
+    from recurrence.model import MAX_T_WAIT
+
+    ring = Ring.uniform(2, 1, vmax=1, t_wait=MAX_T_WAIT)
+    assert parse_state(ring, format_state(ring, State((MAX_T_WAIT, 0)))) == State((MAX_T_WAIT, 0))
+    with pytest.raises(ModelError, match=f"wait {MAX_T_WAIT + 1} is larger than t_wait = {MAX_T_WAIT}"):
+        parse_state(ring, f"[1:{MAX_T_WAIT + 1}]1")
+    with pytest.raises(ModelError, match="is larger than t_wait"):
+        parse_state(ring, f"[1:{'9' * 40}]1")
