@@ -102,7 +102,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code.
 
     Bad input, an unwritable standard output (a full disk) and Ctrl-C each end
-    in one line on stderr: exit code 2, 2 and 130.
+    in one line on stderr: exit code 2, 2 and 130.  A standard output whose
+    reader went away (``| head``) stops the output, not the exit code.
 
     >>> main(["theorem", "--vmax", "2", "--t-wait", "0", "--booth-density", "1/10",
     ...       "--density", "1/2"])
@@ -135,7 +136,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (ModelError, UsageError) as exc:
         _error(f"{command}: error: {exc}")
         return 2
-    except BrokenPipeError:  # output piped into `head` and the like: stop quietly
+    except BrokenPipeError:  # a write that bypassed the guarded output: stop quietly, no verdict to keep
         _discard(stdout)
         return 0
     except _OutputError as exc:
@@ -154,26 +155,38 @@ class _OutputError(OSError):
 
 
 class _GuardedOutput:
-    """Standard output whose write errors (other than a closed pipe) become :class:`_OutputError`."""
+    """Standard output whose write errors become :class:`_OutputError`, except a closed pipe (output piped
+    into ``head`` or ``true``): from then on nothing more is written and the command ends as it would
+    have, so that its exit code (a failing verdict's 1) is kept."""
 
     def __init__(self, stream: Any) -> None:
         self._stream = stream
+        self.closed_pipe = False
 
     def write(self, text: str) -> int:
+        if self.closed_pipe:
+            return len(text)
         try:
             return int(self._stream.write(text))
         except BrokenPipeError:
-            raise
+            self._close_pipe()
+            return len(text)
         except OSError as exc:
             raise _OutputError(exc.errno, exc.strerror) from None
 
     def flush(self) -> None:
+        if self.closed_pipe:
+            return
         try:
             self._stream.flush()
         except BrokenPipeError:
-            raise
+            self._close_pipe()
         except OSError as exc:
             raise _OutputError(exc.errno, exc.strerror) from None
+
+    def _close_pipe(self) -> None:
+        self.closed_pipe = True
+        _discard(self._stream)
 
     def __getattr__(self, name: str) -> Any:
         return getattr(self._stream, name)

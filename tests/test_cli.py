@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -287,3 +289,41 @@ def test_orbit_reads_a_wait_of_the_largest_t_wait(capsys: pytest.CaptureFixture[
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert "larger than t_wait" not in err and "no cycle found within the step limit of 3 steps" in err
+
+
+class _ClosedPipe:
+    """A standard output whose reader went away."""
+
+    def write(self, text: str) -> int:
+        raise BrokenPipeError(32, "Broken pipe")
+
+    def flush(self) -> None:
+        raise BrokenPipeError(32, "Broken pipe")
+
+
+FAILING = ["verify", "--max-sites", "5", "--vmax", "2", "--t-wait", "1", "--claims", "lemma2", "--jobs", "1"]
+
+
+def test_a_closed_pipe_keeps_a_failing_verdicts_exit_code(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                          capsys: pytest.CaptureFixture[str]) -> None:
+    store = str(tmp_path / "r.sqlite")
+    assert main([*FAILING, "--store", store]) == 1
+    capsys.readouterr()
+    monkeypatch.setattr("sys.stdout", _ClosedPipe())
+    assert main([*FAILING, "--store", store, "--from-store"]) == 1
+    assert main([*FAILING, "--store", store, "--from-store", "--json"]) == 1
+    assert capsys.readouterr().err == ""
+
+
+def test_a_closed_pipe_in_a_real_process(tmp_path: Path) -> None:
+    store = str(tmp_path / "r.sqlite")
+    assert main([*FAILING, "--store", store, "--json"]) == 1
+    read, write = os.pipe()
+    os.close(read)  # `| true`: the reader is gone before anything is written
+    try:
+        done = subprocess.run([sys.executable, "-m", "recurrence", *FAILING, "--store", store, "--from-store"],
+                              stdout=write, stderr=subprocess.PIPE, text=True, timeout=120,
+                              env={**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])})
+    finally:
+        os.close(write)
+    assert (done.returncode, done.stderr) == (1, "")
