@@ -987,9 +987,12 @@ def _range_list(name: str, minimum: int | None, maximum: int) -> Callable[[str],
 def _add_verify(sub: Any) -> None:
     p = sub.add_parser("verify", help="check every claim of the paper over a grid of rings, with witnesses",
                        description="Check Theorem 1 and every lemma and proposition of the paper (or claims "
-                                   "of your own, --claims-from) on every ring of a grid. Exit 0 when every "
-                                   "claim was checked and held, 1 when any failed or could not be checked "
-                                   "(unchecked), 2 on bad input.")
+                                   "of your own, --claims-from) on every ring of a grid. Exit codes: 0 every "
+                                   "claim was checked on every case and held (--sampled: has no "
+                                   "counterexample); 1 a claim failed (refuted) or could not be checked "
+                                   "(unchecked); 2 bad input; 3 no claim failed but cases were left out "
+                                   "(incomplete: sectors above --max-states skipped, sampled orbits not "
+                                   "closed within --max-steps); 130 interrupted.")
     p.add_argument("--max-sites", type=_integer("max sites", None, MAX_SITES), default=None, metavar="N",
                    help="largest ring (default 12)")
     p.add_argument("--min-sites", type=_integer("min sites", None, MAX_SITES), default=1, metavar="N",

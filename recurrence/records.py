@@ -20,7 +20,7 @@ from __future__ import annotations
 import dataclasses
 import operator
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any, Literal, cast
 
@@ -247,7 +247,9 @@ class Outcome:
     """One claim on one case: ``"ok"`` (checked, held), ``"failed"`` (with its witness) or ``"skipped"``.
 
     A sampled case (:mod:`recurrence.sampled`) also counts the distinct
-    attractors and the states it examined, and says why it was skipped.
+    attractors and the states it examined, the sampled orbits that did not
+    close within the step budget (``unclosed``, left out of what was examined),
+    and says why it was skipped.
 
     >>> Outcome.from_json(Outcome(4, "skipped").to_json())
     Outcome(cars=4, status='skipped', witness=None, attractors=None, states=None, reason=None)
@@ -261,6 +263,7 @@ class Outcome:
     attractors: int | None = None
     states: int | None = None
     reason: str | None = None
+    unclosed: int | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         if self.status not in STATUSES:
@@ -271,20 +274,21 @@ class Outcome:
     def to_json(self) -> dict[str, Any]:
         out = {"cars": self.cars, "status": self.status,
                "witness": None if self.witness is None else self.witness.to_json()}
-        extra = {"attractors": self.attractors, "states": self.states, "reason": self.reason}
+        extra = {"attractors": self.attractors, "states": self.states, "reason": self.reason,
+                 "unclosed": self.unclosed}
         return {**out, **{k: v for k, v in extra.items() if v is not None}}
 
     @classmethod
     def from_json(cls, data: object) -> Outcome:
         d = _mapping(data, "an outcome record")
         counts = {what: None if d.get(what) is None else _count(d.get(what), f"an outcome's {what}")
-                  for what in ("cars", "attractors", "states")}
+                  for what in ("cars", "attractors", "states", "unclosed")}
         reason = d.get("reason")
         if reason is not None and not isinstance(reason, str):
             raise RecordError("an outcome's 'reason' must be a string or null")
         w = d.get("witness")
         return cls(counts["cars"], d.get("status"), None if w is None else Witness.from_json(w),  # type: ignore[arg-type]
-                   counts["attractors"], counts["states"], reason)
+                   counts["attractors"], counts["states"], reason, counts["unclosed"])
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,11 @@ from recurrence.sweep import DIAGRAM_SITES, GROUPS, Grid, Tally, Verdict, Verdic
 __all__ = ["FOLD", "sampled_markdown", "sampled_table", "verdicts_markdown", "verdicts_table", "witness_file"]
 
 _WORD = {"held": "held", "failed": "FAILS", "unchecked": "UNCHECKED", "refuted": "REFUTED",
-         "no counterexample": "no counterexample"}
+         "no counterexample": "no counterexample", "incomplete": "INCOMPLETE"}
+"""The verdict column's word for each status; the JSON says the status itself and Markdown its lower case."""
+
+_EXPLAINED = ("unchecked", "incomplete")
+"""Statuses whose reason follows the table: what was not checked."""
 
 FOLD = 100
 """States longer than this many characters are folded (or written to a file) in the sampled table."""
@@ -126,12 +130,12 @@ def _name_width(verdicts: Verdicts) -> int:
 
 
 def _unchecked_lines(verdicts: Verdicts) -> list[str]:
-    return [line for name, v in verdicts.items() if v.status == "unchecked"
-            for line in ("", f"{name} unchecked: {v.reason}")]
+    return [line for name, v in verdicts.items() if v.status in _EXPLAINED
+            for line in ("", f"{name} {v.status}: {v.reason}")]
 
 
 def _unchecked_section(name: str, v: Verdict) -> list[str]:
-    return ["", f"## `{name}` is unchecked", "", f"{v.reason}."] if v.status == "unchecked" else []
+    return ["", f"## `{name}` is {v.status}", "", f"{v.reason}."] if v.status in _EXPLAINED else []
 
 
 def _orbit_lines(w: Witness | None) -> list[str]:
@@ -166,13 +170,14 @@ def verdicts_table(verdicts: Verdicts, *, diagrams: bool = True,
         return sampled_table(verdicts, diagrams=diagrams, witness_dir=witness_dir)
     assert isinstance(verdicts.grid, Grid)
     width = _name_width(verdicts)
+    word = max([9, *(len(_WORD[v.status]) + 1 for v in verdicts.values())])
     head = (f"{'claim':<{width}} {'all':<10} " + " ".join(f"{g:<10}" for g in GROUPS)
-            + f" {'skipped':<8} {'verdict':<9} fails up to")
+            + f" {'skipped':<8} {'verdict':<{word}} fails up to")
     lines = [*_grid_lines(verdicts.grid), head]
     for name, v in verdicts.items():
         cells = " ".join(f"{_cell(v.groups.get(g, Tally())):<10}" for g in GROUPS)
         skipped = str(v.total.skipped) if v.total.skipped else "-"
-        lines.append(f"{name:<{width}} {_cell(v.total):<10} {cells} {skipped:<8} {_WORD[v.status]:<9} "
+        lines.append(f"{name:<{width}} {_cell(v.total):<10} {cells} {skipped:<8} {_WORD[v.status]:<{word}} "
                      f"{_upto(v)}".rstrip())
     lines += _unchecked_lines(verdicts)
     for name, v in verdicts.items():
@@ -205,7 +210,8 @@ def verdicts_markdown(verdicts: Verdicts) -> str:
            "|---|---|" + "---|" * len(GROUPS) + "---|---|---|"]
     for name, v in verdicts.items():
         cells = " | ".join(_cell(v.groups.get(g, Tally())) for g in GROUPS)
-        word = {"held": "held", "failed": "**fails**", "unchecked": "**unchecked**"}[v.status]
+        word = {"held": "held", "failed": "**fails**", "unchecked": "**unchecked**",
+                "incomplete": "**incomplete**"}[v.status]
         out.append(f"| `{name}` | {_cell(v.total)} | {cells} | {v.total.skipped} | {word} | {_upto(v)} |")
     for name, v in verdicts.items():
         out += _unchecked_section(name, v)

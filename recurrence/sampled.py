@@ -15,8 +15,11 @@ is also evaluated on the second images ``T²(x0)`` of the sampled states (the
 
 A sampled verdict is ``refuted`` (a counterexample was found, with a witness
 that replays), ``no counterexample`` (with the number of attractors and states
-examined) or ``unchecked``; never ``held``.  Claims that need the whole state
-space (the ensemble average of Theorem 1, the booth arrangement) are
+examined), ``incomplete`` (no counterexample, but some sampled orbits did not
+close within the step budget, or some cases were skipped: each such case is
+named, with the number of orbits left out) or ``unchecked``; never ``held``.
+Claims that need the whole state space (the ensemble average of Theorem 1, the
+booth arrangement) are
 ``unchecked`` with that reason.  Results go into the same store as the
 exhaustive sweep, under the claim's fingerprint joined to a digest of the
 sampling parameters and the sampling code (:meth:`SampledGrid.key`), with
@@ -40,7 +43,7 @@ import importlib
 import json
 import os
 from collections.abc import Iterable, Iterator, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from pathlib import Path
 from typing import Any
@@ -61,6 +64,7 @@ from recurrence.statespace import MemoryLimitError
 from recurrence.store import ResultStore
 from recurrence.sweep import (
     RingCheck,
+    Tally,
     Verdict,
     Verdicts,
     VerdictStatus,
@@ -250,7 +254,7 @@ def sampled_sectors(
     whole cycles, at most ``chunk_bytes // (N * BYTES_PER_CELL)`` states unless
     one cycle alone is longer (``chunk_bytes`` defaults to :func:`chunk_budget`);
     the first also carries the second images ``T²(x0)`` of the sampled states (``second_images``), the others none.
-    Orbits not closed within ``max_steps`` are left out.
+    Orbits not closed within ``max_steps`` are left out (:func:`check_ring_sampled` counts them).
 
     Raises
     ------
@@ -268,12 +272,26 @@ def sampled_sectors(
     >>> [format_state(ring, s) for s in sectors[0].states()]
     ['[1:1]0101', '[1]0011', '[1]0101', '[1:1]1010']
     """
+    yield from _case_sectors(ring, cars, samples, seed, max_steps, max_memory, chunk_bytes, _Unclosed())
+
+
+@dataclass
+class _Unclosed:
+    """How many sampled orbits of a case did not close within the step budget (known before the first chunk)."""
+
+    rows: int = 0
+
+
+def _case_sectors(ring: Ring, cars: int, samples: int, seed: int, max_steps: int | None, max_memory: int | None,
+                  chunk_bytes: int | None, unclosed: _Unclosed) -> Iterator[Sector]:
+    """:func:`sampled_sectors`, setting ``unclosed.rows`` before anything is yielded."""
     tab = engine.Tables.of(ring)
     x0 = engine.encode(ring, list(random_states(ring, cars, samples, seed=seed, weighting="state",
                                                max_memory=max_memory)))
     out = engine.orbits(tab, x0, max_steps, None)
     images = _second_images(tab, ring, x0)
     closed = np.flatnonzero(out.period >= 0)
+    unclosed.rows = samples - int(closed.size)
     if not closed.size:
         return
     entries = _advance(tab, x0.take(closed), out.transient[closed])
@@ -412,8 +430,10 @@ def check_ring_sampled(
 ) -> list[RingResult]:
     """Claims on the sampled car counts of one ring: one :class:`~recurrence.records.RingResult` per claim.
 
-    Each outcome counts the distinct attractors and their states examined; a
-    claim that needs the whole state space is ``"skipped"`` with the reason.
+    Each outcome counts the distinct attractors and their states examined, and
+    the sampled orbits that did not close within ``grid.max_steps`` (``unclosed``,
+    when there are any); a claim that needs the whole state space, or a case
+    none of whose orbits closed, is ``"skipped"`` with the reason.
     ``fingerprints`` (claim name to stored fingerprint) default to
     :func:`sampled_fingerprint` of each claim.
 
@@ -453,8 +473,9 @@ def check_ring_sampled(
 def _check_case(ring: Ring, cars: int, claims: list[Claim], grid: SampledGrid, max_memory: int | None,
                 broken: dict[str, str]) -> dict[str, Outcome]:
     seen = {c.name: _Seen() for c in claims}
-    for sector in sampled_sectors(ring, cars, grid.samples, seed=grid.case_seed(ring, cars),
-                                  max_steps=grid.max_steps, max_memory=max_memory):
+    unclosed = _Unclosed()
+    for sector in _case_sectors(ring, cars, grid.samples, grid.case_seed(ring, cars), grid.max_steps, max_memory,
+                                None, unclosed):
         for c in claims:
             s = seen[c.name]
             if s.outcome is None and c.name not in broken:
@@ -467,11 +488,12 @@ def _check_case(ring: Ring, cars: int, claims: list[Claim], grid: SampledGrid, m
         if c.name in broken:
             continue
         if s.outcome is not None:
-            out[c.name] = s.outcome
+            o = s.outcome
         elif s.attractors == 0:
-            out[c.name] = Outcome(cars, "skipped", reason=f"no sampled orbit closed within {grid.max_steps} steps")
+            o = Outcome(cars, "skipped", reason=f"no sampled orbit closed within {grid.max_steps} steps")
         else:
-            out[c.name] = Outcome(cars, "ok", attractors=s.attractors, states=s.states)
+            o = Outcome(cars, "ok", attractors=s.attractors, states=s.states)
+        out[c.name] = replace(o, unclosed=unclosed.rows or None) if o.reason != STATE_SPACE_REASON else o
     return out
 
 
@@ -516,7 +538,50 @@ def _verdict(c: Claim, results: list[RingResult], grid: SampledGrid, missing: in
         status = "unchecked"
         reason = ("; ".join(reasons) if reasons else "no case of the grid meets its hypothesis"
                   + (f" ({c.hypothesis})" if c.hypothesis else ""))
-    return Verdict(c, status, reason, total, groups, missing, fingerprint, mode="sampled")
+    elif total.skipped or total.unclosed:
+        status, reason = "incomplete", _left_out(total, results, grid)
+    unclosed = tuple((r.ring, o.cars, o.unclosed) for r in results for o in r.outcomes
+                     if o.unclosed and o.cars is not None)
+    return Verdict(c, status, reason, total, groups, missing, fingerprint, mode="sampled", unclosed=unclosed)
+
+
+NAMED = 12
+"""The most cases a verdict's reason names one by one (``--json`` lists every one)."""
+
+
+def _left_out(total: Tally, results: list[RingResult], grid: SampledGrid) -> str:
+    """What an incomplete sampled verdict left out: the orbits that did not close and the cases skipped, named.
+
+    >>> grid = SampledGrid(sites=(10,), spacing=(5,), vmax=(2,), t_wait=(1,), samples=8, max_steps=60)
+    >>> r = RingResult("c", "f", grid.rings()[0], 0, (
+    ...     Outcome(2, "ok", attractors=1, states=4, unclosed=3),
+    ...     Outcome(5, "skipped", reason="no sampled orbit closed within 60 steps", unclosed=8)))
+    >>> print(*_left_out(tally([r])[0], [r], grid).split(": "), sep="\\n")
+    no counterexample on 1, 1 skipped; 11 sampled orbits did not close within 60 steps
+    N = 10 (K = 2, V_max = 2, t_wait = 1) n = 2 (3 of 8), n = 5 (8 of 8)
+    """
+    words = [f"no counterexample on {total.checked}" + (f", {total.skipped} skipped" if total.skipped else "")]
+    if total.unclosed:
+        by_ring = [f"{_ring_words(r.ring)} " + ", ".join(f"n = {o.cars} ({o.unclosed} of {grid.samples})"
+                                                         for o in r.outcomes if o.unclosed)
+                   for r in results if any(o.unclosed for o in r.outcomes)]
+        words.append(f"{total.unclosed:,} sampled orbits did not close within {grid.max_steps} steps: "
+                     + _named(by_ring))
+    skipped = [(o.reason, f"n = {o.cars} on N = {r.ring.sites}") for r in results for o in r.outcomes
+               if o.status == "skipped" and not o.unclosed]
+    for why in dict.fromkeys(w for w, _ in skipped):
+        words.append(f"skipped: {_named([case for w, case in skipped if w == why])} ({why})")
+    return "; ".join(words)
+
+
+def _named(items: list[str]) -> str:
+    shown = items[:NAMED]
+    more = "" if len(items) <= NAMED else f", and {len(items) - NAMED} more (every one in --json)"
+    return ", ".join(shown) + more
+
+
+def _ring_words(ring: Ring) -> str:
+    return f"N = {ring.sites} (K = {len(ring.booths)}, V_max = {ring.vmax}, t_wait = {ring.t_wait})"
 
 
 # --- the sweep -----------------------------------------------------------------------------------

@@ -6,7 +6,8 @@ returns :class:`Verdicts`.  Each (claim, ring) result is stored under the
 claim's fingerprint (:mod:`recurrence.fingerprint`) in a
 :class:`~recurrence.store.ResultStore`, so a rerun recomputes only what changed
 and a result of other code is never reported.  A claim's verdict is ``held``
-(checked on at least one case, never failed), ``failed`` or ``unchecked``.
+(checked on every case it applies to, never failed), ``incomplete`` (held on the
+cases checked, but some were skipped), ``failed`` or ``unchecked`` (checked on none).
 
 Examples
 --------
@@ -51,6 +52,7 @@ if TYPE_CHECKING:
     from recurrence.sampled import SampledGrid
 
 __all__ = [
+    "EXIT_CODES",
     "GROUPS",
     "Grid",
     "Tally",
@@ -64,9 +66,17 @@ __all__ = [
 
 GROUPS = ("L=1", "L<=Vmax", "L>Vmax")
 
-VerdictStatus = Literal["held", "failed", "unchecked", "refuted", "no counterexample"]
+VerdictStatus = Literal["held", "failed", "unchecked", "refuted", "no counterexample", "incomplete"]
 """``held``/``failed``/``unchecked`` for an exhaustive sweep; a sampled one (:mod:`recurrence.sampled`)
-says ``refuted``, ``no counterexample`` or ``unchecked``, never ``held``."""
+says ``refuted``, ``no counterexample`` or ``unchecked``, never ``held``.  Either says ``incomplete`` when
+no case failed but some were not examined (sectors skipped, sampled orbits that did not close): a verdict
+with cases left out is never a clean one."""
+
+EXIT_CODES = {0: "every claim was checked on every case and held (sampled: has no counterexample)",
+              1: "a claim failed (sampled: was refuted) or could not be checked at all (unchecked)",
+              2: "bad input",
+              3: "no claim failed, but some cases were left out (incomplete: skipped or not closed)"}
+"""The exit codes of a sweep (:attr:`Verdicts.exit_code`, and of ``recurrence verify``)."""
 
 MAX_STATES = 1_000_000_000
 """Default cap on a sector's states: above every sector of the default grid (the largest, N = 12 with every
@@ -319,9 +329,11 @@ class Tally:
     largest_failing_sites: int | None = None
     attractors: int = 0
     states: int = 0
+    unclosed: int = 0
 
     def add(self, o: Outcome) -> Tally:
-        seen = replace(self, attractors=self.attractors + (o.attractors or 0), states=self.states + (o.states or 0))
+        seen = replace(self, attractors=self.attractors + (o.attractors or 0), states=self.states + (o.states or 0),
+                       unclosed=self.unclosed + (o.unclosed or 0))
         if o.status == "skipped":
             return replace(seen, skipped=self.skipped + 1)
         if o.status == "ok":
@@ -337,7 +349,8 @@ class Tally:
         out = {"checked": self.checked, "failed": self.failed, "skipped": self.skipped,
                "witness": None if self.witness is None else _witness_json(self.witness),
                "largest_failing_sites": self.largest_failing_sites}
-        return {**out, "attractors": self.attractors, "states": self.states} if sampled else out
+        return {**out, "attractors": self.attractors, "states": self.states, "unclosed": self.unclosed} \
+            if sampled else out
 
 
 DIAGRAM_SITES = 40
@@ -356,17 +369,21 @@ class Verdict:
     Attributes
     ----------
     claim : Claim
-    status : {"held", "failed", "unchecked"}
-        ``held`` only when checked on at least one case, never failed, and no
-        ring of the grid is missing.
+    status : {"held", "failed", "incomplete", "unchecked"}
+        ``held`` only when checked on every case it applies to (at least one),
+        never failed, and no ring of the grid is missing; ``incomplete`` when it
+        held on the cases checked but others were skipped (sampled:
+        ``refuted``, ``no counterexample``, ``incomplete`` or ``unchecked``).
     reason : str or None
-        Why the claim is ``unchecked``, or what is missing.
+        Why the claim is ``unchecked`` or ``incomplete`` (what was left out), or what is missing.
     total : Tally
     groups : mapping of str to Tally
         Per spacing group (:data:`GROUPS`).
     missing : int
         Rings of the grid whose result was not available (``from_store``).
     mode : {"exhaustive", "sampled"}
+    unclosed : tuple of (Ring, int, int)
+        A sampled sweep's cases with orbits that did not close: ``(ring, cars, how many)``.
     """
 
     claim: Claim
@@ -377,6 +394,7 @@ class Verdict:
     missing: int = 0
     fingerprint: str = ""
     mode: Literal["exhaustive", "sampled"] = "exhaustive"
+    unclosed: tuple[tuple[Ring, int, int], ...] = ()
 
     @property
     def name(self) -> str:
@@ -399,10 +417,13 @@ class Verdict:
 
     def to_json(self) -> dict[str, Any]:
         sampled = self.mode == "sampled"
-        return {"status": self.status, "reason": self.reason, **self.total.to_json(sampled=sampled),
-                "missing_rings": self.missing,
-                "groups": {g: self.groups.get(g, Tally()).to_json(sampled=sampled) for g in GROUPS},
-                "source": self.claim.source, "fingerprint": self.fingerprint}
+        out = {"status": self.status, "reason": self.reason, **self.total.to_json(sampled=sampled),
+               "missing_rings": self.missing,
+               "groups": {g: self.groups.get(g, Tally()).to_json(sampled=sampled) for g in GROUPS},
+               "source": self.claim.source, "fingerprint": self.fingerprint}
+        if sampled:
+            out["unclosed_cases"] = [{"ring": ring_to_json(r), "cars": n, "unclosed": k} for r, n, k in self.unclosed]
+        return out
 
 
 def tally(results: Iterable[RingResult]) -> tuple[Tally, dict[str, Tally]]:
@@ -431,6 +452,10 @@ def _verdict(c: Claim, results: Sequence[RingResult], grid: Grid, missing: int, 
         reason = (f"every one of its {total.skipped} cases was skipped (sectors above {grid.max_states:,} states)"
                   if total.skipped else "no case of the grid meets its hypothesis"
                   + (f" ({c.hypothesis})" if c.hypothesis else ""))
+    elif total.skipped:
+        status = "incomplete"
+        reason = (f"held on {total.checked}, {total.skipped} skipped (sectors above {grid.max_states:,} states "
+                  "are not checked)")
     else:
         status = "held"
     return Verdict(c, status, reason, total, groups, missing, fingerprint)
@@ -462,8 +487,17 @@ class Verdicts(Mapping[str, Verdict]):
 
     @property
     def exit_code(self) -> int:
-        """``0`` when every claim was checked and held (sampled: has no counterexample), else ``1``."""
-        return 0 if self and all(v.status in ("held", "no counterexample") for v in self.values()) else 1
+        """``0`` when every claim was checked on every case and held (sampled: has no counterexample);
+        ``1`` when one failed, was refuted or is unchecked (or there is no claim); else ``3``: some are
+        ``incomplete`` (:data:`EXIT_CODES`).
+
+        >>> Verdicts([], Grid(max_sites=1)).exit_code
+        1
+        """
+        statuses = {v.status for v in self.values()}
+        if not statuses or statuses & {"failed", "refuted", "unchecked"}:
+            return 1
+        return 3 if "incomplete" in statuses else 0
 
     def to_dict(self) -> dict[str, Any]:
         """``{"claims": {name: {"status", "checked", "failed", "skipped", "witness", "groups", …}}, "grid"}``,

@@ -387,3 +387,59 @@ def test_orbit_state_file(capsys: pytest.CaptureFixture[str], tmp_path: Path) ->
                      "--state-file", str(bad)])
         err = capsys.readouterr().err
         assert code == 2 and message in err and len(err.strip().splitlines()) == 1
+
+
+# --- orbits that do not close ------------------------------------------------------------------------
+
+
+SHORT = SampledGrid(sites=(100,), spacing=(5,), vmax=(2,), t_wait=(1,), samples=4, max_steps=100)
+"""A step budget too short for some orbits: some cases lose every sample, one loses some."""
+
+
+def _brent_bounds(grid: SampledGrid, ring: Ring, cars: int) -> tuple[int, int]:
+    """How many of a case's samples certainly, and at most possibly, do not close within the budget:
+    from the reference orbits, ``mu + lambda`` steps are needed at least and ``2 max(mu, lambda) + lambda``
+    at most (Brent's method)."""
+    assert grid.max_steps is not None
+    states = random_states(ring, cars, grid.samples, seed=grid.case_seed(ring, cars), weighting="state")
+    orbits = [analyze_orbit(ring, s) for s in states]
+    surely = sum(o.transient + o.period > grid.max_steps for o in orbits)
+    maybe = sum(2 * max(o.transient, o.period) + o.period > grid.max_steps for o in orbits)
+    return surely, maybe
+
+
+def test_orbits_that_do_not_close_are_counted_and_named() -> None:
+    v = verify_sampled(SHORT, ["theorem1"])["theorem1"]
+    ring = SHORT.rings()[0]
+    cases = SHORT.cars(ring)
+    assert v.status == "incomplete" and v.total.checked + v.total.skipped == len(cases)
+    assert v.total.skipped > 0 and v.total.unclosed > 0
+    counted = {n: k for r, n, k in v.unclosed}
+    for n in cases:
+        surely, maybe = _brent_bounds(SHORT, ring, n)
+        assert surely <= counted.get(n, 0) <= maybe
+        if counted.get(n):
+            assert f"n = {n} ({counted[n]} of {SHORT.samples})" in (v.reason or "")
+    assert any(0 < k < SHORT.samples for k in counted.values())  # a case that lost some samples only
+    assert sum(counted.values()) == v.total.unclosed
+    assert verify_sampled(SHORT, ["theorem1"]).exit_code == 3
+    assert verify_sampled(SHORT, ["theorem1", "lemma2"]).exit_code == 1
+
+
+def test_a_budget_every_orbit_meets_is_complete() -> None:
+    v = verify_sampled(SampledGrid(sites=(100,), spacing=(5,), vmax=(2,), t_wait=(1,), samples=4), ["theorem1"])
+    assert v["theorem1"].status == "no counterexample" and v["theorem1"].total.unclosed == 0 and v.exit_code == 0
+
+
+def test_unclosed_orbits_in_text_json_and_store(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    argv = ["--sampled", "--sites", "100", "--spacing", "5", "--vmax", "2", "--t-wait", "1", "--samples", "4",
+            "--max-steps", "100", "--claims", "theorem1", "--store", str(tmp_path / "u.sqlite")]
+    code, out, _ = _run(capsys, *argv, "--report", str(tmp_path / "r.md"))
+    assert code == 3 and "INCOMPLETE" in out and "theorem1 incomplete: no counterexample on" in out
+    assert "sampled orbits did not close within 100 steps" in out
+    assert "**incomplete**" in (tmp_path / "r.md").read_text()
+    code, out, _ = _run(capsys, *argv, "--json", "--from-store")
+    entry = json.loads(out)["claims"]["theorem1"]
+    assert code == 3 and entry["status"] == "incomplete" and entry["unclosed"] > 0
+    assert sum(c["unclosed"] for c in entry["unclosed_cases"]) == entry["unclosed"]
+    assert all(c["ring"]["sites"] == 100 and c["cars"] in SHORT.cars(SHORT.rings()[0]) for c in entry["unclosed_cases"])

@@ -448,3 +448,57 @@ def test_verdicts_and_witnesses_are_the_same_with_and_without_symmetry() -> None
     assert on["site_one"].status == "failed" and on["t2_site_zero"].status == "failed"
     failed = {k for k, v in on.items() if v.status == "failed"}
     assert {"lemma2", "lemma2_key_step", "lemma3", "prop4_queue"} <= failed  # their witnesses are compared too
+
+
+# --- cases left out ---------------------------------------------------------------------------------------
+
+
+SKIPPING = Grid(max_sites=4, max_states=1)
+"""Every sector above one state is skipped: only the one-state sectors (n = N) are checked."""
+
+
+def test_skipped_cases_make_a_verdict_incomplete_never_held() -> None:
+    v = verify(SKIPPING, ["theorem1", "continuity"])
+    t = v["theorem1"]
+    assert (t.status, t.total.checked, t.total.skipped) == ("incomplete", 32, 336)
+    assert (t.reason or "").startswith("held on 32, 336 skipped (sectors above 1 states")
+    assert v["continuity"].status == "held" and v.exit_code == 3
+    assert verify(SKIPPING, ["continuity"]).exit_code == 0
+    assert verify(SKIPPING, ["theorem1", "lemma2"]).exit_code == 1  # a failure outranks what was left out
+
+
+def test_held_means_every_case_was_checked() -> None:
+    v = verify(Grid(max_sites=6, vmax=(1, 2), t_wait=(0, 1), max_states=40), list(CLAIMS))
+    for verdict in v.values():
+        if verdict.status == "held":
+            assert verdict.total.skipped == 0 and verdict.total.checked > 0
+        if verdict.total.skipped and not verdict.total.failed:
+            assert verdict.status in ("incomplete", "unchecked")
+
+
+def test_incomplete_says_so_in_text_json_and_markdown(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    argv = ["--max-sites", "4", "--max-states", "1", "--claims", "theorem1,continuity",
+            "--store", str(tmp_path / "i.sqlite")]
+    code, out, _ = _run(capsys, *argv, "--report", str(tmp_path / "r.md"))
+    assert code == 3
+    row = next(line for line in out.splitlines() if line.startswith("theorem1 "))
+    assert "INCOMPLETE" in row and " held" not in row
+    assert "theorem1 incomplete: held on 32, 336 skipped" in out
+    md = (tmp_path / "r.md").read_text()
+    assert "**incomplete**" in md and "## `theorem1` is incomplete" in md
+    code, out, _ = _run(capsys, *argv, "--json", "--from-store")
+    data = json.loads(out)["claims"]
+    assert code == 3 and data["theorem1"]["status"] == "incomplete" and data["continuity"]["status"] == "held"
+    assert data["theorem1"]["reason"].startswith("held on 32, 336 skipped")
+
+
+def test_the_exit_codes_are_documented() -> None:
+    from recurrence.cli import build_parser
+    from recurrence.sweep import EXIT_CODES
+
+    sub = next(a for a in build_parser()._actions if a.dest == "command")
+    text = " ".join(sub.choices["verify"].format_help().split())  # type: ignore[attr-defined]
+    readme = " ".join((Path(__file__).resolve().parents[1] / "README.md").read_text().split())
+    for code in EXIT_CODES:
+        assert f"{code} " in text
+    assert "3 no claim failed but cases were left out" in text and "exit code 3" in readme.lower()
