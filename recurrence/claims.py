@@ -37,13 +37,10 @@ True
 
 from __future__ import annotations
 
-import importlib.util
 import re
-import sys
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from fractions import Fraction
-from hashlib import sha256
 from itertools import combinations
 from pathlib import Path
 from typing import Any, Literal
@@ -482,7 +479,12 @@ def load_claims(path: str | Path) -> tuple[Claim, ...]:
     """Every :class:`Claim` defined at module level in a Python file, in definition order.
 
     The file is run as a module of its own (it may import ``recurrence`` and
-    anything installed).  Each claim's ``source`` is set to the file's path.
+    anything installed), with the Python modules and packages beside it
+    importable by their plain names, at load time and inside its checks, with no
+    ``PYTHONPATH``: each call reads the file and those modules afresh into a
+    snapshot of their own (:mod:`recurrence.claimfiles`), so two files that each
+    ``import helpers`` get each their own, and a call after an edit sees the edit.
+    Each claim's ``source`` is set to the file's path.
 
     Raises
     ------
@@ -501,32 +503,30 @@ def load_claims(path: str | Path) -> tuple[Claim, ...]:
     >>> [c.name for c in load_claims(path)]
     ['never']
     """
+    from recurrence.claimfiles import ClaimFileError, Snapshot
+
     file = Path(path)
     try:
-        text = file.read_text(encoding="utf-8")
+        data = file.read_bytes()
+        text = data.decode("utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise ClaimError(f"cannot read the claims file {file}: {getattr(exc, 'strerror', None) or exc}") from None
     try:
-        code = compile(text, str(file), "exec")
+        compile(text, str(file), "exec")
     except SyntaxError as exc:
         raise ClaimError(f"{file}, line {exc.lineno}: syntax error: {exc.msg}") from None
-    name = f"recurrence_claims_{sha256(str(file.resolve()).encode()).hexdigest()[:12]}"
-    spec = importlib.util.spec_from_loader(name, loader=None, origin=str(file))
-    assert spec is not None
-    module = importlib.util.module_from_spec(spec)
-    module.__file__ = str(file)
-    sys.modules[name] = module  # so that pickling by reference finds its functions
-    sys.path.insert(0, str(file.resolve().parent))  # it may import helper modules beside it
     try:
-        exec(code, module.__dict__)
+        snapshot = Snapshot(file, data)
+    except ClaimFileError as exc:
+        raise ClaimError(f"{file}: {exc}") from None
+    try:
+        module = snapshot.load()
     except (Exception, SystemExit) as exc:  # the user's code may raise anything, exit included
-        del sys.modules[name]
         raise ClaimError(f"{file}: running it raised {type(exc).__name__}: {exc}") from None
-    finally:
-        sys.path.remove(str(file.resolve().parent))
     builtin = {id(c) for c in CLAIMS.values()}
     found = [v for v in vars(module).values() if isinstance(v, Claim) and id(v) not in builtin]
     if not found:
+        snapshot.forget()
         raise ClaimError(f"{file} defines no Claim at module level")
     return tuple(_from_file(c, file) for c in found)
 

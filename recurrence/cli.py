@@ -1019,6 +1019,8 @@ def _add_verify(sub: Any) -> None:
     p.add_argument("--scheduler", metavar="ADDRESS", help="run the rings on this Dask scheduler")
     p.add_argument("--store", type=_path, metavar="FILE", help=f"results database (default {default_store_path()})")
     p.add_argument("--from-store", action="store_true", help="report stored results, compute nothing")
+    p.add_argument("--prune", action="store_true", help="remove the store's rows of the claims of the run that no "
+                   "current fingerprint reads (results of earlier code), say how many, compute nothing")
     p.add_argument("--report", metavar="FILE", help="also write the verdicts as Markdown")
     add_symmetry_argument(p)
     p.add_argument("--json", action="store_true", help="print JSON")
@@ -1082,7 +1084,26 @@ def _chosen_claims(args: argparse.Namespace) -> tuple[Claim, ...]:
 def _run_verify(args: argparse.Namespace) -> int:
     if args.list_claims:
         return _list_claims(_chosen_claims(args))
+    if args.prune:
+        return _prune(args)
     return _emit_verdicts(args, _compute_verdicts(args))
+
+
+def _prune(args: argparse.Namespace) -> int:
+    from recurrence.prune import prune
+
+    if args.from_store or args.report:
+        raise UsageError("--prune changes the store and reports nothing: not with --from-store or --report")
+    from recurrence.claims import CLAIMS
+
+    path = Path(args.store) if args.store is not None else default_store_path()
+    if not path.exists():
+        raise UsageError(f"there is no results store at {path}")
+    claims = {**CLAIMS, **{c.name: c for c in _chosen_claims(args)}}  # every built-in claim, and those given
+    with ResultStore(path) as store:
+        done = prune(store, claims.values())
+    print(done.to_json() if args.json else done.line())
+    return 0
 
 
 def _compute_verdicts(args: argparse.Namespace) -> Verdicts:

@@ -39,13 +39,11 @@ from __future__ import annotations
 
 import functools
 import hashlib
-import importlib
 import json
 import os
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field, replace
 from fractions import Fraction
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -56,7 +54,7 @@ from recurrence._resources import memory_limit
 from recurrence.claims import Claim, resolve_claims
 from recurrence.ensemble import estimate_memory as engine_memory
 from recurrence.ensemble import random_states
-from recurrence.fingerprint import claim_fingerprint
+from recurrence.fingerprint import SAMPLED_ROOTS, claim_fingerprint, closure_digest
 from recurrence.model import ModelError, Ring
 from recurrence.records import Outcome, RingResult, Witness
 from recurrence.sector import SecondImages, Sector, StateSpaceNeeded
@@ -84,7 +82,9 @@ __all__ = [
     "SampledGrid",
     "check_ring_sampled",
     "chunk_budget",
+    "code_key",
     "estimate_case_memory",
+    "readable_sampled",
     "sampled_fingerprint",
     "sampled_sectors",
     "verify_sampled",
@@ -97,8 +97,6 @@ clusters and their temporaries, int64 where the :class:`~recurrence.sector.Secto
 CHUNK_BYTES = 256 * 2**20
 """The memory one chunk of cycle states may take for its claims' arrays (at least one whole cycle)."""
 
-SAMPLING_MODULES = ("recurrence.sampled", "recurrence.ensemble", "recurrence._ensemble_engine", "recurrence.sampler")
-"""The modules whose source, besides each claim's fingerprint, keys a sampled result in the store."""
 
 STATE_SPACE_REASON = ("it needs the whole state space S(N, n), and a sampled run sees only the attractors "
                       "reached (check it exhaustively: recurrence verify)")
@@ -213,11 +211,14 @@ class SampledGrid:
                 else [str(d) for d in self.densities]}
 
     def key(self) -> str:
-        """16 hex digits of the sampling parameters and the sampling code's source (:data:`SAMPLING_MODULES`)."""
-        h = hashlib.sha256(json.dumps(self.parameters(), sort_keys=True).encode())
-        for name in SAMPLING_MODULES:
-            h.update(Path(importlib.import_module(name).__file__ or "").read_bytes())
-        return h.hexdigest()[:16]
+        """32 hex digits: 16 of the sampling parameters, then 16 of the sampling code's source (every module
+        of the package the sampled sweep may import, :func:`recurrence.fingerprint.sampled_modules`), so that
+        a result of other sampling code can be told apart from one of other parameters.
+
+        >>> len(SampledGrid().key()), SampledGrid().key()[16:] == SampledGrid(seed=1).key()[16:] == code_key()
+        (32, True)
+        """
+        return hashlib.sha256(json.dumps(self.parameters(), sort_keys=True).encode()).hexdigest()[:16] + code_key()
 
     def as_json(self) -> dict[str, Any]:
         return {"sites": sorted(set(self.sites)), "spacing": sorted(set(self.spacing)), "booths": "N/L uniform",
@@ -515,9 +516,29 @@ def _check_chunk(c: Claim, sector: Sector, seen: _Seen, broken: dict[str, str]) 
     return None if w is None else Outcome(cars, "failed", w, seen.attractors, seen.states)
 
 
+@functools.cache
+def code_key() -> str:
+    """16 hex digits of the source of every module of the package the sampled sweep may import."""
+    return closure_digest(SAMPLED_ROOTS)[:16]
+
+
 def sampled_fingerprint(c: Claim, grid: SampledGrid) -> str:
     """The key a sampled result of ``c`` is stored under: its fingerprint and the grid's :meth:`~SampledGrid.key`."""
     return f"{claim_fingerprint(c)}-{grid.key()}"
+
+
+def readable_sampled(fingerprint: str, c: Claim) -> bool:
+    """Whether a sampled result stored under ``fingerprint`` is of ``c``'s current code and the current
+    sampling code (for some sampling parameters): one that a sweep of this code may read.
+
+    >>> from recurrence.claims import claim
+    >>> readable_sampled(sampled_fingerprint(claim("prop1"), SampledGrid(seed=5)), claim("prop1"))
+    True
+    >>> readable_sampled(sampled_fingerprint(claim("prop1"), SampledGrid())[:-1] + "x", claim("prop1"))
+    False
+    """
+    head, _, key = fingerprint.partition("-")
+    return head == claim_fingerprint(c) and len(key) == 32 and key[16:] == code_key()
 
 
 # --- verdicts ------------------------------------------------------------------------------------

@@ -306,6 +306,28 @@ class ResultStore:
         except sqlite3.Error as exc:
             raise StoreError(f"cannot write to the results store {self.path}: {exc}") from None
 
+    def stored_keys(self) -> list[tuple[str, str, int, int]]:
+        """Every ``(claim, fingerprint, max_states)`` the store holds results under, with its number of rows."""
+        try:
+            rows = self._db.execute("SELECT claim, fingerprint, max_states, COUNT(*) FROM claim_results "
+                                    "GROUP BY claim, fingerprint, max_states ORDER BY claim, fingerprint").fetchall()
+        except sqlite3.OperationalError as exc:
+            if "no such table" in str(exc):
+                return []
+            raise StoreError(f"cannot read the results store {self.path}: {exc}") from None
+        return [(str(c), str(f), int(m), int(n)) for c, f, m, n in rows]
+
+    def remove(self, keys: Iterable[tuple[str, str, int]]) -> None:
+        """Remove every result stored under these ``(claim, fingerprint, max_states)`` in one transaction."""
+        if self.readonly:
+            raise StoreError(f"the results store {self.path} is open read-only")
+        try:
+            with self._db:
+                self._db.executemany("DELETE FROM claim_results WHERE claim=? AND fingerprint=? AND max_states=?",
+                                     list(keys))
+        except sqlite3.Error as exc:
+            raise StoreError(f"cannot write to the results store {self.path}: {exc}") from None
+
     def count(self) -> int:
         """Rows stored, over every claim and fingerprint."""
         try:

@@ -765,7 +765,8 @@ def _pickled(cloudpickle: Any, claims: list[Claim]) -> bytes:
     folders = {Path(c.source).resolve().parent for c in claims if c.source != "built-in"}
     for module in list(sys.modules.values()):
         path = getattr(module, "__file__", None)
-        if path and not module.__name__.startswith("recurrence") and Path(path).resolve().parent in folders:
+        ours = module.__name__ == "recurrence" or module.__name__.startswith("recurrence.")
+        if path and not ours and Path(path).resolve().parent in folders:
             cloudpickle.register_pickle_by_value(module)
     for c in claims:
         for fn in (c.applies, c.check):

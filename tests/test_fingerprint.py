@@ -121,18 +121,15 @@ def test_an_edit_changes_the_fingerprint(tmp_path: Path, case: str) -> None:
     assert a != b and a == c
 
 
-def test_a_submodule_helper_enters_the_digest(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_a_submodule_helper_enters_the_digest(tmp_path: Path) -> None:
     pkg = tmp_path / "mypkg"
     pkg.mkdir()
     (pkg / "__init__.py").write_text("")
     (pkg / "rules.py").write_text("def ok(x):\n    return x > 1\n")
     (tmp_path / "claims.py").write_text(HEAD + "import mypkg.rules\n\ndef _check(sector):\n    mypkg.rules.ok(1)\n"
                                         + TAIL)
-    monkeypatch.syspath_prepend(str(tmp_path))
     before = claim_fingerprint(load_claims(tmp_path / "claims.py")[0])
-    import mypkg.rules  # type: ignore[import-not-found]
-
-    monkeypatch.setattr(mypkg.rules, "ok", lambda x: x > 2)
+    (pkg / "rules.py").write_text("def ok(x):\n    return x > 2\n")  # the helper edited between two loads
     assert claim_fingerprint(load_claims(tmp_path / "claims.py")[0]) != before
 
 
@@ -151,3 +148,118 @@ def test_a_user_claim_is_stable_across_processes_and_places(tmp_path: Path) -> N
                            text=True, check=True, env={"PYTHONHASHSEED": seed, "PATH": ""}).stdout
             for seed in ("1", "2", "3") for d in ("one", "two")}
     assert len(outs) == 1
+
+
+# --- the modules every fingerprint covers: computed, not listed ----------------------------------------
+
+from recurrence.fingerprint import (  # noqa: E402
+    ROOTS,
+    SAMPLED_ROOTS,
+    WALKED,
+    closure_digest,
+    engine_modules,
+    import_closure,
+    sampled_modules,
+)
+
+PACKAGE = Path(__file__).resolve().parents[1] / "recurrence"
+
+RUN_PATH = {
+    "exhaustive": "from recurrence.sweep import Grid, verify\n"
+                  "verify(Grid(max_sites=5, vmax=(1, 2), t_wait=(0, 1)), jobs=1)\n",
+    "sampled": "from recurrence.sampled import SampledGrid, verify_sampled\n"
+               "verify_sampled(SampledGrid(sites=(20,), spacing=(5,), vmax=(2,), t_wait=(0, 1), samples=2), jobs=1)\n",
+}
+"""Each path run on a small grid, every built-in claim."""
+
+
+def test_the_closure_is_the_import_graph_of_grimp() -> None:
+    grimp = pytest.importorskip("grimp")
+    graph = grimp.build_graph("recurrence", exclude_type_checking_imports=True, cache_dir=None)
+    for roots, ours in ((ROOTS, engine_modules()), (SAMPLED_ROOTS, sampled_modules())):
+        theirs = set(roots).union(*(graph.find_upstream_modules(r) for r in roots))
+        assert set(ours) | set(WALKED) == theirs
+
+
+@pytest.mark.parametrize("path", sorted(RUN_PATH))
+def test_every_module_a_path_imports_is_covered(path: str, tmp_path: Path) -> None:
+    script = RUN_PATH[path] + ("import sys; print(' '.join(sorted(m for m in sys.modules "
+                              "if m.split('.')[0] == 'recurrence')))")
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True,
+                          cwd=tmp_path, env={"PYTHONPATH": str(PACKAGE.parent), "PATH": ""})
+    imported = set(done.stdout.split())
+    covered = set(engine_modules() if path == "exhaustive" else sampled_modules()) | set(WALKED)
+    assert {"recurrence.sweep", "recurrence.orbits"} <= imported
+    assert imported <= covered, f"imported but not fingerprinted: {sorted(imported - covered)}"
+
+
+def _copy_package(tmp_path: Path, name: str) -> Path:
+    import shutil
+
+    target = tmp_path / name / "recurrence"
+    shutil.copytree(PACKAGE, target, ignore=shutil.ignore_patterns("__pycache__"))
+    return target
+
+
+@pytest.mark.parametrize("module", sampled_modules())
+def test_editing_any_covered_module_changes_the_fingerprint(tmp_path: Path, module: str) -> None:
+    """Any edit of a module whose source is covered changes the digests (the claims registry, walked claim
+    by claim, is :func:`test_editing_a_built_in_claim_changes_its_fingerprint_alone`)."""
+    plain, edited = _copy_package(tmp_path, "plain"), _copy_package(tmp_path, "edited")
+    rel = Path(*module.split(".")[1:])
+    source = edited / (rel / "__init__.py" if (PACKAGE / rel).is_dir() else rel.with_suffix(".py"))
+    source.write_text(source.read_text() + "\n_EDITED = 1\n")
+    assert closure_digest(SAMPLED_ROOTS, edited) != closure_digest(SAMPLED_ROOTS, plain)
+    if module in engine_modules():
+        assert closure_digest(ROOTS, edited) != closure_digest(ROOTS, plain)
+    assert closure_digest(ROOTS, plain) == closure_digest(ROOTS, PACKAGE)  # a copy is keyed as the original
+
+
+@pytest.mark.parametrize("module", ["orbits", "_exact"])
+def test_an_edit_reaches_the_stored_keys(tmp_path: Path, module: str) -> None:
+    """The measured cases: an appended statement in ``orbits.py`` or ``_exact.py`` changes the keys that
+    results are stored under (``_exact`` only the sampled ones: the exhaustive sweep never imports it)."""
+    script = ("from recurrence.claims import claim; from recurrence.fingerprint import claim_fingerprint; "
+              "from recurrence.sampled import SampledGrid, sampled_fingerprint; c = claim('prop1'); "
+              "print(claim_fingerprint(c), sampled_fingerprint(c, SampledGrid()))")
+    keys = []
+    for name, edit in (("plain", False), ("edited", True)):
+        copy = _copy_package(tmp_path, name)
+        if edit:
+            (copy / f"{module}.py").write_text((copy / f"{module}.py").read_text() + "\n_EDITED = 1\n")
+        keys.append(subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True,
+                                   cwd=tmp_path, env={"PYTHONPATH": str(copy.parent), "PATH": ""}).stdout.split())
+    (exhaustive, sampled), (exhaustive2, sampled2) = keys
+    assert sampled != sampled2
+    assert (exhaustive != exhaustive2) == (f"recurrence.{module}" in engine_modules())
+
+
+def test_imports_under_type_checking_do_not_count_and_imports_in_functions_do(tmp_path: Path) -> None:
+    pkg = tmp_path / "toy"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text("")
+    (pkg / "a.py").write_text("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from toy import b\n"
+                              "else:\n    from toy import d\n\ndef f():\n    from toy.c import x\n")
+    for name in "bcd":
+        (pkg / f"{name}.py").write_text("x = 1\n")
+    assert import_closure(["toy.a"], pkg) == ("toy", "toy.a", "toy.c", "toy.d")
+
+
+def test_editing_a_built_in_claim_changes_its_fingerprint_alone(tmp_path: Path) -> None:
+    assert WALKED == ("recurrence.claims",)
+    script = ("from recurrence.claims import CLAIMS; from recurrence.fingerprint import claim_fingerprint; "
+              "print(' '.join(claim_fingerprint(c) for c in CLAIMS.values()))")
+    outs = []
+    for name, edit in (("plain", None), ("edited", ("    col = _first_column(sec.blocked)\n",
+                                                    "    col = _first_column(sec.blocked & sec.blocked)\n"))):
+        copy = _copy_package(tmp_path, name)
+        if edit:
+            text = (copy / "claims.py").read_text()
+            assert text.count(edit[0]) == 1  # the first line of prop1's check
+            (copy / "claims.py").write_text(text.replace(*edit) + "\n_EDITED = 1\n")
+        outs.append(subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True,
+                                   cwd=tmp_path, env={"PYTHONPATH": str(copy.parent), "PATH": ""}).stdout.split())
+    from recurrence.claims import CLAIMS
+
+    changed = {n for n, a, b in zip(CLAIMS, *outs, strict=True) if a != b}
+    assert changed == {"prop1"}
