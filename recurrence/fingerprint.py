@@ -159,10 +159,9 @@ def _package_files(base: Path) -> dict[str, Path]:
 
 def _imports_of(name: str, files: dict[str, Path]) -> list[str]:
     path = files[name]
-    tree = ast.parse(path.read_bytes(), str(path))
     package = name if path.name == "__init__.py" else name.rpartition(".")[0]
     out = []
-    for node in _run_nodes(tree):
+    for node in _statements(path.read_bytes(), str(path)):
         if isinstance(node, ast.Import):
             out += [a.name for a in node.names]
         elif isinstance(node, ast.ImportFrom):
@@ -180,13 +179,19 @@ def _from_name(base: str, name: str, files: dict[str, Path]) -> str:
     """What ``from base import name`` loads: the submodule, or the module a lazy ``_EXPORTS`` names."""
     if f"{base}.{name}" in files:
         return f"{base}.{name}"
-    return _lazy_exports(files[base]).get(name, base) if base in files else base
+    return _lazy_exports(files[base].read_bytes(), str(files[base])).get(name, base) if base in files else base
 
 
 @cache
-def _lazy_exports(init: Path) -> dict[str, str]:
+def _statements(source: bytes, filename: str) -> tuple[ast.Import | ast.ImportFrom, ...]:
+    """The import statements of a source that run (see :func:`import_closure`), parsed once per content."""
+    return tuple(n for n in _run_nodes(ast.parse(source, filename)) if isinstance(n, ast.Import | ast.ImportFrom))
+
+
+@cache
+def _lazy_exports(source: bytes, init: str) -> dict[str, str]:
     """A package's ``_EXPORTS`` table (name -> module), read from its source; empty without one."""
-    for node in ast.parse(init.read_bytes()).body:
+    for node in ast.parse(source).body:
         target: ast.expr
         value: ast.expr | None
         if isinstance(node, ast.AnnAssign):
@@ -203,15 +208,20 @@ def _lazy_exports(init: Path) -> dict[str, str]:
 
 
 def _run_nodes(tree: ast.AST) -> Iterator[ast.AST]:
-    """Every node, but not those under ``if TYPE_CHECKING:`` (their ``else`` runs and is kept)."""
+    """Every statement, nested ones included (in functions, classes, branches, handlers, cases), but not
+    those under ``if TYPE_CHECKING:`` (its ``else`` runs and is kept).  An import is a statement, so
+    expressions need not be entered."""
     stack = [tree]
     while stack:
         node = stack.pop()
         yield node
         if isinstance(node, ast.If) and _is_type_checking(node.test):
             stack += node.orelse
-        else:
-            stack += ast.iter_child_nodes(node)
+            continue
+        for name in ("body", "orelse", "finalbody", "handlers", "cases"):
+            block = getattr(node, name, None)
+            if isinstance(block, list):
+                stack += [n for n in block if isinstance(n, ast.stmt | ast.excepthandler | ast.match_case)]
 
 
 def _is_type_checking(test: ast.expr) -> bool:
