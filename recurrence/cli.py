@@ -105,7 +105,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code.
 
     Bad input, an unwritable standard output (a full disk) and Ctrl-C each end
-    in one line on stderr: exit code 2, 2 and 130.
+    in one line on stderr: exit code 2, 2 and 130.  A standard output whose
+    reader went away (``| head``) stops the output, not the exit code.
 
     >>> main(["theorem", "--vmax", "2", "--t-wait", "0", "--booth-density", "1/10",
     ...       "--density", "1/2"])
@@ -138,7 +139,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (ModelError, UsageError) as exc:
         _error(f"{command}: error: {exc}")
         return 2
-    except BrokenPipeError:  # output piped into `head` and the like: stop quietly
+    except BrokenPipeError:  # a write that bypassed the guarded output: stop quietly, no verdict to keep
         _discard(stdout)
         return 0
     except _OutputError as exc:
@@ -157,26 +158,38 @@ class _OutputError(OSError):
 
 
 class _GuardedOutput:
-    """Standard output whose write errors (other than a closed pipe) become :class:`_OutputError`."""
+    """Standard output whose write errors become :class:`_OutputError`, except a closed pipe (output piped
+    into ``head`` or ``true``): from then on nothing more is written and the command ends as it would
+    have, so that its exit code (a failing verdict's 1) is kept."""
 
     def __init__(self, stream: Any) -> None:
         self._stream = stream
+        self.closed_pipe = False
 
     def write(self, text: str) -> int:
+        if self.closed_pipe:
+            return len(text)
         try:
             return int(self._stream.write(text))
         except BrokenPipeError:
-            raise
+            self._close_pipe()
+            return len(text)
         except OSError as exc:
             raise _OutputError(exc.errno, exc.strerror) from None
 
     def flush(self) -> None:
+        if self.closed_pipe:
+            return
         try:
             self._stream.flush()
         except BrokenPipeError:
-            raise
+            self._close_pipe()
         except OSError as exc:
             raise _OutputError(exc.errno, exc.strerror) from None
+
+    def _close_pipe(self) -> None:
+        self.closed_pipe = True
+        _discard(self._stream)
 
     def __getattr__(self, name: str) -> Any:
         return getattr(self._stream, name)
@@ -1057,9 +1070,12 @@ def _range_list(name: str, minimum: int | None, maximum: int) -> Callable[[str],
 def _add_verify(sub: Any) -> None:
     p = sub.add_parser("verify", help="check every claim of the paper over a grid of rings, with witnesses",
                        description="Check Theorem 1 and every lemma and proposition of the paper (or claims "
-                                   "of your own, --claims-from) on every ring of a grid. Exit 0 when every "
-                                   "claim was checked and held, 1 when any failed or could not be checked "
-                                   "(unchecked), 2 on bad input.")
+                                   "of your own, --claims-from) on every ring of a grid. Exit codes: 0 every "
+                                   "claim was checked on every case and held (--sampled: has no "
+                                   "counterexample); 1 a claim failed (refuted) or could not be checked "
+                                   "(unchecked); 2 bad input; 3 no claim failed but cases were left out "
+                                   "(incomplete: sectors above --max-states skipped, sampled orbits not "
+                                   "closed within --max-steps); 130 interrupted.")
     p.add_argument("--max-sites", type=_integer("max sites", None, MAX_SITES), default=None, metavar="N",
                    help="largest ring (default 12)")
     p.add_argument("--min-sites", type=_integer("min sites", None, MAX_SITES), default=1, metavar="N",
@@ -1086,6 +1102,8 @@ def _add_verify(sub: Any) -> None:
     p.add_argument("--scheduler", metavar="ADDRESS", help="run the rings on this Dask scheduler")
     p.add_argument("--store", type=_path, metavar="FILE", help=f"results database (default {default_store_path()})")
     p.add_argument("--from-store", action="store_true", help="report stored results, compute nothing")
+    p.add_argument("--prune", action="store_true", help="remove the store's rows of the claims of the run that no "
+                   "current fingerprint reads (results of earlier code), say how many, compute nothing")
     p.add_argument("--report", metavar="FILE", help="also write the verdicts as Markdown")
     add_symmetry_argument(p)
     p.add_argument("--json", action="store_true", help="print JSON")
@@ -1151,7 +1169,26 @@ def _chosen_claims(args: argparse.Namespace) -> tuple[Claim, ...]:
 def _run_verify(args: argparse.Namespace) -> int:
     if args.list_claims:
         return _list_claims(_chosen_claims(args))
+    if args.prune:
+        return _prune(args)
     return _emit_verdicts(args, _compute_verdicts(args))
+
+
+def _prune(args: argparse.Namespace) -> int:
+    from recurrence.prune import prune
+
+    if args.from_store or args.report:
+        raise UsageError("--prune changes the store and reports nothing: not with --from-store or --report")
+    from recurrence.claims import CLAIMS
+
+    path = Path(args.store) if args.store is not None else default_store_path()
+    if not path.exists():
+        raise UsageError(f"there is no results store at {path}")
+    claims = {**CLAIMS, **{c.name: c for c in _chosen_claims(args)}}  # every built-in claim, and those given
+    with ResultStore(path) as store:
+        done = prune(store, claims.values())
+    print(done.to_json() if args.json else done.line())
+    return 0
 
 
 def _compute_verdicts(args: argparse.Namespace) -> Verdicts:
