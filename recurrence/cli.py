@@ -1086,7 +1086,7 @@ def _add_verify(sub: Any) -> None:
                    help="default 0-3")
     p.add_argument("--max-states", type=_integer("max states", None, 2**62), default=None, metavar="M",
                    help="skip sectors S(N, n) larger than this (default 1000000000)")
-    p.add_argument("--quick", action="store_true", help="a grid of seconds: N <= 7, sectors <= 20000 states")
+    p.add_argument("--quick", action="store_true", help="a grid of seconds: N <= 7, every sector (<= 30000 states)")
     p.add_argument("--rule", type=_rule, default=None, metavar="NAME",
                    help="the rule of every ring of the grid (default tollbooth, the paper's; a claim speaks "
                         "of the rules it declares and is unchecked on the others)")
@@ -1152,7 +1152,7 @@ def _sampled_grid(args: argparse.Namespace) -> Any:
 def _grid(args: argparse.Namespace) -> Grid:
     from recurrence.sweep import MAX_STATES, Grid
     max_sites = args.max_sites if args.max_sites is not None else (7 if args.quick else 12)
-    max_states = args.max_states if args.max_states is not None else (20_000 if args.quick else MAX_STATES)
+    max_states = args.max_states if args.max_states is not None else (30_000 if args.quick else MAX_STATES)
     return Grid(max_sites, args.min_sites, args.vmax, args.t_wait, max_states, args.rule or "tollbooth")
 
 
