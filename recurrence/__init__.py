@@ -12,7 +12,9 @@ The public API, re-exported lazily from the modules that define it (importing
   recurrent states, checked over grids of rings with verdicts and witnesses (:func:`verify`);
 - :mod:`recurrence.sampled`: the same claims on the attractors reached from random states of large rings
   (:func:`verify_sampled`);
-- :mod:`recurrence.ensemble`: batched exact orbits of many states of large rings, finite-size scans.
+- :mod:`recurrence.ensemble`: batched exact orbits of many states of large rings, finite-size scans;
+- :mod:`recurrence.conjecture`: the piecewise formula of ``⟨V⟩(ρ)`` of a family of rings found blind from
+  exact data (:func:`conjecture`), and checked on rings the fit never saw.
 """
 
 from __future__ import annotations
@@ -37,6 +39,7 @@ _EXPORTS: dict[str, str] = {
     "ResultStore": "recurrence.store",
     **dict.fromkeys(["Scan", "ScanRow", "scan"], "recurrence.tables"),
     **dict.fromkeys(["SampledGrid", "verify_sampled"], "recurrence.sampled"),
+    **dict.fromkeys(["Conjecture", "conjecture"], "recurrence.conjecture"),
     **dict.fromkeys(["EnsembleResult", "RowOrbit", "batch_orbits", "batch_step", "finite_size_scan",
                      "random_ensemble", "random_states", "states_ensemble"], "recurrence.ensemble"),
 }
@@ -47,6 +50,7 @@ __all__ = [
     "RULES",
     "Claim",
     "ClaimError",
+    "Conjecture",
     "EnsembleResult",
     "Grid",
     "ModelError",
@@ -72,6 +76,7 @@ __all__ = [
     "batch_step",
     "brent",
     "check_continuity",
+    "conjecture",
     "critical_densities",
     "finite_size_scan",
     "floyd",
@@ -111,6 +116,7 @@ def __dir__() -> list[str]:
 
 if TYPE_CHECKING:
     from recurrence.claims import CLAIMS, Claim, ClaimError, load_claims
+    from recurrence.conjecture import Conjecture, conjecture
     from recurrence.ensemble import (
         EnsembleResult,
         RowOrbit,
