@@ -47,6 +47,8 @@ BASINS = ["plot", "basins", *TINY, "--cars", "2", "-o", "b.png"]
 VERIFY = ["verify", "--quick", "--quiet", "--store", "s.db"]
 SAMPLED = ["verify", "--sampled", "--quiet", "--store", "s.db"]
 SCAN = ["scan", "--sites", "6", "--booths", "2", "--vmax", "2", "--t-wait", "1", "--quiet"]
+CONJECTURE = ["conjecture", "--spacing", "3", "--vmax", "2", "--t-wait", "1", "--max-sites", "6", "--no-held-out",
+              "--quiet"]
 HUGE = "99999999999999999999"
 LONG = "9" * 5000
 
@@ -210,6 +212,22 @@ CASES: list[tuple[str, list[str], str]] = [
     # orbit: a state file and the step limit
     ("orbit-state-file-missing", [*ORBIT[:-2], "--state-file", "nothere.txt"], "cannot read nothere.txt"),
     ("orbit-max-steps-zero", [*ORBIT, "--max-steps", "0"], "--max-steps must be at least 1"),
+    # conjecture: families not well defined, runs beyond memory, outputs that cannot be written
+    ("conjecture-booths-nonzero", ["conjecture", "--booths", "2", "--vmax", "2"], "booth count must be at most 0"),
+    ("conjecture-spacing-and-booths", [*CONJECTURE, "--booths", "0"], "not allowed with argument"),
+    ("conjecture-no-t-wait", ["conjecture", "--spacing", "3", "--vmax", "2"], "required with --spacing: --t-wait"),
+    ("conjecture-waits-without-booths", ["conjecture", "--booths", "0", "--vmax", "2", "--t-wait", "1,2"],
+     "per-booth waits are not defined"),
+    ("conjecture-max-sites-no-ring", _with(CONJECTURE, "--max-sites", "2"), "--max-sites 2 holds no ring"),
+    ("conjecture-max-sites-alternating", [*_with(CONJECTURE, "--t-wait", "1,2"), "--max-sites", "5"],
+     "--max-sites 5 holds no ring"),
+    ("conjecture-beyond-memory", [*CONJECTURE, "--max-memory", "1M"], "needs about"),
+    ("conjecture-beyond-indexing", _with(CONJECTURE, "--max-sites", "90"), "beyond what the exhaustive engine"),
+    ("conjecture-plot-format", [*CONJECTURE, "--plot", "out.txt"], "cannot tell the format of 'out.txt'"),
+    ("conjecture-plot-directory", [*CONJECTURE, "--plot", "nodir/out.png"], "its directory does not exist"),
+    ("conjecture-samples-zero", [*CONJECTURE, "--samples", "0"], "samples must be at least 1"),
+    ("conjecture-rule-unknown", [*CONJECTURE, "--rule", "nagel"], "unknown rule 'nagel'"),
+    ("conjecture-vmax-zero", _with(CONJECTURE, "--vmax", "0"), "vmax must be at least 1"),
 ]
 
 
