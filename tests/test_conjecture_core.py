@@ -123,7 +123,7 @@ def test_families_not_well_defined(kwargs: dict[str, object], words: str) -> Non
 
 def test_a_run_beyond_memory_is_refused_with_the_estimate() -> None:
     fam = Family(spacing=3, vmax=2, waits=(1,))
-    with pytest.raises(MemoryLimitError, match="needs about .* of memory; the limit is"):
+    with pytest.raises(MemoryLimitError, match=r"needs about .* of memory; the limit is"):
         check_work(fam, fam.sizes(24), 2**20)
     # one booth on 3 sites, no rotation: the states themselves, 2 + 2 for n = 1, 2 * 2 + 1 for n = 2, 2 for n = 3
     assert work(fam, (3,)) == 11

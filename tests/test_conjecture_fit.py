@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from fractions import Fraction as F
-from itertools import combinations, product
+from itertools import combinations, pairwise, product
 
 import pytest
 from hypothesis import given, settings
@@ -149,7 +149,7 @@ def brute_force_cost(points: list[Point], min_support: int = 4, window: int = 6)
     for mask in range(2 ** max(len(xs) - 1, 0)):
         cuts = [0] + [k + 1 for k in range(len(xs) - 1) if mask >> k & 1] + [len(xs)]
         total, pieces = 0, 0
-        for lo, hi in zip(cuts, cuts[1:], strict=False):
+        for lo, hi in pairwise(cuts):
             run = [p for p in points if xs[lo] <= p[0] <= xs[hi - 1]]
             option = (len(run), 0)
             for f in funcs:

@@ -11,7 +11,7 @@ import argparse
 import os
 from typing import Any
 
-from recurrence.model import ModelError
+from recurrence.model import MAX_SITES, ModelError
 
 __all__ = ["add_subparser", "run"]
 
@@ -29,7 +29,7 @@ def add_subparser(sub: Any) -> None:
                                    "larger rings the fit never saw.")
     g = p.add_argument_group("family")
     shape = g.add_mutually_exclusive_group(required=True)
-    shape.add_argument("--spacing", type=cli._integer("spacing", 1, cli.MAX_SITES), metavar="L",
+    shape.add_argument("--spacing", type=cli._integer("spacing", 1, MAX_SITES), metavar="L",
                        help="uniform booths L sites apart: every ring of K booths with K*L <= --max-sites")
     shape.add_argument("--booths", type=cli._integer("booth count", 0, 0), metavar="0",
                        help="0: rings without booths, every N <= --max-sites")
@@ -39,7 +39,7 @@ def add_subparser(sub: Any) -> None:
                         "(1,2: alternate booths); needed with --spacing")
     g.add_argument("--rule", type=cli._rule, default="tollbooth", metavar="NAME",
                    help="the rule T: tollbooth (the paper's, default) or fi")
-    g.add_argument("--max-sites", type=cli._integer("max sites", 1, cli.MAX_SITES), metavar="N",
+    g.add_argument("--max-sites", type=cli._integer("max sites", 1, MAX_SITES), metavar="N",
                    help="the largest ring fitted on (default: the largest within a work budget of about 15 s)")
     h = p.add_argument_group("held-out checks")
     h.add_argument("--no-held-out", action="store_true", help="fit only, test on no other ring")

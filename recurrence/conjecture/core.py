@@ -20,6 +20,7 @@ from recurrence.conjecture.heldout import (
     EXHAUSTIVE_CLASSES,
     LARGE_SITES,
     Check,
+    Locate,
     exhaustive_checks,
     probe_densities,
     sampled_checks,
@@ -40,7 +41,8 @@ Value = tuple[int, int, Fraction]
 def conjecture(
     *, spacing: int, vmax: int, t_wait: int | Sequence[int] = 0, rule: str = "tollbooth",
     max_sites: int | None = None, held_out: bool = True, held_out_rings: int = 1, large_sites: int = LARGE_SITES,
-    samples: int = 4, seed: int = 0, max_memory: int | None = None, progress: bool | None = False,
+    samples: int = 4, seed: int = 0, held_out_classes: int = EXHAUSTIVE_CLASSES, max_memory: int | None = None,
+    progress: bool | None = False,
 ) -> Conjecture:
     """The piecewise formula of ``⟨V⟩(ρ)`` found from the exact data of a family, and checked on held-out rings.
 
@@ -55,7 +57,8 @@ def conjecture(
         The largest ring fitted on; default the largest within :data:`~recurrence.conjecture.data.DEFAULT_CLASSES`.
     held_out : bool
         Test the conjecture on ``held_out_rings`` larger exhaustive rings and on sampled states of a ring of
-        about ``large_sites`` sites (``samples`` per density, ``seed``).
+        about ``large_sites`` sites (``samples`` per density, ``seed``); a held-out exhaustive sector of more
+        than ``held_out_classes`` rotation classes is skipped (and listed).
     max_memory, progress
         As for :func:`recurrence.statespace.explore`.
 
@@ -79,8 +82,8 @@ def conjecture(
     _check_int("held_out_rings", held_out_rings, minimum=0)
     big = max(family.unit, round(large_sites / family.unit) * family.unit)
     extra = tuple(sizes[-1] + family.unit * k for k in range(1, held_out_rings + 1)) if sizes else ()
-    locate = {b.branch: b.locate for b in branches}
-    checks, skipped = exhaustive_checks(family, extra, locate, max_memory=max_memory, budget=EXHAUSTIVE_CLASSES)
+    locate: dict[str, Locate] = {b.branch: b.locate for b in branches}
+    checks, skipped = exhaustive_checks(family, extra, locate, max_memory=max_memory, budget=held_out_classes)
     intervals = sorted({(p.lower, p.upper) for b in branches for p in b.pieces if p.lower < p.upper})
     counts = probe_densities(intervals, big)
     checks += sampled_checks(family, big, counts, locate, samples=samples, seed=seed, max_memory=max_memory)
@@ -142,7 +145,7 @@ def _exception(v: Value, pieces: Sequence[Piece], values: Sequence[Value], check
     rho = Fraction(k, n)
     claim = next((p for p in pieces if p.contains(rho)), None)
     formula = None if claim is None else claim.function(rho)
-    larger = [w[2] for w in values if w[0] > n and Fraction(w[1], w[0]) == rho]
+    larger: list[Fraction | None] = [w[2] for w in values if w[0] > n and Fraction(w[1], w[0]) == rho]
     larger += [c.expected if c.verdict == "agrees" else None for c in checks
                if c.source == "exhaustive" and c.sites > n and c.density == rho]
     finite = formula is not None and bool(larger) and all(x == formula for x in larger)

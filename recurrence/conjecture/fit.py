@@ -46,7 +46,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
-from itertools import combinations
+from itertools import combinations, pairwise
 
 __all__ = ["Breakpoint", "Fit", "FitPiece", "Mobius", "fit_pieces", "meeting_point", "null_space"]
 
@@ -248,14 +248,15 @@ class Fit:
         at an exact breakpoint up to it (closed on the lower piece's side, as Theorem 1 writes its pieces)."""
         out = []
         for k, p in enumerate(self.pieces):
-            lo, lo_closed = p.lower, True
-            hi, hi_closed = p.upper, True
-            if k > 0 and self.breakpoints[k - 1].at is not None:
-                lo, lo_closed = self.breakpoints[k - 1].at, False
-            if k < len(self.breakpoints) and self.breakpoints[k].at is not None:
-                hi = self.breakpoints[k].at
-            out.append((lo, hi, lo_closed, hi_closed))
-        return tuple(out)  # type: ignore[arg-type]
+            lo, lo_closed, hi = p.lower, True, p.upper
+            before = self.breakpoints[k - 1].at if k > 0 else None
+            after = self.breakpoints[k].at if k < len(self.breakpoints) else None
+            if before is not None:
+                lo, lo_closed = before, False
+            if after is not None:
+                hi = after
+            out.append((lo, hi, lo_closed, True))
+        return tuple(out)
 
 
 def meeting_point(f: Mobius, g: Mobius, lower: Fraction, upper: Fraction) -> Fraction | None:
@@ -393,5 +394,5 @@ def _assemble(pts: list[Point], groups: list[list[int]], back: list[tuple[int, M
         exceptions.extend(off)
         pieces.append(FitPiece(f, on, off, pts[on[0]][0], pts[on[-1]][0]))
     breaks = tuple(Breakpoint(a.upper, b.lower, meeting_point(a.function, b.function, a.upper, b.lower))
-                   for a, b in zip(pieces, pieces[1:], strict=False))
+                   for a, b in pairwise(pieces))
     return Fit(tuple(pieces), breaks, tuple(sorted(exceptions, key=lambda p: (pts[p], p))), tuple(pts))

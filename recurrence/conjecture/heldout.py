@@ -6,7 +6,8 @@ Two sources of rings the fit never saw:
   sector within a work budget explored exhaustively (every attractor);
 - **sampled**: a ring of about a thousand sites, at densities inside every piece
   and just below and above every breakpoint, the exact orbits of seeded random
-  states (:func:`recurrence.ensemble.random_ensemble`).
+  states (:func:`recurrence.ensemble.random_ensemble`: uniform over ``S(N, n)``, or with per-booth waits
+  a uniform placement of the cars, then uniform waits).
 
 A check compares the observed ``⟨V⟩`` with the piece's function at ``ρ = n/N``:
 for a single-valued conjecture every attractor must have it; for the lowest
@@ -23,9 +24,10 @@ Examples
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
+from itertools import pairwise
 from typing import Any
 
 from recurrence.conjecture.data import Family, _classes, sector_point
@@ -87,7 +89,7 @@ def judge(branch: str, observed: tuple[Fraction, ...], expected: Fraction, *, ex
 
 
 def exhaustive_checks(
-    family: Family, sizes: Sequence[int], branches: dict[str, Locate], *, max_memory: int | None = None,
+    family: Family, sizes: Sequence[int], branches: Mapping[str, Locate], *, max_memory: int | None = None,
     budget: int = EXHAUSTIVE_CLASSES,
 ) -> tuple[tuple[Check, ...], tuple[tuple[int, int], ...]]:
     """Every sector within ``budget`` classes of each ring size, against each branch; also the skipped sectors."""
@@ -125,7 +127,7 @@ def probe_densities(intervals: Sequence[tuple[Fraction, Fraction]], sites: int) 
     counts: set[int] = set()
     for lo, hi in intervals:
         counts.add(int((lo + hi) / 2 * sites))
-    for (_, hi), (lo, _) in zip(intervals, intervals[1:], strict=False):
+    for (_, hi), (lo, _) in pairwise(intervals):
         below, above = hi * sites, lo * sites
         counts.add(int(below) - 1 if below == int(below) else int(below))
         counts.add(int(above) + 1)
@@ -133,16 +135,17 @@ def probe_densities(intervals: Sequence[tuple[Fraction, Fraction]], sites: int) 
 
 
 def sampled_checks(
-    family: Family, sites: int, counts: Sequence[int], branches: dict[str, Locate], *, samples: int, seed: int,
+    family: Family, sites: int, counts: Sequence[int], branches: Mapping[str, Locate], *, samples: int, seed: int,
     max_memory: int | None = None,
 ) -> tuple[Check, ...]:
     """Exact orbits of ``samples`` seeded random states at each car count, against each branch."""
-    from recurrence.ensemble import random_ensemble
+    from recurrence.ensemble import Weighting, random_ensemble
 
     ring = family.ring(sites)
     checks = []
+    weighting: Weighting = "state" if ring.equal_waits else "placement"  # per-booth waits: the table is too large
     for k in counts:
-        res = random_ensemble(ring, k, samples, seed=seed, max_memory=max_memory)
+        res = random_ensemble(ring, k, samples, seed=seed, weighting=weighting, max_memory=max_memory)
         observed = tuple(sorted(res.speeds)) if res.open == 0 else ()
         for name, locate in branches.items():
             checks.append(_check(name, "sampled", sites, k, observed, locate, exhaustive=False, samples=samples))
