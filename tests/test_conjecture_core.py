@@ -196,3 +196,33 @@ def test_the_package_is_callable_whichever_import_came_first() -> None:
     c = recurrence.conjecture(spacing=0, vmax=1, rule="fi", max_sites=4, held_out=False)
     assert isinstance(c, recurrence.Conjecture)
     assert Mobius.constant(F(1)).text() == "1"
+
+
+def test_comparison_names_the_piece_and_breakpoint_that_differ() -> None:
+    from recurrence.conjecture.known import compare
+
+    fam = Family(spacing=3, vmax=2, waits=(1,))  # Theorem 1 case (b): 1 up to 1/2, then 1/(2ρ), the jam
+    one, half, zero = Mobius.constant(F(1)), Mobius.of(F(1), F(0), F(0), F(2)), Mobius.constant(F(0))
+    densities = [F(k, 12) for k in range(1, 13)]
+    right = [(F(0), F(1, 2), False, True, one), (F(1, 2), F(1), False, False, half), (F(1), F(1), True, True, zero)]
+    assert compare(fam, right, densities, 0).verdict == "recovered exactly"
+    moved = [(F(0), F(5, 12), False, True, one), (F(5, 12), F(1), False, False, half), right[2]]
+    c = compare(fam, moved, densities, 0)
+    assert c.verdict == "differs" and c.differences == ("breakpoint 1: 5/12 found, 1/2 known",)
+    wrong = [right[0], (F(1, 2), F(1), False, False, Mobius.of(F(1), F(0), F(0), F(3))), right[2]]
+    c = compare(fam, wrong, densities, 1)
+    assert c.differences == ("piece 2, 1/(3ρ), is no known piece",
+                             "the known piece 1/(2ρ) on (1/2, 1] was not found", "1 exception to the pieces")
+
+
+@pytest.mark.parametrize(("spacing", "vmax", "t_wait"), [(2, 2, 0), (3, 2, 1), (4, 2, 1), (10, 4, 2), (1, 3, 2)])
+def test_known_pieces_are_theorem_1_at_every_density(spacing: int, vmax: int, t_wait: int) -> None:
+    from recurrence.theorem import mean_speed
+
+    source, known = known_pieces(Family(spacing, vmax, (t_wait,)))  # type: ignore[misc]
+    assert source == "Theorem 1"
+    for k in range(1, 121):
+        rho = F(k, 120)
+        piece = next(p for p in known if (rho == 1 if p[0] == p[1] else p[0] < rho <= p[1] and not
+                                          (rho == 1 and p[2](F(1)) != 0)))
+        assert piece[2](rho) == mean_speed(rho, vmax, t_wait, F(1, spacing))
