@@ -19,7 +19,12 @@ _FORMATS = ("png", "svg", "pdf")
 
 
 def add_subparser(sub: Any) -> None:
-    """Add ``conjecture`` to the subcommands ``sub`` of the ``recurrence`` parser."""
+    """Add ``conjecture`` to the subcommands ``sub`` of the ``recurrence`` parser.
+
+    >>> from recurrence.cli import build_parser
+    >>> build_parser().parse_args(["conjecture", "--spacing", "3", "--vmax", "2", "--t-wait", "1"]).spacing
+    3
+    """
     from recurrence import cli
 
     p = sub.add_parser("conjecture", help="the piecewise formula of <V>(rho) of a family of rings, found from "
@@ -91,7 +96,17 @@ def _family_args(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run ``recurrence conjecture``; returns the exit code."""
+    """Run ``recurrence conjecture``; returns the exit code.
+
+    >>> from recurrence.cli import main
+    >>> main(["conjecture", "--booths", "0", "--vmax", "1", "--rule", "fi", "--max-sites", "6", "--no-held-out",
+    ...       "--quiet"])  # doctest: +ELLIPSIS
+    conjecture for no booths, V_max = 1, rule fi
+    ...
+      Fukui–Ishibashi: recovered exactly
+    ...
+    0
+    """
     from recurrence.cli import print_json
     from recurrence.conjecture.core import conjecture
     from recurrence.conjecture.record import latex, piecewise
@@ -113,11 +128,11 @@ def run(args: argparse.Namespace) -> int:
                 print(f"\nsympy{name}: {piecewise(b)}")
                 print(f"LaTeX{name}: {latex(b)}")
     if args.plot is not None:
-        _save(result, args.plot)
+        _save(result, args.plot, quiet=args.json)  # standard output holds only the JSON
     return 0
 
 
-def _save(result: Any, path: str) -> None:
+def _save(result: Any, path: str, quiet: bool) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -129,5 +144,5 @@ def _save(result: Any, path: str) -> None:
         fig.savefig(path, format=path.rsplit(".", 1)[-1].lower(), dpi=150)
     except OSError as exc:
         raise UsageError(f"cannot write {path}: {exc.strerror or exc}") from None
-    if not getattr(result, "_quiet_json", False):
+    if not quiet:
         print(f"wrote {path}")

@@ -14,7 +14,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from fractions import Fraction
 
-from recurrence.conjecture.data import DataPoint, Family, default_max_sites, family_points, work
+from recurrence.conjecture.data import DataPoint, Family, default_max_sites, family_points
 from recurrence.conjecture.fit import Fit, Mobius, fit_pieces
 from recurrence.conjecture.heldout import (
     EXHAUSTIVE_CLASSES,
@@ -27,7 +27,7 @@ from recurrence.conjecture.heldout import (
 )
 from recurrence.conjecture.known import compare
 from recurrence.conjecture.record import Branch, Conjecture, Exception_, Piece
-from recurrence.model import ModelError, _check_int
+from recurrence.model import _check_int
 
 __all__ = ["MAX_PIECES", "build_branch", "conjecture"]
 
@@ -96,7 +96,13 @@ def _value(point: DataPoint, branch: str) -> Fraction:
 
 
 def build_branch(family: Family, name: str, data: Sequence[DataPoint]) -> Branch:
-    """Fit one branch (``"single"``, ``"lowest"``, ``"highest"``) of the data and settle its claimed pieces."""
+    """Fit one branch (``"single"``, ``"lowest"``, ``"highest"``) of the data and settle its claimed pieces.
+
+    >>> fam = Family(spacing=0, vmax=1, rule="fi")
+    >>> data = [DataPoint(12, k, (v := min(Fraction(1), Fraction(12 - k, k)),), v, 1) for k in range(1, 13)]
+    >>> [(p.interval_text(), p.function.text()) for p in build_branch(fam, "single", data).pieces]
+    [('(0, 1/2]', '1'), ('(1/2, 1]', '(1 - ρ)/ρ')]
+    """
     values: list[Value] = [(p.sites, p.cars, _value(p, name)) for p in data]
     below = [v for v in values if v[1] < v[0]]
     jam = [v for v in values if v[1] == v[0]]
@@ -172,9 +178,3 @@ def _with_checks(b: Branch, checks: list[Check], data: Sequence[DataPoint]) -> B
     return Branch(b.branch, tuple(pieces), b.breakpoints, exceptions, b.points, b.found, b.comparison,
                   tuple(checks))
 
-
-def estimated_work(family: Family, max_sites: int) -> int:
-    """Classes the data of a run explores (for reports)."""
-    if max_sites < 1:
-        raise ModelError("max_sites must be at least 1")
-    return work(family, family.sizes(max_sites))

@@ -221,7 +221,11 @@ def check_work(family: Family, sizes: tuple[int, ...], max_memory: int | None) -
 def family_points(
     family: Family, max_sites: int, *, max_memory: int | None = None, progress: bool | None = False,
 ) -> tuple[DataPoint, ...]:
-    """Every sector ``S(N, n)``, ``1 <= n <= N``, of every ring of the family up to ``max_sites`` sites."""
+    """Every sector ``S(N, n)``, ``1 <= n <= N``, of every ring of the family up to ``max_sites`` sites.
+
+    >>> [(p.sites, p.cars) for p in family_points(Family(spacing=2, vmax=1, waits=(0,)), 4)]
+    [(2, 1), (2, 2), (4, 1), (4, 2), (4, 3), (4, 4)]
+    """
     sizes = family.sizes(max_sites)
     check_work(family, sizes, max_memory)
     out = []
@@ -235,7 +239,11 @@ def family_points(
 
 
 def sector_point(ring: Ring, cars: int, max_memory: int | None = None) -> DataPoint:
-    """The :class:`DataPoint` of one sector, explored exhaustively."""
+    """The :class:`DataPoint` of one sector, explored exhaustively.
+
+    >>> sector_point(Ring.uniform(12, 2, vmax=3, t_wait=2), 6).speeds
+    (Fraction(2, 3),)
+    """
     summary = explore(ring, cars, max_memory=max_memory).summary()
     speeds = tuple(sorted({a.mean_speed for a in summary.attractors if a.mean_speed is not None}))
     assert summary.ensemble_mean_speed is not None

@@ -92,7 +92,13 @@ def exhaustive_checks(
     family: Family, sizes: Sequence[int], branches: Mapping[str, Locate], *, max_memory: int | None = None,
     budget: int = EXHAUSTIVE_CLASSES,
 ) -> tuple[tuple[Check, ...], tuple[tuple[int, int], ...]]:
-    """Every sector within ``budget`` classes of each ring size, against each branch; also the skipped sectors."""
+    """Every sector within ``budget`` classes of each ring size, against each branch; also the skipped sectors.
+
+    >>> claim = lambda rho: (0, Fraction(1))  # <V> = 1 everywhere
+    >>> checks, skipped = exhaustive_checks(Family(spacing=3, vmax=2, waits=(1,)), [6], {"single": claim}, budget=10)
+    >>> [(c.cars, c.verdict) for c in checks], skipped  # Theorem 1: 1 up to rho = 1/2, 3/5 at 5/6, 0 at 1
+    ([(1, 'agrees'), (5, 'refutes'), (6, 'refutes')], ((6, 2), (6, 3), (6, 4)))
+    """
     checks: list[Check] = []
     skipped: list[tuple[int, int]] = []
     for n in sizes:
@@ -138,7 +144,14 @@ def sampled_checks(
     family: Family, sites: int, counts: Sequence[int], branches: Mapping[str, Locate], *, samples: int, seed: int,
     max_memory: int | None = None,
 ) -> tuple[Check, ...]:
-    """Exact orbits of ``samples`` seeded random states at each car count, against each branch."""
+    """Exact orbits of ``samples`` seeded random states at each car count, against each branch.
+
+    >>> claim = lambda rho: (0, min(Fraction(2), (1 - rho) / rho))  # Fukui–Ishibashi, V_max = 2
+    >>> checks = sampled_checks(Family(spacing=0, vmax=2, rule="fi"), 100, [20, 60], {"single": claim}, samples=2,
+    ...                         seed=0)
+    >>> [(c.cars, [str(v) for v in c.observed], c.verdict) for c in checks]
+    [(20, ['2'], 'agrees'), (60, ['2/3'], 'agrees')]
+    """
     from recurrence.ensemble import Weighting, random_ensemble
 
     ring = family.ring(sites)

@@ -96,6 +96,12 @@ def compare(
     """Compare claimed pieces ``(lower, upper, lower closed, upper closed, function)`` with the known formula.
 
     Known pieces holding none of the data's ``densities`` cannot be recovered and are left out (said so).
+
+    >>> one, jam = Mobius.constant(Fraction(1)), Mobius.constant(Fraction(0))
+    >>> c = compare(Family(spacing=3, vmax=2, waits=(1,)), [(Fraction(0), Fraction(1), False, False, one),
+    ...             (Fraction(1), Fraction(1), True, True, jam)], [Fraction(k, 6) for k in range(1, 7)], 0)
+    >>> c.verdict, c.differences
+    ('differs', ('the known piece 1/(2ρ) on (1/2, 1] was not found',))
     """
     known = known_pieces(family)
     if known is None:

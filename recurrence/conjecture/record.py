@@ -250,7 +250,13 @@ def piecewise(branch: Branch) -> sympy.Piecewise:
 
 
 def latex(branch: Branch) -> str:
-    """The branch's ``Piecewise`` in LaTeX."""
+    r"""The branch's ``Piecewise`` in LaTeX.
+
+    >>> from recurrence.conjecture.known import Comparison
+    >>> p = Piece(Fraction(0), Fraction(1), (False, True), Mobius.of(Fraction(1), -1, 0, 1), ())
+    >>> print(latex(Branch("single", (p,), (), (), (), True, Comparison(None, "no known formula"))))
+    \begin{cases} \frac{1 - \rho}{\rho} & \text{for}\: \rho \leq 1 \end{cases}
+    """
     import sympy
 
     return str(sympy.latex(piecewise(branch)))
