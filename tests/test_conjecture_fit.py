@@ -166,10 +166,10 @@ FUNCS = [Mobius.constant(F(1)), Mobius.of(F(1), F(0), F(0), F(2)), Mobius.of(F(1
 
 
 @st.composite
-def piecewise_data(draw: st.DrawFn) -> list[Point]:
-    """Up to 8 densities of k/12, each with a value from one of a few functions or an arbitrary one, a few
+def piecewise_data(draw: st.DrawFn, most: int = 7) -> list[Point]:
+    """Up to ``most`` densities of k/12, each with a value from one of a few functions or an arbitrary one, a few
     densities repeated (other rings)."""
-    ks = sorted(draw(st.sets(st.integers(1, 11), min_size=1, max_size=8)))
+    ks = sorted(draw(st.sets(st.integers(1, 11), min_size=1, max_size=most)))
     out: list[Point] = []
     for k in ks:
         x = F(k, 12)
@@ -180,9 +180,7 @@ def piecewise_data(draw: st.DrawFn) -> list[Point]:
     return out
 
 
-@given(piecewise_data())
-@settings(max_examples=40, deadline=None)
-def test_dynamic_programming_equals_brute_force(points: list[Point]) -> None:
+def check_against_brute_force(points: list[Point]) -> None:
     r = fit_pieces(points)
     assert r.cost == brute_force_cost(points)
     covered = sorted([*r.exceptions, *(i for p in r.pieces for i in p.points)])
@@ -190,6 +188,19 @@ def test_dynamic_programming_equals_brute_force(points: list[Point]) -> None:
     for piece in r.pieces:
         assert all(piece.function.passes(*points[i]) for i in piece.points)
         assert len({points[i][0] for i in piece.points}) >= 4
+
+
+@given(piecewise_data())
+@settings(max_examples=25, deadline=None)
+def test_dynamic_programming_equals_brute_force(points: list[Point]) -> None:
+    check_against_brute_force(points)
+
+
+@pytest.mark.slow
+@given(piecewise_data(most=9))
+@settings(max_examples=100, deadline=None)
+def test_dynamic_programming_equals_brute_force_on_more_points(points: list[Point]) -> None:
+    check_against_brute_force(points)
 
 
 @given(piecewise_data(), st.permutations(range(16)))
