@@ -34,22 +34,24 @@ COMMAND = """
 import resource, sys
 from recurrence.cli import main
 code = main({argv!r})
-print("peak", resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, file=sys.stderr)
+use = resource.getrusage(resource.RUSAGE_SELF)
+print("peak", use.ru_maxrss, use.ru_utime + use.ru_stime, file=sys.stderr)
 """
 
 PEAK = """
 import resource
-print("peak", resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, file=sys.stderr)
+use = resource.getrusage(resource.RUSAGE_SELF)
+print("peak", use.ru_maxrss, use.ru_utime + use.ru_stime, file=sys.stderr)
 """
 
 
-def _run(code: str) -> tuple[float, int, str]:
-    """Wall time, peak resident memory (KiB, as the child reports it at its end) and standard output."""
+def _run(code: str) -> tuple[float, float, int, str]:
+    """Wall time, processor time, peak resident memory (KiB) as the child reports them, and its output."""
     start = time.perf_counter()
     done = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
     wall = time.perf_counter() - start
-    peak = int(next(line.split()[1] for line in done.stderr.splitlines() if line.startswith("peak ")))
-    return wall, peak, done.stdout
+    _, peak, cpu = next(line.split() for line in done.stderr.splitlines() if line.startswith("peak "))
+    return wall, float(cpu), int(peak), done.stdout
 
 
 def main() -> None:
@@ -62,14 +64,17 @@ def main() -> None:
     machine = platform.processor() or platform.machine()
     print(f"{machine}, {os.cpu_count()} processors, Python {platform.python_version()}")
     code = BASELINE.format(spacing=a.spacing, vmax=a.vmax, t_wait=a.t_wait, max_sites=a.max_sites)
-    base_wall, base_peak, out = _run(code + PEAK)
+    base_wall, base_cpu, base_peak, out = _run(code + PEAK)
     sectors, top = out.split()
-    print(f"baseline (explore the {sectors} sectors of N <= {top}): {base_wall:.1f} s, peak {base_peak / 1024:.0f} MiB")
+    print(f"baseline (explore the {sectors} sectors of N <= {top}): {base_wall:.1f} s wall, {base_cpu:.1f} s CPU, "
+          f"peak {base_peak / 1024:.0f} MiB")
     argv = ["conjecture", "--spacing", str(a.spacing), "--vmax", str(a.vmax),
             "--t-wait", str(a.t_wait), "--quiet", *(["--max-sites", str(a.max_sites)] if a.max_sites else [])]
-    wall, peak, out = _run(COMMAND.format(argv=argv))
-    print(f"recurrence conjecture (data, fit, held-out, report): {wall:.1f} s, peak {peak / 1024:.0f} MiB")
-    print(f"ratios: time {wall / base_wall:.2f}, peak memory {peak / base_peak:.2f}")
+    wall, cpu, peak, out = _run(COMMAND.format(argv=argv))
+    print(f"recurrence conjecture (data, fit, held-out, report): {wall:.1f} s wall, {cpu:.1f} s CPU, "
+          f"peak {peak / 1024:.0f} MiB")
+    print(f"ratios: wall {wall / base_wall:.2f}, CPU {cpu / base_cpu:.2f}, peak memory {peak / base_peak:.2f}")
+    print(f"load average {os.getloadavg()[0]:.1f} at the end (other processes share the processors)")
     print(out.split("\n\nsympy")[0])
 
 
