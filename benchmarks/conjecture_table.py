@@ -48,7 +48,7 @@ or a refuted piece is fitted again on larger rings; `N ≤` then says both sizes
 """
 
 
-FI_FORMULA = """### One formula behind the `fi` rows
+FI_FORMULA = """## One formula behind the `fi` rows
 
 Read off the rows above (not fitted by the tool, a conjecture of the conjectures): with `C = ⌈L/V_max⌉`,
 
@@ -57,8 +57,7 @@ Read off the rows above (not fitted by the tool, a conjecture of the conjectures
 the free-flow value of Theorem 1's first piece in cases (b) and (c), then one booth passing a car every
 `t_wait + 2` steps, then the Fukui–Ishibashi jam branch. `benchmarks/conjecture_table.py --fi-formula`
 compares it with every attractor of every sector of every `fi` family above, on the same rings: it agrees
-on {agree} of the {families} families ({sectors} sectors compared); where it does not, the first
-disagreement:
+on {agree} of the {families} families ({sectors} sectors compared). Disagreements, the first of each family:
 
 """
 
