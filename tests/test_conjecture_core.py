@@ -226,3 +226,14 @@ def test_known_pieces_are_theorem_1_at_every_density(spacing: int, vmax: int, t_
         piece = next(p for p in known if (rho == 1 if p[0] == p[1] else p[0] < rho <= p[1] and not
                                           (rho == 1 and p[2](F(1)) != 0)))
         assert piece[2](rho) == mean_speed(rho, vmax, t_wait, F(1, spacing))
+
+
+def test_a_density_no_piece_claims_is_reported_unclaimed() -> None:
+    from recurrence.conjecture.heldout import exhaustive_checks
+
+    def gap(rho: F) -> tuple[int, F] | None:
+        return None if F(1, 3) < rho < F(2, 3) else (0, F(1))
+
+    checks, _ = exhaustive_checks(Family(spacing=3, vmax=2, waits=(1,)), [6], {"single": gap})
+    assert [(c.cars, c.verdict) for c in checks if c.verdict == "unclaimed"] == [(3, "unclaimed")]
+    assert all(c.expected is None for c in checks if c.verdict == "unclaimed")
