@@ -64,7 +64,7 @@ Read off the rows above (not fitted by the tool, a conjecture of the conjectures
 
 the free-flow value of Theorem 1's first piece in cases (b) and (c), then one booth passing a car every
 `t_wait + 2` steps, then the Fukui–Ishibashi jam branch. `benchmarks/conjecture_table.py --fi-formula`
-compares it with every attractor of every sector of every `fi` family above, on the same rings: it agrees
+compares it with every attractor of every sector of every `fi` family above, on the rings of its first fit: it agrees
 on {agree} of the {families} families ({sectors} sectors compared). Disagreements, the first of each family:
 
 """
