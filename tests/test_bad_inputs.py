@@ -250,8 +250,6 @@ CASES: list[tuple[str, list[str], str]] = [
      "2 rows of 1,800 cars for up to 100,000 steps: at most about 18 s"),
     ("orbit-over-max-time", [*ORBIT, "--max-steps", "10000000000"], "the limit is 30 min (raise it with --max-time)"),
     ("verify-sampled-max-time", [*SAMPLED, "--max-time", "1h"], "--max-time is for the exhaustive sweep"),
-
-
     # conjecture: families not well defined, runs beyond memory, outputs that cannot be written
     ("conjecture-booths-nonzero", ["conjecture", "--booths", "2", "--vmax", "2"], "booth count must be at most 0"),
     ("conjecture-spacing-and-booths", [*CONJECTURE, "--booths", "0"], "not allowed with argument"),
