@@ -101,8 +101,9 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code.
 
-    Bad input, an unwritable standard output (a full disk) and Ctrl-C each end
-    in one line on stderr: exit code 2, 2 and 130.
+    Bad input, an unwritable standard output (a full disk), Ctrl-C and ``SIGTERM``
+    each end in one line on stderr: exit code 2, 2, 130 and 143; worker processes
+    end with the command.
 
     >>> main(["theorem", "--vmax", "2", "--t-wait", "0", "--booth-density", "1/10",
     ...       "--density", "1/2"])
@@ -145,6 +146,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         _error(f"{command}: interrupted")
         return 130
+    except _Terminated:
+        _error(f"{command}: terminated")
+        return 128 + signal.SIGTERM
     finally:
         sys.stdout = stdout
 
@@ -179,25 +183,34 @@ class _GuardedOutput:
         return getattr(self._stream, name)
 
 
+class _Terminated(BaseException):
+    """``SIGTERM``, raised where this process is, so that its workers are ended and its files closed."""
+
+
 @contextlib.contextmanager
 def _interrupts_here_only() -> Iterator[None]:
-    """Ctrl-C raises KeyboardInterrupt in this process only: worker processes forked meanwhile
-    ignore it (they would each print a traceback) and are ended by this one."""
-    if threading.current_thread() is not threading.main_thread() or \
-            signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    """Ctrl-C raises KeyboardInterrupt and ``SIGTERM`` raises :class:`_Terminated` in this process only:
+    worker processes forked meanwhile ignore Ctrl-C (they would each print a traceback), take ``SIGTERM``
+    as usual, and are ended by this one."""
+    if threading.current_thread() is not threading.main_thread():
         yield
         return
     pid = os.getpid()
 
     def interrupt(signum: int, frame: Any) -> None:
         if os.getpid() == pid:
-            raise KeyboardInterrupt
+            raise KeyboardInterrupt if signum == signal.SIGINT else _Terminated
+        if signum == signal.SIGTERM:  # a forked process that kept this handler: the default action
+            signal.signal(signum, signal.SIG_DFL)
+            os.kill(os.getpid(), signum)
 
-    previous = signal.signal(signal.SIGINT, interrupt)
+    caught = [s for s in (signal.SIGINT, signal.SIGTERM) if signal.getsignal(s) is not signal.SIG_IGN]
+    previous = {s: signal.signal(s, interrupt) for s in caught}
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, previous)
+        for s, handler in previous.items():
+            signal.signal(s, handler)
 
 
 def _discard(stream: Any) -> None:

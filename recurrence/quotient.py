@@ -42,6 +42,7 @@ import numpy as np
 import numpy.typing as npt
 
 from recurrence._progress import Progress
+from recurrence._workers import chunk_pool
 from recurrence.batch import batch_step
 from recurrence.graph import RECURRENT, GraphAnalysis, analyze_functional_graph, label_permutation
 from recurrence.indexing import StateIndex
@@ -350,7 +351,7 @@ def _chunks(
         if jobs <= 1 or len(starts) < 4 or "fork" not in mp.get_all_start_methods():
             yield from map(_chunk, starts)
             return
-        with mp.get_context("fork").Pool(jobs) as pool:
+        with chunk_pool(jobs) as pool:
             yield from pool.imap_unordered(_chunk, starts)
     finally:
         _WORKER = None

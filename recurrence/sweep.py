@@ -28,7 +28,7 @@ import os
 import sys
 import uuid
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field, replace
 from fractions import Fraction
@@ -37,6 +37,7 @@ from typing import TYPE_CHECKING, Any, Literal
 
 from recurrence._progress import Progress
 from recurrence._resources import memory_limit
+from recurrence._workers import end_workers, ring_pool
 from recurrence.claims import Claim, ClaimError, resolve_claims
 from recurrence.fingerprint import claim_fingerprint
 from recurrence.model import ModelError, Ring
@@ -682,8 +683,11 @@ def _execute_local(todo: list[tuple[Ring, list[Claim]]], keys: dict[str, str], c
 
 
 def _in_processes(tasks: list[Task], jobs: int) -> Iterator[_Done]:
-    """The tasks in forked worker processes, as they finish; a worker that dies is one line, not a hang."""
-    pool = ProcessPoolExecutor(jobs, mp_context=mp.get_context("fork"))
+    """The tasks in forked worker processes, as they finish; a worker that dies is one line, not a hang.
+    The workers die with this process (:mod:`recurrence._workers`), and are ended at once when the sweep
+    stops early (an error, an interrupt)."""
+    pool = ring_pool(jobs)
+    finished = False
     try:
         futures = {pool.submit(_ring_task, t): t for t in tasks}
         for future in as_completed(futures):
@@ -695,8 +699,12 @@ def _in_processes(tasks: list[Task], jobs: int) -> Iterator[_Done]:
                                  f"{list(ring.booths)}, V_max = {ring.vmax}, t_wait = {ring.t_wait} (killed, "
                                  "out of memory, or a claim that exits the process); finished rings are "
                                  "stored") from None
+        finished = True
     finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+        if finished:
+            pool.shutdown(wait=True)
+        else:  # an error, an interrupt or a consumer that stopped early: the rings in flight are dropped
+            end_workers(pool)
 
 
 def _execute_dask(todo: list[tuple[Ring, list[Claim]]], keys: dict[str, str], check: RingCheck,
