@@ -17,8 +17,8 @@ keeps the default action of ``SIGTERM``, so that :func:`end_workers` (and a
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
-import ctypes.util
 import multiprocessing as mp
 import multiprocessing.pool
 import os
@@ -54,11 +54,10 @@ def die_with_parent(parent: int) -> None:
 
 
 def _kernel_death_signal() -> None:
-    try:
-        libc = ctypes.CDLL(ctypes.util.find_library("c") or None, use_errno=True)
-        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
-    except (OSError, AttributeError):  # no C library to ask: the watching thread alone ends the worker
-        pass
+    """Ask the kernel for ``SIGKILL`` when the parent dies (``prctl`` of the C library this process links,
+    found without starting a process)."""
+    with contextlib.suppress(OSError, AttributeError):  # no C library to ask: the watching thread alone
+        ctypes.CDLL(None, use_errno=True).prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
 
 
 def _watch(parent: int) -> None:

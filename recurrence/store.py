@@ -11,7 +11,9 @@ loses at most the rings in flight.
 A file is recognised *read-only* before anything is written to it: only a new
 file, an empty database or a results store of this package is ever opened for
 writing; any other file, and a damaged store, is refused with one line and left
-as it was.  Reading (``readonly=True``) works in a read-only directory.
+as it was.  A new store's file (and its folder) is made when the first result
+is stored, so a run refused up front or stopped before its first result leaves
+no file behind.  Reading (``readonly=True``) works in a read-only directory.
 """
 
 from __future__ import annotations
@@ -73,6 +75,14 @@ def _meta(db: sqlite3.Connection) -> dict[str, str]:
         return {"foreign": "yes"}
 
 
+def _create(db: sqlite3.Connection) -> sqlite3.Connection:
+    db.execute(_TABLE)
+    db.execute("CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT)")
+    db.executemany("INSERT OR REPLACE INTO meta VALUES (?, ?)", [("application", APPLICATION), ("schema", SCHEMA)])
+    db.commit()
+    return db
+
+
 def store_files(path: str | os.PathLike[str]) -> tuple[Path, ...]:
     """A store's database file and the files SQLite keeps beside it, symbolic links resolved.
 
@@ -128,10 +138,10 @@ class ResultStore:
         if str(path) == "":
             raise StoreError("the results store needs a file name, got an empty one")
         self.memory = str(path) == ":memory:"
+        self._db: sqlite3.Connection | None = None  # None: a new store not yet made, which holds nothing
         self.path, self.readonly = Path(path), readonly
         if self.memory:
-            self._db = sqlite3.connect(":memory:")
-            self._create()
+            self._db = _create(sqlite3.connect(":memory:"))
             return
         if readonly and not self.path.exists():
             raise StoreError(f"there is no results store at {self.path}")
@@ -139,11 +149,33 @@ class ResultStore:
             raise StoreError(f"the results store {self.path} is a directory")
         kind = self._recognise()
         self._created = [f for f in self.files()[1:] if not f.exists()]  # lock files a reader must not leave
-        self._db = self._open_readonly() if readonly else self._open_writable(kind)
+        if readonly:
+            self._db = self._open_readonly()
+        elif kind == "new":  # made at the first result: a refused or failed run leaves no file
+            self._check_creatable()
+        else:
+            self._db = self._open_writable(kind)
 
     def files(self) -> tuple[Path, ...]:
         """The database and the files SQLite keeps beside it (journal, WAL, shared memory)."""
         return () if self.memory else store_files(self.path)
+
+    def _check_creatable(self) -> None:
+        """Refuse up front a new store whose file could not be made: the first existing folder on its
+        path must be a writable directory."""
+        folder = self.path.absolute().parent
+        while not folder.exists() and not folder.is_symlink() and folder != folder.parent:
+            folder = folder.parent
+        if not folder.is_dir():
+            raise StoreError(f"cannot open the results store {self.path}: {folder} is not a directory")
+        if not os.access(folder, os.W_OK | os.X_OK):
+            raise StoreError(f"cannot open the results store {self.path}: {folder} is not writable")
+
+    def _made(self) -> sqlite3.Connection:
+        """The database, made now if it is new (recognised again: another sweep may have made it meanwhile)."""
+        if self._db is None:
+            self._db = self._open_writable(self._recognise())
+        return self._db
 
     # --- opening -------------------------------------------------------------------------------
 
@@ -223,25 +255,18 @@ class ResultStore:
     def _open_writable(self, kind: str) -> sqlite3.Connection:
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            self._db = sqlite3.connect(self.path, timeout=30)
+            db = sqlite3.connect(self.path, timeout=30)
         except (OSError, sqlite3.Error) as exc:
             raise StoreError(f"cannot open the results store {self.path}: "
                              f"{getattr(exc, 'strerror', None) or exc}") from None
         try:
-            self._db.execute("PRAGMA journal_mode=WAL")
+            db.execute("PRAGMA journal_mode=WAL")
             if kind != "ours":  # a recognised store is not written until there is a result to store
-                self._create()
+                _create(db)
         except sqlite3.Error as exc:
-            self._db.close()
+            db.close()
             raise StoreError(f"cannot write to the results store {self.path}: {exc}") from None
-        return self._db
-
-    def _create(self) -> None:
-        self._db.execute(_TABLE)
-        self._db.execute("CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT)")
-        self._db.executemany("INSERT OR REPLACE INTO meta VALUES (?, ?)",
-                             [("application", APPLICATION), ("schema", SCHEMA)])
-        self._db.commit()
+        return db
 
     # --- reading and writing -------------------------------------------------------------------
 
@@ -263,8 +288,11 @@ class ResultStore:
         return out
 
     def _rows(self, name: str, fingerprint: str, max_states: int) -> list[tuple[tuple[Any, ...], str]]:
+        db = self._db
+        if db is None:
+            return []
         try:
-            rows = self._db.execute(
+            rows = db.execute(
                 "SELECT sites, booths, vmax, t_wait, record FROM claim_results "
                 "WHERE claim=? AND fingerprint=? AND max_states=?", (name, fingerprint, max_states)).fetchall()
         except sqlite3.OperationalError as exc:
@@ -292,29 +320,39 @@ class ResultStore:
         if self.readonly:
             raise StoreError(f"the results store {self.path} is open read-only")
         rows = [(r.claim, r.fingerprint, *ring_key(r.ring), r.max_states, json.dumps(r.to_json())) for r in results]
+        if not rows:
+            return
+        db = self._made()
         try:
-            with self._db:
-                self._db.executemany("INSERT OR REPLACE INTO claim_results VALUES (?, ?, ?, ?, ?, ?, ?, ?)", rows)
+            with db:
+                db.executemany("INSERT OR REPLACE INTO claim_results VALUES (?, ?, ?, ?, ?, ?, ?, ?)", rows)
         except sqlite3.Error as exc:
             raise StoreError(f"cannot write to the results store {self.path}: {exc}") from None
 
     def discard(self, claim: str, fingerprint: str) -> None:
         """Remove every result of one claim under one fingerprint (a claim found broken)."""
+        db = self._db
+        if db is None:
+            return
         try:
-            with self._db:
-                self._db.execute("DELETE FROM claim_results WHERE claim=? AND fingerprint=?", (claim, fingerprint))
+            with db:
+                db.execute("DELETE FROM claim_results WHERE claim=? AND fingerprint=?", (claim, fingerprint))
         except sqlite3.Error as exc:
             raise StoreError(f"cannot write to the results store {self.path}: {exc}") from None
 
     def count(self) -> int:
         """Rows stored, over every claim and fingerprint."""
+        db = self._db
+        if db is None:
+            return 0
         try:
-            return int(self._db.execute("SELECT COUNT(*) FROM claim_results").fetchone()[0])
+            return int(db.execute("SELECT COUNT(*) FROM claim_results").fetchone()[0])
         except sqlite3.OperationalError:
             return 0
 
     def close(self) -> None:
-        self._db.close()
+        if self._db is not None:
+            self._db.close()
         if self.readonly and not self.memory:
             _remove_lock_files(self._created)  # made by this reader's connection, which was the only one
 

@@ -25,6 +25,7 @@ import functools
 import importlib
 import multiprocessing as mp
 import os
+import signal
 import sys
 import uuid
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
@@ -686,25 +687,50 @@ def _in_processes(tasks: list[Task], jobs: int) -> Iterator[_Done]:
     """The tasks in forked worker processes, as they finish; a worker that dies is one line, not a hang.
     The workers die with this process (:mod:`recurrence._workers`), and are ended at once when the sweep
     stops early (an error, an interrupt)."""
+    global _RUNNING
+    _RUNNING = mp.get_context("fork").RawArray("q", len(tasks))
     pool = ring_pool(jobs)
     finished = False
     try:
-        futures = {pool.submit(_ring_task, t): t for t in tasks}
+        futures = [pool.submit(_tracked_task, i, t) for i, t in enumerate(tasks)]
+        workers = dict(getattr(pool, "_processes", None) or {})
         for future in as_completed(futures):
             try:
                 yield future.result()
             except BrokenProcessPool:
-                ring = ring_from_json(futures[future][1])
-                raise ModelError(f"a worker process died while checking N = {ring.sites}, booths "
-                                 f"{list(ring.booths)}, V_max = {ring.vmax}, t_wait = {ring.t_wait} (killed, "
-                                 "out of memory, or a claim that exits the process); finished rings are "
-                                 "stored") from None
+                end_workers(pool)
+                raise ModelError(_died(tasks, workers)) from None
         finished = True
     finally:
         if finished:
             pool.shutdown(wait=True)
         else:  # an error, an interrupt or a consumer that stopped early: the rings in flight are dropped
             end_workers(pool)
+        _RUNNING = None
+
+
+_RUNNING: Any = None
+"""Per task of the pool in progress, the process id of the worker running it (0 when none is), in memory
+shared with the forked workers: what a dead worker was doing."""
+
+
+def _tracked_task(index: int, task: Task) -> _Done:
+    _RUNNING[index] = os.getpid()
+    done = _ring_task(task)
+    _RUNNING[index] = 0
+    return done
+
+
+def _died(tasks: list[Task], workers: Mapping[int, Any]) -> str:
+    """The line for a worker that died: the ring it was checking (the workers the pool ended afterwards
+    exit by ``SIGTERM``; when that does not tell, every ring that was in flight)."""
+    running = [(i, pid) for i, pid in enumerate(_RUNNING) if pid]
+    dead = [i for i, pid in running if pid in workers and workers[pid].exitcode != -signal.SIGTERM]
+    rings = [ring_from_json(tasks[i][1]) for i in (dead if len(dead) == 1 else [i for i, _ in running])]
+    where = " or ".join(f"N = {r.sites}, booths {list(r.booths)}, V_max = {r.vmax}, t_wait = {r.t_wait}"
+                        for r in rings[:3]) + (f" or {len(rings) - 3} more rings" if len(rings) > 3 else "")
+    return (f"a worker process died while checking {where or 'a ring'} (killed, out of memory, or a claim that "
+            "exits the process); finished rings are stored")
 
 
 def _execute_dask(todo: list[tuple[Ring, list[Claim]]], keys: dict[str, str], check: RingCheck,

@@ -254,3 +254,34 @@ def test_the_default_store_is_in_the_user_cache(xdg: str | None, expected: str,
     else:
         monkeypatch.setenv("XDG_CACHE_HOME", xdg)
     assert default_store_path() == Path(os.path.expanduser(expected))
+
+
+RAISES = "from recurrence import Claim\nbad = Claim('bad', '', '', lambda r, n: True, lambda s: 1 / 0)\n"
+
+
+@pytest.mark.parametrize("argv", [
+    ["--sampled", "--sites", "100000", "--spacing", "10", "--vmax", "2", "--t-wait", "1", "--samples", "100000"],
+    ["--max-sites", "4", "--max-memory", "1K"],
+    ["--max-sites", "4", "--jobs", "1", "--claims-from", "{raises}"],
+])
+def test_a_refused_run_writes_no_store(capsys: pytest.CaptureFixture[str], tmp_path: Path, argv: list[str]) -> None:
+    (tmp_path / "raises.py").write_text(RAISES)
+    store = tmp_path / "new" / "s.sqlite"
+    argv = [a.replace("{raises}", str(tmp_path / "raises.py")) for a in argv]
+    code = main(["verify", "--quiet", "--store", str(store), *argv])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.strip().splitlines()) == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["raises.py"]  # neither the store nor its folder
+
+
+def test_a_new_store_in_an_unwritable_folder_is_refused_before_computing(tmp_path: Path) -> None:
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    folder.chmod(stat.S_IRUSR | stat.S_IXUSR)
+    try:
+        if os.access(folder, os.W_OK):
+            pytest.skip("this user may write anywhere")
+        with pytest.raises(StoreError, match="not writable"):
+            ResultStore(folder / "sub" / "s.sqlite")
+    finally:
+        folder.chmod(stat.S_IRWXU)

@@ -121,7 +121,7 @@ def test_up_front_memory_refusal_computes_nothing(tmp_path: Path) -> None:
     path = tmp_path / "m.sqlite"
     with pytest.raises(MemoryLimitError, match=r"largest sector S\(6, 5\)"):
         verify(SMALL, ["theorem1"], store=path, max_memory=1024)
-    assert _rows(path) == {}
+    assert not path.exists()  # nothing written, the store's file included
 
 
 # --- verdicts --------------------------------------------------------------------------------------
