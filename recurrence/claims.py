@@ -59,7 +59,7 @@ from recurrence.sector import Sector
 from recurrence.statespace import explore
 from recurrence.theorem import critical_densities, mean_speed, regime, regimes, transition_limits
 
-__all__ = ["CLAIMS", "CLAIM_NAMES", "Claim", "ClaimError", "claim", "load_claims", "resolve_claims"]
+__all__ = ["CLAIMS", "CLAIM_NAMES", "Claim", "ClaimError", "claim", "load_claims", "loaded_sources", "resolve_claims"]
 
 BoolArray = npt.NDArray[np.bool_]
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
@@ -529,6 +529,25 @@ def load_claims(path: str | Path) -> tuple[Claim, ...]:
     if not found:
         raise ClaimError(f"{file} defines no Claim at module level")
     return tuple(_from_file(c, file) for c in found)
+
+
+def loaded_sources(files: Iterable[str | Path] = ()) -> tuple[Path, ...]:
+    """The claims files given, every Python file beside them (a helper a check may import only as it runs,
+    perhaps in a worker process) and the source file of every module loaded so far (the helper modules a
+    claims file imports among them), symbolic links resolved: the files a run must not overwrite.
+
+    >>> import recurrence.claims as me
+    >>> Path(me.__file__).resolve() in loaded_sources()
+    True
+    """
+    out = {Path(f).resolve() for f in files}
+    for folder in {f.parent for f in out}:
+        out.update(p.resolve() for p in folder.glob("*.py"))
+    for module in list(sys.modules.values()):
+        path = getattr(module, "__file__", None)
+        if isinstance(path, str) and path:
+            out.add(Path(path).resolve())
+    return tuple(sorted(out))
 
 
 def _from_file(c: Claim, file: Path) -> Claim:

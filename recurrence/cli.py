@@ -1099,7 +1099,8 @@ def _compute_verdicts(args: argparse.Namespace) -> Verdicts:
 
 
 def _check_outputs(store: Path, report: str | None, inputs: Sequence[str]) -> None:
-    """Refuse, before anything is computed or written, a report that would overwrite the store or an input."""
+    """Refuse, before anything is computed or written, a report that would overwrite the store, a claims file
+    or a module loaded (asked again before the report is written: a check may import a helper as it runs)."""
     if report is None:
         return
     target = Path(report)
@@ -1109,6 +1110,11 @@ def _check_outputs(store: Path, report: str | None, inputs: Sequence[str]) -> No
         raise UsageError(f"--report {report} would overwrite the results store {store}")
     if any(_same_file(target, Path(i)) for i in inputs):
         raise UsageError(f"--report {report} would overwrite the claims file it reads")
+    from recurrence.claims import loaded_sources
+    code = next((p for p in loaded_sources(inputs) if _same_file(target, p)), None)
+    if code is not None:  # a helper module of a claims file, or any other code this run has loaded
+        raise UsageError(f"--report {report} would overwrite {code}, Python code beside a claims file or "
+                         "loaded by this run")
     if not target.resolve().parent.is_dir():
         raise UsageError(f"cannot write the report {report}: its directory does not exist")
 
@@ -1121,6 +1127,8 @@ def _same_file(a: Path, b: Path) -> bool:
 
 def _emit_verdicts(args: argparse.Namespace, verdicts: Verdicts) -> int:
     if args.report:
+        store = Path(args.store) if args.store is not None else default_store_path()
+        _check_outputs(store, args.report, args.claims_from)
         _write(args.report, verdicts.to_markdown())
     if args.json:
         print(verdicts.to_json())

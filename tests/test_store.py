@@ -285,3 +285,28 @@ def test_a_new_store_in_an_unwritable_folder_is_refused_before_computing(tmp_pat
             ResultStore(folder / "sub" / "s.sqlite")
     finally:
         folder.chmod(stat.S_IRWXU)
+
+
+HELPED = {  # how a claims file imports its helper: at the top, from a package beside it, or inside its check
+    "top": ("import {m}\n", "", "{m}.py"),
+    "package": ("import {m}_pkg.limits\n", "", "{m}_pkg/limits.py"),
+    "in the check": ("", "    import {m}\n", "{m}.py"),
+}
+
+
+@pytest.mark.parametrize("how", sorted(HELPED))
+@pytest.mark.parametrize("jobs", ["1", "2"])
+def test_a_report_never_overwrites_a_module_the_claims_file_loads(capsys: pytest.CaptureFixture[str],
+                                                                   tmp_path: Path, how: str, jobs: str) -> None:
+    module = f"helper_{how.replace(' ', '_')}_{jobs}"  # a name of its own: modules stay loaded between tests
+    top, inside, helper = (part.format(m=module) for part in HELPED[how])
+    (tmp_path / f"{module}_pkg").mkdir()
+    (tmp_path / f"{module}_pkg" / "__init__.py").write_text("")
+    (tmp_path / helper).write_text("LIMIT = 3\n")
+    claims = tmp_path / f"uses_{module}.py"
+    claims.write_text(f"from recurrence import Claim\n{top}def _check(sector):\n{inside}    return None\n"
+                      f"c_{module} = Claim('c_{module}', '', '', lambda r, n: True, _check)\n")
+    code, out, err = _verify(capsys, "--store", str(tmp_path / "s.sqlite"), "--claims-from", str(claims),
+                             "--jobs", jobs, "--report", str(tmp_path / helper))
+    assert code == 2 and out == "" and "would overwrite" in err and len(err.strip().splitlines()) == 1
+    assert (tmp_path / helper).read_text() == "LIMIT = 3\n" and not (tmp_path / "s.sqlite").exists()
