@@ -225,8 +225,9 @@ def _discard(stream: Any) -> None:
 
 
 def _error(line: str) -> None:
+    from recurrence._text import printable
     with contextlib.suppress(OSError):  # stderr unwritable too: the exit code is all that is left
-        print(line, file=sys.stderr)
+        print(printable(line, newlines=False), file=sys.stderr)  # a claim's message may hold anything
 
 
 # --- shared options ----------------------------------------------------------------------------
@@ -1089,6 +1090,9 @@ def _compute_verdicts(args: argparse.Namespace) -> Verdicts:
     grid, claims = _sampled_grid(args) if args.sampled else _grid(args), _chosen_claims(args)
     path = Path(args.store) if args.store is not None else default_store_path()
     _check_outputs(path, args.report, args.claims_from)
+    if args.sampled and not args.from_store:
+        from recurrence.report import check_witness_folder
+        check_witness_folder(path.parent / "witnesses")
     run: Callable[..., Verdicts] = functools.partial(verify, symmetry=not args.no_symmetry)
     if args.sampled:
         from recurrence.sampled import verify_sampled as run
@@ -1141,12 +1145,13 @@ def _emit_verdicts(args: argparse.Namespace, verdicts: Verdicts) -> int:
 
 
 def _list_claims(claims: Sequence[Claim]) -> int:
+    from recurrence._text import printable
     for c in claims:
-        print(f"{c.name}  ({c.source})")
-        print(f"  claim:   {c.quote}")
-        print(f"  checked: {c.precise}")
+        print(printable(f"{c.name}  ({c.source})", newlines=False))
+        print(printable(f"  claim:   {c.quote}", newlines=False))
+        print(printable(f"  checked: {c.precise}", newlines=False))
         if c.hypothesis:
-            print(f"  when:    {c.hypothesis}")
+            print(printable(f"  when:    {c.hypothesis}", newlines=False))
     return 0
 
 

@@ -1,16 +1,27 @@
-"""Verdict tables: the terminal table and the Markdown report of :class:`~recurrence.sweep.Verdicts`."""
+"""Verdict tables: the terminal table and the Markdown report of :class:`~recurrence.sweep.Verdicts`.
+
+Whatever a table shows that was read from a results store or a claims file (a witness note, a claim's
+sentences) has its control characters escaped (:func:`recurrence._text.printable`)."""
 
 from __future__ import annotations
 
+import contextlib
+import hashlib
+import json
 import os
+import shlex
+import stat
+import tempfile
 from pathlib import Path
 from typing import Any
 
-from recurrence.model import Ring
+from recurrence._text import printable
+from recurrence.model import ModelError, Ring
 from recurrence.records import Witness
 from recurrence.sweep import DIAGRAM_SITES, GROUPS, Grid, Tally, Verdict, Verdicts, witness_diagram
 
-__all__ = ["FOLD", "sampled_markdown", "sampled_table", "verdicts_markdown", "verdicts_table", "witness_file"]
+__all__ = ["FOLD", "check_witness_folder", "sampled_markdown", "sampled_table", "verdicts_markdown", "verdicts_table",
+           "witness_file"]
 
 _WORD = {"held": "held", "failed": "FAILS", "unchecked": "UNCHECKED", "refuted": "REFUTED",
          "no counterexample": "no counterexample"}
@@ -49,24 +60,85 @@ def witness_file(w: Witness, claim: str, directory: str | os.PathLike[str], *, s
     """Write a witness's state (or its ``start``) to a file ``recurrence orbit --state-file`` reads back.
 
     The file holds the state in text notation, with ``#`` comment lines naming
-    the claim, the ring and the note.
+    the claim, the ring and the note.  Its name gives the claim and the ring,
+    then 12 hex digits of a digest of everything the file says (the ring, its
+    waits and rule, the states and the note), so that witnesses of two runs
+    never share a name unless they are the same.  The file is written to a
+    temporary name and renamed, in a folder made by this function or found to
+    be a directory (not a link): no link is followed and no other file written.
+
+    Raises
+    ------
+    ModelError
+        If ``directory`` is not a directory (a file or a link of that name is in
+        the way) or cannot be written.
 
     >>> import tempfile
     >>> from recurrence.model import Ring, parse_state
     >>> ring = Ring.uniform(5, 1, vmax=2, t_wait=1)
     >>> path = witness_file(Witness(ring, 3, parse_state(ring, "[1]0101"), "blocked"), "lemma2", tempfile.mkdtemp())
     >>> path.name, path.read_text().splitlines()[-1]
-    ('lemma2-N5-K1-V2-t1-n3.txt', '[1]0101')
+    ('lemma2-N5-K1-V2-t1-n3-...txt', '[1]0101')
     """
     r = w.ring
     which = w.start if start else w.state
     assert which is not None
-    name = f"{claim}-N{r.sites}-K{len(r.booths)}-V{r.vmax}-t{r.t_wait}-n{w.cars}{'-start' if start else ''}.txt"
-    path = Path(directory) / name
-    path.parent.mkdir(parents=True, exist_ok=True)
     text = Witness(r, w.cars, which, w.note).to_json()["state"]
     what = "the start of the orbit of the witness" if start else "the witness"
-    path.write_text(f"# {claim}: {what}; {_ring_words(w)}\n# {w.note}\n{text}\n", encoding="utf-8")
+    body = f"# {claim}: {what}; {_ring_words(w)}\n# {printable(w.note, newlines=False)}\n{text}\n"
+    record = json.dumps({"claim": claim, "start": start, **w.to_json()}, sort_keys=True)
+    digest = hashlib.sha256(record.encode()).hexdigest()[:12]
+    name = f"{claim}-N{r.sites}-K{len(r.booths)}-V{r.vmax}-t{r.t_wait}-n{w.cars}{'-start' if start else ''}-{digest}"
+    return _write_new(_witness_folder(directory), f"{name}.txt", body)
+
+
+def check_witness_folder(directory: str | os.PathLike[str]) -> None:
+    """Refuse a witness folder that is something else than a directory (a file, a link), before writing.
+
+    >>> check_witness_folder("/dev/null")
+    Traceback (most recent call last):
+    ...
+    recurrence.model.ModelError: cannot write witness files into /dev/null: it is not a directory ...
+    """
+    folder = Path(directory)
+    try:
+        mode = os.lstat(folder).st_mode
+    except FileNotFoundError:
+        return
+    except OSError as exc:
+        raise ModelError(f"cannot write witness files into {folder}: {exc.strerror or exc}") from None
+    if not stat.S_ISDIR(mode):
+        raise ModelError(f"cannot write witness files into {folder}: it is not a directory (a file or a link of "
+                         "that name is in the way)")
+
+
+def _witness_folder(directory: str | os.PathLike[str]) -> Path:
+    folder = Path(directory)
+    check_witness_folder(folder)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ModelError(f"cannot make the witness folder {folder}: {exc.strerror or exc}") from None
+    check_witness_folder(folder)  # made, or found, as a directory
+    return folder
+
+
+def _write_new(folder: Path, name: str, text: str) -> Path:
+    """Write ``text`` to ``folder / name`` through a new temporary file renamed over it (a link of that
+    name is replaced, never followed)."""
+    path = folder / name
+    try:
+        fd, temporary = tempfile.mkstemp(dir=folder, prefix=f".{name}.", suffix=".tmp")
+    except OSError as exc:
+        raise ModelError(f"cannot write the witness file {path}: {exc.strerror or exc}") from None
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(temporary, path)
+    except OSError as exc:
+        with contextlib.suppress(OSError):
+            os.unlink(temporary)
+        raise ModelError(f"cannot write the witness file {path}: {exc.strerror or exc}") from None
     return path
 
 
@@ -103,7 +175,7 @@ def _sampled_witness(name: str, g: str, w: Witness, witness_dir: str | os.PathLi
                 lines.append(f"    its orbit from: {text}")
         elif witness_dir is not None:
             path = witness_file(w, name, witness_dir, start=is_start)
-            sources.append(f"--state-file {path}")
+            sources.append(f"--state-file {shlex.quote(str(path))}")
             lines.append(f"    {what} ({len(w.state.cells) if w.state else 0} sites) written to {path}")
         else:
             lines.append(f"    {what}, folded every {FOLD} characters:")
@@ -186,7 +258,7 @@ def verdicts_table(verdicts: Verdicts, *, diagrams: bool = True,
                 lines.append(f"    {t.witness.note}")
         if diagrams:
             lines += _orbit_lines(v.witness)
-    return "\n".join(lines)
+    return printable("\n".join(lines))
 
 
 def verdicts_markdown(verdicts: Verdicts) -> str:
@@ -220,7 +292,7 @@ def verdicts_markdown(verdicts: Verdicts) -> str:
         diagram = witness_diagram(v.witness) if v.witness is not None else None
         if diagram:
             out += ["", "```", diagram, "```"]
-    return "\n".join(out) + "\n"
+    return printable("\n".join(out) + "\n")
 
 
 # --- sampled verdicts ----------------------------------------------------------------------------
@@ -276,7 +348,7 @@ def sampled_table(verdicts: Verdicts, *, diagrams: bool = True,
                 lines += _sampled_witness(name, g, t.witness, witness_dir)
         if diagrams and v.witness is not None and v.witness.ring.sites <= DIAGRAM_SITES:
             lines += _orbit_lines(v.witness)
-    return "\n".join(lines)
+    return printable("\n".join(lines))
 
 
 def sampled_markdown(verdicts: Verdicts) -> str:
@@ -306,4 +378,4 @@ def sampled_markdown(verdicts: Verdicts) -> str:
                 w = t.witness
                 out += [f"- smallest witness, {g} ({t.failed} of {t.checked} cases refuted): {_ring_words(w)} — "
                         f"{w.note}", "", "  ```", *_fold(w.to_json()["state"], "  "), "  ```", ""]
-    return "\n".join(out) + "\n"
+    return printable("\n".join(out) + "\n")

@@ -286,8 +286,7 @@ def test_memory_refusal_is_up_front(tmp_path: Path) -> None:
     path = tmp_path / "m.sqlite"
     with pytest.raises(MemoryLimitError, match="largest case"):
         verify_sampled(TINY, store=path, max_memory=4096)
-    with sqlite3.connect(path) as db:
-        assert db.execute("SELECT COUNT(*) FROM claim_results").fetchone()[0] == 0
+    assert not path.exists()  # nothing written, the store's file included
 
 
 def test_a_user_claim_runs_sampled() -> None:
