@@ -55,7 +55,7 @@ from recurrence.ensemble import estimate_memory as engine_memory
 from recurrence.ensemble import random_states
 from recurrence.fingerprint import claim_fingerprint
 from recurrence.model import ModelError, Ring
-from recurrence.records import Outcome, RingResult, Witness
+from recurrence.records import Outcome, RingResult
 from recurrence.sector import SecondImages, Sector, StateSpaceNeeded
 from recurrence.statespace import MemoryLimitError
 from recurrence.store import ResultStore
@@ -66,6 +66,7 @@ from recurrence.sweep import (
     VerdictStatus,
     _applies,
     _ClaimRunError,
+    _returned_problem,
     _run,
     _where,
     claims_of_run,
@@ -485,8 +486,9 @@ def _check_chunk(c: Claim, sector: Sector, seen: _Seen, broken: dict[str, str]) 
     except Exception as exc:  # a user's check may raise anything
         broken[c.name] = f"{_where(c, ring, cars)}: check raised {type(exc).__name__}: {exc}"
         return None
-    if w is not None and not isinstance(w, Witness):
-        broken[c.name] = f"{_where(c, ring, cars)}: check returned {type(w).__name__}, not a Witness or None"
+    problem = _returned_problem(c, w, ring, cars)
+    if problem is not None:
+        broken[c.name] = f"{_where(c, ring, cars)}: check returned {problem}"
         return None
     seen.attractors += int(sector.periods.size)
     seen.states += sector.size

@@ -21,11 +21,12 @@ from __future__ import annotations
 import json
 import os
 import sqlite3
-from collections.abc import Iterable, Mapping
+from collections.abc import Collection, Iterable, Mapping
 from pathlib import Path
 from types import TracebackType
 from typing import Any
 
+from recurrence.consistency import record_limit, result_problem
 from recurrence.model import ModelError, Ring
 from recurrence.records import RecordError, RingResult
 
@@ -270,49 +271,72 @@ class ResultStore:
 
     # --- reading and writing -------------------------------------------------------------------
 
-    def load(self, fingerprints: Mapping[str, str], rings: Iterable[Ring],
-             max_states: int) -> dict[tuple[str, Ring], RingResult]:
-        """The stored results of these claims (name -> fingerprint) on these rings.
+    def load(self, fingerprints: Mapping[str, str], rings: Iterable[Ring], max_states: int, *,
+             recurrent: Collection[str] = ()) -> dict[tuple[str, Ring], RingResult]:
+        """The stored results of these claims (name -> fingerprint) on these rings; the witnesses of the
+        claims named in ``recurrent`` that start at their own state must be recurrent.
 
         Raises
         ------
         StoreError
-            If a stored record is not valid JSON of a ring result.
+            If a stored record is not valid JSON of a ring result, is longer than a result on its ring
+            can be, or is not consistent with its ring (:mod:`recurrence.consistency`): such a store
+            is refused, never shown.
         """
         wanted = {ring_key(r): r for r in rings}
+        longest = max((record_limit(r) for r in wanted.values()), default=0)
         out: dict[tuple[str, Ring], RingResult] = {}
         for name, fingerprint in fingerprints.items():
-            for key, record in self._rows(name, fingerprint, max_states):
+            for key, size, record in self._rows(name, fingerprint, max_states, longest):
                 if key in wanted:
-                    out[(name, wanted[key])] = self._decode(record, name, wanted[key], fingerprint, max_states)
+                    ring = wanted[key]
+                    if record is None or size > record_limit(ring):
+                        raise self._damaged(name, ring, f"{size:,} characters, more than the "
+                                            f"{record_limit(ring):,} a result on this ring can take")
+                    out[(name, ring)] = self._decode(record, name, ring, fingerprint, max_states,
+                                                     name in recurrent)
         return out
 
-    def _rows(self, name: str, fingerprint: str, max_states: int) -> list[tuple[tuple[Any, ...], str]]:
+    def _rows(self, name: str, fingerprint: str, max_states: int,
+              longest: int) -> list[tuple[tuple[Any, ...], int, Any]]:
+        """``(key, size, record)`` of every row of a claim under a fingerprint; a record longer than
+        ``longest`` characters is not read (``None``)."""
         db = self._db
         if db is None:
             return []
         try:
             rows = db.execute(
-                "SELECT sites, booths, vmax, t_wait, record FROM claim_results "
-                "WHERE claim=? AND fingerprint=? AND max_states=?", (name, fingerprint, max_states)).fetchall()
+                "SELECT sites, booths, vmax, t_wait, length(record), "
+                "CASE WHEN length(record) <= ? THEN record END FROM claim_results "
+                "WHERE claim=? AND fingerprint=? AND max_states=?",
+                (longest, name, fingerprint, max_states)).fetchall()
         except sqlite3.OperationalError as exc:
             if "no such table" in str(exc):
                 return []
             raise StoreError(f"cannot read the results store {self.path}: {exc}") from None
         except sqlite3.DatabaseError as exc:
             raise StoreError(f"the results store {self.path} is damaged: {exc}") from None
-        return [(tuple(r[:4]), r[4]) for r in rows]
+        return [(tuple(r[:4]), int(r[4] or 0), r[5]) for r in rows]
 
-    def _decode(self, record: str, name: str, ring: Ring, fingerprint: str, max_states: int) -> RingResult:
+    def _damaged(self, name: str, ring: Ring, what: str) -> StoreError:
+        waits = ring.t_wait if ring.equal_waits else list(ring.waits)
+        rule = "" if ring.rule == "tollbooth" else f", rule {ring.rule}"
+        return StoreError(f"the results store {self.path} is damaged: the record of claim {name} on N = "
+                          f"{ring.sites}, booths {list(ring.booths)}, V_max = {ring.vmax}, t_wait = {waits}{rule}: "
+                          f"{what}; remove the store or choose another --store")
+
+    def _decode(self, record: Any, name: str, ring: Ring, fingerprint: str, max_states: int,
+                recurrent: bool) -> RingResult:
         try:
             result = RingResult.from_json(json.loads(record))
         except (ValueError, TypeError, RecordError) as exc:
-            raise StoreError(f"the results store {self.path} is damaged: the record of claim {name} on "
-                             f"N = {ring.sites}, booths {list(ring.booths)}: {exc}") from None
+            raise self._damaged(name, ring, str(exc)) from None
         if (result.claim, result.ring, result.fingerprint, result.max_states) != (name, ring, fingerprint,
                                                                                    max_states):
-            raise StoreError(f"the results store {self.path} is damaged: a record filed under claim {name} on "
-                             f"N = {ring.sites}, booths {list(ring.booths)} holds another key")
+            raise self._damaged(name, ring, "it holds another key")
+        problem = result_problem(result, ring, recurrent=recurrent)
+        if problem is not None:
+            raise self._damaged(name, ring, problem)
         return result
 
     def put_many(self, results: Iterable[RingResult]) -> None:

@@ -40,6 +40,7 @@ from recurrence._progress import Progress
 from recurrence._resources import memory_limit
 from recurrence._workers import end_workers, ring_pool
 from recurrence.claims import Claim, ClaimError, resolve_claims
+from recurrence.consistency import recurrent_witnesses, witness_problem
 from recurrence.fingerprint import claim_fingerprint
 from recurrence.model import ModelError, Ring
 from recurrence.orbits import analyze_orbit, spacetime_diagram
@@ -293,10 +294,22 @@ def _run(c: Claim, ring: Ring, cars: int | None, check: Any, outcomes: dict[str,
     except (Exception, SystemExit) as exc:  # a user's check may raise anything, exit included
         broken[c.name] = f"{_where(c, ring, cars)}: check raised {type(exc).__name__}: {exc}"
         return
-    if w is not None and not isinstance(w, Witness):
-        broken[c.name] = f"{_where(c, ring, cars)}: check returned {type(w).__name__}, not a Witness or None"
+    problem = _returned_problem(c, w, ring, cars)
+    if problem is not None:
+        broken[c.name] = f"{_where(c, ring, cars)}: check returned {problem}"
         return
     outcomes[c.name].append(Outcome(cars, "ok") if w is None else Outcome(cars, "failed", w))
+
+
+def _returned_problem(c: Claim, w: object, ring: Ring, cars: int | None) -> str | None:
+    """What is wrong with what a check returned for a case (words after "check returned"), or ``None``:
+    a witness must be one the store would read back (:func:`recurrence.consistency.witness_problem`)."""
+    if w is None:
+        return None
+    if not isinstance(w, Witness):
+        return f"{type(w).__name__}, not a Witness or None"
+    problem = witness_problem(w, ring, cars, recurrent=bool(recurrent_witnesses([c])))
+    return None if problem is None else f"a witness that {problem}"
 
 
 def witness_diagram(witness: Witness) -> str | None:
@@ -573,7 +586,7 @@ def sweep_rings(rings: list[Ring], claims: Sequence[Claim], keys: dict[str, str]
     """Every (claim, ring) result of a sweep: those in the store under ``keys`` and ``key``, and (unless
     ``from_store``) the others computed and stored.  ``plan(todo, run)`` refuses up front what would not
     fit, then gives the check of one ring."""
-    have = store.load(keys, rings, key)
+    have = store.load(keys, rings, key, recurrent=recurrent_witnesses(claims))
     if from_store:
         return have
     todo = [(r, [c for c in claims if (c.name, r) not in have]) for r in rings]

@@ -9,6 +9,7 @@ import stat
 from collections.abc import Iterator
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from recurrence.cli import main
@@ -310,3 +311,63 @@ def test_a_report_never_overwrites_a_module_the_claims_file_loads(capsys: pytest
                              "--jobs", jobs, "--report", str(tmp_path / helper))
     assert code == 2 and out == "" and "would overwrite" in err and len(err.strip().splitlines()) == 1
     assert (tmp_path / helper).read_text() == "LIMIT = 3\n" and not (tmp_path / "s.sqlite").exists()
+
+
+CRAFTED_RING = Ring.uniform(4, 1, vmax=2, t_wait=1)
+
+
+def _transient_state(cars: int) -> str:
+    """A state of S(4, cars) of the crafted ring that is not recurrent, found by the state-space engine."""
+    from recurrence.model import format_state
+    from recurrence.statespace import explore
+
+    e = explore(CRAFTED_RING, cars, symmetry=False)
+    heights = e.heights(np.arange(e.index.size))
+    return format_state(CRAFTED_RING, e.state(int(np.flatnonzero(heights == 0)[0])))
+
+
+def _far_witness(cars: int) -> dict[str, object]:
+    ring = {"sites": 100000, "booth_sites": [0], "vmax": 2, "t_wait": 1}
+    return {"ring": ring, "cars": cars, "state": None, "start": None, "note": "far away"}
+
+
+def _own_witness(cars: int, state: str, start: str | None = None, witness_cars: int | None = None) -> object:
+    return {"ring": {"sites": 4, "booth_sites": [0], "vmax": 2, "t_wait": 1}, "cars": witness_cars or cars,
+            "state": state, "start": start or state, "note": "crafted"}
+
+
+CRAFTS = {  # what a hostile store holds in place of theorem1's outcomes on N = 4, K = 1, V_max = 2, t_wait = 1
+    "duplicate car counts": lambda outs: [*outs, outs[0]],
+    "more cars than sites": lambda outs: [{**outs[0], "cars": 99}, *outs[1:]],
+    "negative cars": lambda outs: [{**outs[0], "cars": -5}, *outs[1:]],
+    "negative states": lambda outs: [{**outs[0], "states": -1}, *outs[1:]],
+    "a witness of another ring": lambda outs: [{"cars": 1, "status": "failed", "witness": _far_witness(1)},
+                                               *outs[1:]],
+    "a witness of another car count": lambda outs: [
+        {"cars": 1, "status": "failed", "witness": _own_witness(1, "[0]011", witness_cars=2)}, *outs[1:]],
+    "a non-recurrent witness": lambda outs: [
+        *outs[:1], {"cars": 2, "status": "failed", "witness": _own_witness(2, _transient_state(2))}, *outs[2:]],
+    "a witness its start does not reach": lambda outs: [
+        *outs[:1], {"cars": 2, "status": "failed", "witness": _own_witness(2, _transient_state(2), "[0]011")},
+        *outs[2:]],
+    "two million outcomes (the first 20,000)": lambda outs: [{"cars": 1, "status": "ok"}] * 20_000,
+}
+
+
+@pytest.mark.parametrize("craft", sorted(CRAFTS))
+@pytest.mark.parametrize("from_store", [False, True])
+def test_a_crafted_record_is_refused_not_shown(capsys: pytest.CaptureFixture[str], real_store: Path, craft: str,
+                                               from_store: bool) -> None:
+    with sqlite3.connect(real_store) as db:
+        where = "claim = 'theorem1' AND sites = 4 AND booths = '0' AND vmax = 2 AND t_wait = 1"
+        (record,) = db.execute(f"SELECT record FROM claim_results WHERE {where}").fetchone()
+        data = json.loads(record)
+        data["outcomes"] = CRAFTS[craft](data["outcomes"])
+        db.execute(f"UPDATE claim_results SET record = ? WHERE {where}", (json.dumps(data),))
+    db.close()
+    before = _files(real_store.parent)
+    code, out, err = _verify(capsys, "--store", str(real_store), "--claims", "theorem1",
+                             *(["--from-store"] if from_store else []))
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
+    assert "is damaged: the record of claim theorem1 on N = 4, booths [0], V_max = 2, t_wait = 1" in err
+    assert _files(real_store.parent) == before

@@ -448,3 +448,22 @@ def test_verdicts_and_witnesses_are_the_same_with_and_without_symmetry() -> None
     assert on["site_one"].status == "failed" and on["t2_site_zero"].status == "failed"
     failed = {k for k, v in on.items() if v.status == "failed"}
     assert {"lemma2", "lemma2_key_step", "lemma3", "prop4_queue"} <= failed  # their witnesses are compared too
+
+
+def _elsewhere(sector: Sector) -> Witness | None:
+    far = Ring.uniform(100, 1, vmax=sector.ring.vmax, t_wait=sector.ring.t_wait)
+    return Witness(far, sector.cars, None, "a witness of a ring of another size")
+
+
+def _cars_elsewhere(sector: Sector) -> Witness | None:
+    return Witness(sector.ring, sector.cars % sector.ring.sites + 1, None, "a witness of another car count")
+
+
+@pytest.mark.parametrize(("check", "message"), [(_elsewhere, "a witness that is on N = 100"),
+                                                (_cars_elsewhere, "a witness that is for n = ")])
+def test_a_witness_off_its_case_is_a_broken_claim_not_a_result(tmp_path: Path, check: Any, message: str) -> None:
+    from recurrence.claims import ClaimError
+
+    c = Claim("off_case", "", "", applies=lambda ring, cars: ring.sites > 1, check=check)
+    with pytest.raises(ClaimError, match=f"claim off_case .* check returned {message}"):
+        verify(Grid(max_sites=3, vmax=(1,), t_wait=(0,)), [c], store=tmp_path / "s.sqlite")
