@@ -96,7 +96,8 @@ def end_workers(pool: ProcessPoolExecutor) -> None:
     for process in processes.values():
         if process.is_alive():
             process.terminate()
-    pool.shutdown(wait=True, cancel_futures=True)
+    with contextlib.suppress(Exception):  # a pool stopped half-started: what matters is that its workers end
+        pool.shutdown(wait=True, cancel_futures=True)
     for process in processes.values():
         process.join(timeout=5)
         if process.is_alive():
