@@ -9,6 +9,7 @@ import contextlib
 import hashlib
 import json
 import os
+import secrets
 import shlex
 import stat
 import tempfile
@@ -123,23 +124,49 @@ def _witness_folder(directory: str | os.PathLike[str]) -> Path:
     return folder
 
 
+_AT_FOLDER = {os.open, os.rename, os.unlink} <= os.supports_dir_fd and hasattr(os, "O_NOFOLLOW") \
+    and hasattr(os, "O_DIRECTORY")
+"""Whether files can be made relative to an open folder (POSIX): the folder is then opened once, not
+followed if it became a link, and every name resolved in it."""
+
+
 def _write_new(folder: Path, name: str, text: str) -> Path:
     """Write ``text`` to ``folder / name`` through a new temporary file renamed over it (a link of that
-    name is replaced, never followed)."""
+    name is replaced, never followed; the folder is opened without following a link)."""
     path = folder / name
     try:
-        fd, temporary = tempfile.mkstemp(dir=folder, prefix=f".{name}.", suffix=".tmp")
+        if _AT_FOLDER:
+            _write_at(folder, name, text)
+        else:  # pragma: no cover - a system without descriptor-relative calls
+            fd, temporary = tempfile.mkstemp(dir=folder, prefix=f".{name}.", suffix=".tmp")
+            try:
+                with os.fdopen(fd, "w", encoding="utf-8") as f:
+                    f.write(text)
+                os.replace(temporary, path)
+            except OSError:
+                with contextlib.suppress(OSError):
+                    os.unlink(temporary)
+                raise
     except OSError as exc:
-        raise ModelError(f"cannot write the witness file {path}: {exc.strerror or exc}") from None
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.replace(temporary, path)
-    except OSError as exc:
-        with contextlib.suppress(OSError):
-            os.unlink(temporary)
         raise ModelError(f"cannot write the witness file {path}: {exc.strerror or exc}") from None
     return path
+
+
+def _write_at(folder: Path, name: str, text: str) -> None:
+    where = os.open(folder, os.O_RDONLY | os.O_DIRECTORY | os.O_NOFOLLOW)
+    try:
+        temporary = f".{name}.{secrets.token_hex(8)}.tmp"
+        fd = os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o644, dir_fd=where)
+        try:
+            with os.fdopen(fd, "w", encoding="utf-8") as f:
+                f.write(text)
+            os.replace(temporary, name, src_dir_fd=where, dst_dir_fd=where)
+        except OSError:
+            with contextlib.suppress(OSError):
+                os.unlink(temporary, dir_fd=where)
+            raise
+    finally:
+        os.close(where)
 
 
 def _replay(w: Witness, source: str) -> str:

@@ -50,7 +50,7 @@ import numpy.typing as npt
 
 from recurrence import _ensemble_engine as engine
 from recurrence._resources import memory_limit
-from recurrence.claims import Claim, resolve_claims
+from recurrence.claims import Claim, ClaimError, resolve_claims
 from recurrence.ensemble import estimate_memory as engine_memory
 from recurrence.ensemble import random_states
 from recurrence.fingerprint import claim_fingerprint
@@ -587,8 +587,17 @@ def _verify(grid: SampledGrid, claims: tuple[Claim, ...], store: ResultStore, jo
         _check_grid_memory(grid, [r for r, _ in todo], max_memory, jobs if scheduler is None else 1)
         return functools.partial(_sampled_ring, grid=grid, max_memory=max_memory, run=run)
 
+    def cases(c: Claim, ring: Ring) -> tuple[int | None, ...]:  # as check_ring_sampled gives outcomes
+        if c.level == "ring":
+            return (None,)
+        broken: dict[str, str] = {}
+        out = tuple(n for n in grid.cars(ring) if _applies(c, ring, n, broken))
+        if broken:
+            raise ClaimError(next(iter(broken.values())))
+        return out
+
     have = sweep_rings(rings, claims, keys, store, 0, plan, jobs=jobs, scheduler=scheduler, progress=progress,
-                       from_store=from_store)
+                       from_store=from_store, cases=cases)
     out = []
     for c in claims:
         results = [have[(c.name, r)] for r in rings if (c.name, r) in have]

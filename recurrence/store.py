@@ -291,7 +291,7 @@ class ResultStore:
                 if key in wanted:
                     ring = wanted[key]
                     if record is None or size > record_limit(ring):
-                        raise self._damaged(name, ring, f"{size:,} characters, more than the "
+                        raise self.damaged(name, ring, f"{size:,} characters, more than the "
                                             f"{record_limit(ring):,} a result on this ring can take")
                     out[(name, ring)] = self._decode(record, name, ring, fingerprint, max_states,
                                                      name in recurrent)
@@ -318,7 +318,8 @@ class ResultStore:
             raise StoreError(f"the results store {self.path} is damaged: {exc}") from None
         return [(tuple(r[:4]), int(r[4] or 0), r[5]) for r in rows]
 
-    def _damaged(self, name: str, ring: Ring, what: str) -> StoreError:
+    def damaged(self, name: str, ring: Ring, what: str) -> StoreError:
+        """The error for a record of claim ``name`` on ``ring`` that is not to be believed, saying ``what``."""
         waits = ring.t_wait if ring.equal_waits else list(ring.waits)
         rule = "" if ring.rule == "tollbooth" else f", rule {ring.rule}"
         return StoreError(f"the results store {self.path} is damaged: the record of claim {name} on N = "
@@ -330,13 +331,13 @@ class ResultStore:
         try:
             result = RingResult.from_json(json.loads(record))
         except (ValueError, TypeError, RecordError) as exc:
-            raise self._damaged(name, ring, str(exc)) from None
+            raise self.damaged(name, ring, str(exc)) from None
         if (result.claim, result.ring, result.fingerprint, result.max_states) != (name, ring, fingerprint,
                                                                                    max_states):
-            raise self._damaged(name, ring, "it holds another key")
+            raise self.damaged(name, ring, "it holds another key")
         problem = result_problem(result, ring, recurrent=recurrent)
         if problem is not None:
-            raise self._damaged(name, ring, problem)
+            raise self.damaged(name, ring, problem)
         return result
 
     def put_many(self, results: Iterable[RingResult]) -> None:

@@ -571,7 +571,7 @@ def _verify(grid: Grid, claims: tuple[Claim, ...], store: ResultStore, jobs: int
                                  symmetry=symmetry)
 
     have = sweep_rings(rings, claims, keys, store, grid.max_states, plan, jobs=jobs, scheduler=scheduler,
-                       progress=progress, from_store=from_store)
+                       progress=progress, from_store=from_store, cases=exhaustive_cases)
     out = []
     for c in claims:
         results = [have[(c.name, r)] for r in rings if (c.name, r) in have]
@@ -581,12 +581,17 @@ def _verify(grid: Grid, claims: tuple[Claim, ...], store: ResultStore, jobs: int
 
 def sweep_rings(rings: list[Ring], claims: Sequence[Claim], keys: dict[str, str], store: ResultStore,
                 key: int, plan: Callable[[list[tuple[Ring, list[Claim]]], str], RingCheck], *, jobs: int,
-                scheduler: str | None, progress: bool | None,
-                from_store: bool) -> dict[tuple[str, Ring], RingResult]:
+                scheduler: str | None, progress: bool | None, from_store: bool,
+                cases: Callable[[Claim, Ring], tuple[int | None, ...]] | None = None,
+                ) -> dict[tuple[str, Ring], RingResult]:
     """Every (claim, ring) result of a sweep: those in the store under ``keys`` and ``key``, and (unless
     ``from_store``) the others computed and stored.  ``plan(todo, run)`` refuses up front what would not
-    fit, then gives the check of one ring."""
+    fit, then gives the check of one ring.  ``cases(claim, ring)`` gives the car counts a result must
+    have outcomes for, in order (``None`` for a claim about the ring): a stored result with others (one
+    whose failed case was taken out, say) refuses the store."""
     have = store.load(keys, rings, key, recurrent=recurrent_witnesses(claims))
+    if cases is not None:
+        _check_cases(have, claims, cases, store)
     if from_store:
         return have
     todo = [(r, [c for c in claims if (c.name, r) not in have]) for r in rings]
@@ -599,6 +604,38 @@ def sweep_rings(rings: list[Ring], claims: Sequence[Claim], keys: dict[str, str]
             have.update({(r.claim, r.ring): r for r in results})
             bar.advance(1)
     return have
+
+
+def _check_cases(have: Mapping[tuple[str, Ring], RingResult], claims: Sequence[Claim],
+                 cases: Callable[[Claim, Ring], tuple[int | None, ...]], store: ResultStore) -> None:
+    """Refuse a store whose result of a claim on a ring has outcomes for other car counts than it is checked on."""
+    by_name = {c.name: c for c in claims}
+    for (name, ring), result in have.items():
+        want, got = cases(by_name[name], ring), tuple(o.cars for o in result.outcomes)
+        if got != want:
+            raise store.damaged(name, ring, f"it has outcomes for n = {_counts(got)}, the claim is checked on "
+                                            f"n = {_counts(want)}")
+
+
+def _counts(cars: tuple[int | None, ...]) -> str:
+    shown = ", ".join("the ring" if n is None else str(n) for n in cars[:12])
+    return f"[{shown}{', ...' if len(cars) > 12 else ''}]"
+
+
+def exhaustive_cases(c: Claim, ring: Ring) -> tuple[int | None, ...]:
+    """The car counts :func:`check_ring` gives ``c`` outcomes for on ``ring`` (``None``: the ring itself).
+
+    >>> exhaustive_cases(resolve_claims(["lemma3"])[0], Ring.uniform(4, 2, 2, 0))
+    (1, 2, 3, 4)
+    """
+    broken: dict[str, str] = {}
+    if c.level == "ring":
+        out: tuple[int | None, ...] = (None,) if _applies(c, ring, 0, broken) else ()
+    else:
+        out = tuple(n for n in range(1, ring.sites + 1) if _applies(c, ring, n, broken))
+    if broken:
+        raise ClaimError(next(iter(broken.values())))
+    return out
 
 
 def _check_grid_memory(todo: list[tuple[Ring, list[Claim]]], max_states: int, max_memory: int | None,

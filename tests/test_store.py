@@ -351,6 +351,7 @@ CRAFTS = {  # what a hostile store holds in place of theorem1's outcomes on N = 
         *outs[:1], {"cars": 2, "status": "failed", "witness": _own_witness(2, _transient_state(2), "[0]011")},
         *outs[2:]],
     "two million outcomes (the first 20,000)": lambda outs: [{"cars": 1, "status": "ok"}] * 20_000,
+    "a case taken out": lambda outs: outs[1:],
 }
 
 

@@ -148,3 +148,38 @@ def test_a_chunk_pool_worker_ignores_ctrl_c_and_dies_with_its_parent() -> None:
     with chunk_pool(1) as pool:
         assert pool.apply(signal.getsignal, (signal.SIGINT,)) == signal.SIG_IGN
         assert pool.apply(os.getppid) == os.getpid()
+
+
+ORPHANING = """
+import sys, time
+import recurrence._workers as workers
+if sys.argv[1] == "watch only":
+    workers._kernel_death_signal = lambda: None  # as where the kernel has no parent-death signal
+pool = workers.ring_pool(2)
+futures = [pool.submit(time.sleep, 60) for _ in range(2)]
+while not all(f.running() for f in futures):
+    time.sleep(0.05)
+print(" ".join(map(str, pool._processes)), flush=True)
+time.sleep(120)
+"""
+
+
+@pytest.mark.parametrize("how", ["watch only", "kernel and watch"])
+def test_an_orphaned_worker_ends_by_either_guard(how: str) -> None:
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
+    proc = subprocess.Popen([sys.executable, "-c", ORPHANING, how], stdout=subprocess.PIPE, text=True, env=env,
+                            start_new_session=True)
+    try:
+        assert proc.stdout is not None
+        pids = [int(p) for p in proc.stdout.readline().split()]
+        workers = {pid: st[2] for pid in pids if (st := _stat(pid)) is not None}
+        assert len(workers) == 2
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=WAIT)
+        assert _poll(lambda: not _alive(workers)), f"workers {_alive(workers)} outlived their parent"
+    finally:
+        with contextlib.suppress(ProcessLookupError, PermissionError):
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+        if proc.stdout is not None:
+            proc.stdout.close()
