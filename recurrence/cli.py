@@ -104,9 +104,9 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; returns the exit code.
 
-    Bad input, an unwritable standard output (a full disk) and Ctrl-C each end
-    in one line on stderr: exit code 2, 2 and 130.  A standard output whose
-    reader went away (``| head``) stops the output, not the exit code.
+    Bad input, an unwritable standard output (a full disk), Ctrl-C and ``SIGTERM``
+    each end in one line on stderr: exit code 2, 2, 130 and 143; worker processes
+    end with the command.
 
     >>> main(["theorem", "--vmax", "2", "--t-wait", "0", "--booth-density", "1/10",
     ...       "--density", "1/2"])
@@ -149,6 +149,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         _error(f"{command}: interrupted")
         return 130
+    except _Terminated:
+        _error(f"{command}: terminated")
+        return 128 + signal.SIGTERM
     finally:
         sys.stdout = stdout
 
@@ -195,25 +198,34 @@ class _GuardedOutput:
         return getattr(self._stream, name)
 
 
+class _Terminated(BaseException):
+    """``SIGTERM``, raised where this process is, so that its workers are ended and its files closed."""
+
+
 @contextlib.contextmanager
 def _interrupts_here_only() -> Iterator[None]:
-    """Ctrl-C raises KeyboardInterrupt in this process only: worker processes forked meanwhile
-    ignore it (they would each print a traceback) and are ended by this one."""
-    if threading.current_thread() is not threading.main_thread() or \
-            signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    """Ctrl-C raises KeyboardInterrupt and ``SIGTERM`` raises :class:`_Terminated` in this process only:
+    worker processes forked meanwhile ignore Ctrl-C (they would each print a traceback), take ``SIGTERM``
+    as usual, and are ended by this one."""
+    if threading.current_thread() is not threading.main_thread():
         yield
         return
     pid = os.getpid()
 
     def interrupt(signum: int, frame: Any) -> None:
         if os.getpid() == pid:
-            raise KeyboardInterrupt
+            raise KeyboardInterrupt if signum == signal.SIGINT else _Terminated
+        if signum == signal.SIGTERM:  # a forked process that kept this handler: the default action
+            signal.signal(signum, signal.SIG_DFL)
+            os.kill(os.getpid(), signum)
 
-    previous = signal.signal(signal.SIGINT, interrupt)
+    caught = [s for s in (signal.SIGINT, signal.SIGTERM) if signal.getsignal(s) is not signal.SIG_IGN]
+    previous = {s: signal.signal(s, interrupt) for s in caught}
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, previous)
+        for s, handler in previous.items():
+            signal.signal(s, handler)
 
 
 def _discard(stream: Any) -> None:
@@ -228,8 +240,9 @@ def _discard(stream: Any) -> None:
 
 
 def _error(line: str) -> None:
+    from recurrence._text import printable
     with contextlib.suppress(OSError):  # stderr unwritable too: the exit code is all that is left
-        print(line, file=sys.stderr)
+        print(printable(line, newlines=False), file=sys.stderr)  # a claim's message may hold anything
 
 
 # --- shared options ----------------------------------------------------------------------------
@@ -1201,6 +1214,9 @@ def _compute_verdicts(args: argparse.Namespace) -> Verdicts:
     if args.report is not None:
         check_output(args.report, "--report")
     _check_outputs(path, args.report, args.claims_from)
+    if args.sampled and not args.from_store:
+        from recurrence.report import check_witness_folder
+        check_witness_folder(path.parent / "witnesses")
     run: Callable[..., Verdicts] = functools.partial(verify, symmetry=not args.no_symmetry, max_time=args.max_time)
     if args.sampled:
         if args.max_time is not None:
@@ -1213,7 +1229,8 @@ def _compute_verdicts(args: argparse.Namespace) -> Verdicts:
 
 
 def _check_outputs(store: Path, report: str | None, inputs: Sequence[str]) -> None:
-    """Refuse, before anything is computed or written, a report that would overwrite the store or an input."""
+    """Refuse, before anything is computed or written, a report that would overwrite the store, a claims file
+    or a module loaded (asked again before the report is written: a check may import a helper as it runs)."""
     if report is None:
         return
     target = Path(report)
@@ -1223,6 +1240,11 @@ def _check_outputs(store: Path, report: str | None, inputs: Sequence[str]) -> No
         raise UsageError(f"--report {report} would overwrite the results store {store}")
     if any(_same_file(target, Path(i)) for i in inputs):
         raise UsageError(f"--report {report} would overwrite the claims file it reads")
+    from recurrence.claims import loaded_sources
+    code = next((p for p in loaded_sources(inputs) if _same_file(target, p)), None)
+    if code is not None:  # a helper module of a claims file, or any other code this run has loaded
+        raise UsageError(f"--report {report} would overwrite {code}, Python code beside a claims file or "
+                         "loaded by this run")
     if not target.resolve().parent.is_dir():
         raise UsageError(f"cannot write the report {report}: its directory does not exist")
 
@@ -1235,6 +1257,8 @@ def _same_file(a: Path, b: Path) -> bool:
 
 def _emit_verdicts(args: argparse.Namespace, verdicts: Verdicts) -> int:
     if args.report:
+        store = Path(args.store) if args.store is not None else default_store_path()
+        _check_outputs(store, args.report, args.claims_from)
         _write(args.report, verdicts.to_markdown())
     if args.json:
         print(verdicts.to_json())
@@ -1247,12 +1271,13 @@ def _emit_verdicts(args: argparse.Namespace, verdicts: Verdicts) -> int:
 
 
 def _list_claims(claims: Sequence[Claim]) -> int:
+    from recurrence._text import printable
     for c in claims:
-        print(f"{c.name}  ({c.source})")
-        print(f"  claim:   {c.quote}")
-        print(f"  checked: {c.precise}")
+        print(printable(f"{c.name}  ({c.source})", newlines=False))
+        print(printable(f"  claim:   {c.quote}", newlines=False))
+        print(printable(f"  checked: {c.precise}", newlines=False))
         if c.hypothesis:
-            print(f"  when:    {c.hypothesis}")
+            print(printable(f"  when:    {c.hypothesis}", newlines=False))
     return 0
 
 

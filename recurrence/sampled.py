@@ -51,7 +51,7 @@ import numpy.typing as npt
 
 from recurrence import _ensemble_engine as engine
 from recurrence._resources import memory_limit
-from recurrence.claims import Claim, resolve_claims
+from recurrence.claims import Claim, ClaimError, resolve_claims
 from recurrence.ensemble import estimate_memory as engine_memory
 from recurrence.ensemble import random_states
 from recurrence.fingerprint import SAMPLED_ROOTS, claim_fingerprint, closure_digest
@@ -68,6 +68,7 @@ from recurrence.sweep import (
     VerdictStatus,
     _applies,
     _ClaimRunError,
+    _returned_problem,
     _run,
     _where,
     check_run_arguments,
@@ -512,8 +513,9 @@ def _check_chunk(c: Claim, sector: Sector, seen: _Seen, broken: dict[str, str]) 
     except Exception as exc:  # a user's check may raise anything
         broken[c.name] = f"{_where(c, ring, cars)}: check raised {type(exc).__name__}: {exc}"
         return None
-    if w is not None and not isinstance(w, Witness):
-        broken[c.name] = f"{_where(c, ring, cars)}: check returned {type(w).__name__}, not a Witness or None"
+    problem = _returned_problem(c, w, ring, cars)
+    if problem is not None:
+        broken[c.name] = f"{_where(c, ring, cars)}: check returned {problem}"
         return None
     seen.attractors += int(sector.periods.size)
     seen.states += sector.size
@@ -677,8 +679,17 @@ def _verify(grid: SampledGrid, claims: tuple[Claim, ...], store: ResultStore, jo
         _check_grid_memory(grid, [r for r, _ in todo], max_memory, jobs if scheduler is None else 1)
         return functools.partial(_sampled_ring, grid=grid, max_memory=max_memory, run=run)
 
+    def cases(c: Claim, ring: Ring) -> tuple[int | None, ...]:  # as check_ring_sampled gives outcomes
+        if c.level == "ring":
+            return (None,)
+        broken: dict[str, str] = {}
+        out = tuple(n for n in grid.cars(ring) if _applies(c, ring, n, broken))
+        if broken:
+            raise ClaimError(next(iter(broken.values())))
+        return out
+
     have = sweep_rings(rings, claims, keys, store, 0, plan, jobs=jobs, scheduler=scheduler, progress=progress,
-                       from_store=from_store)
+                       from_store=from_store, cases=cases)
     out = []
     for c in claims:
         results = [have[(c.name, r)] for r in rings if (c.name, r) in have]

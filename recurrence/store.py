@@ -11,7 +11,9 @@ loses at most the rings in flight.
 A file is recognised *read-only* before anything is written to it: only a new
 file, an empty database or a results store of this package is ever opened for
 writing; any other file, and a damaged store, is refused with one line and left
-as it was.  Reading (``readonly=True``) works in a read-only directory.
+as it was.  A new store's file (and its folder) is made when the first result
+is stored, so a run refused up front or stopped before its first result leaves
+no file behind.  Reading (``readonly=True``) works in a read-only directory.
 """
 
 from __future__ import annotations
@@ -19,12 +21,13 @@ from __future__ import annotations
 import json
 import os
 import sqlite3
-from collections.abc import Iterable, Mapping
+from collections.abc import Collection, Iterable, Mapping
 from pathlib import Path
 from types import TracebackType
 from typing import Any
 
 from recurrence._paths import check_name
+from recurrence.consistency import record_limit, result_problem
 from recurrence.model import ModelError, ModelTypeError, Ring, _check_bool, _show
 from recurrence.records import RecordError, RingResult
 
@@ -72,6 +75,14 @@ def _meta(db: sqlite3.Connection) -> dict[str, str]:
         return {str(k): str(v) for k, v in db.execute("SELECT key, value FROM meta").fetchall()}
     except sqlite3.OperationalError:
         return {"foreign": "yes"}
+
+
+def _create(db: sqlite3.Connection) -> sqlite3.Connection:
+    db.execute(_TABLE)
+    db.execute("CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT)")
+    db.executemany("INSERT OR REPLACE INTO meta VALUES (?, ?)", [("application", APPLICATION), ("schema", SCHEMA)])
+    db.commit()
+    return db
 
 
 def store_files(path: str | os.PathLike[str]) -> tuple[Path, ...]:
@@ -137,10 +148,10 @@ class ResultStore:
             except ModelError as exc:
                 raise StoreError(str(exc)) from None
         self.memory = str(path) == ":memory:"
+        self._db: sqlite3.Connection | None = None  # None: a new store not yet made, which holds nothing
         self.path, self.readonly = Path(path), readonly
         if self.memory:
-            self._db = sqlite3.connect(":memory:")
-            self._create()
+            self._db = _create(sqlite3.connect(":memory:"))
             return
         if readonly and not self.path.exists():
             raise StoreError(f"there is no results store at {self.path}")
@@ -148,11 +159,33 @@ class ResultStore:
             raise StoreError(f"the results store {self.path} is a directory")
         kind = self._recognise()
         self._created = [f for f in self.files()[1:] if not f.exists()]  # lock files a reader must not leave
-        self._db = self._open_readonly() if readonly else self._open_writable(kind)
+        if readonly:
+            self._db = self._open_readonly()
+        elif kind == "new":  # made at the first result: a refused or failed run leaves no file
+            self._check_creatable()
+        else:
+            self._db = self._open_writable(kind)
 
     def files(self) -> tuple[Path, ...]:
         """The database and the files SQLite keeps beside it (journal, WAL, shared memory)."""
         return () if self.memory else store_files(self.path)
+
+    def _check_creatable(self) -> None:
+        """Refuse up front a new store whose file could not be made: the first existing folder on its
+        path must be a writable directory."""
+        folder = self.path.absolute().parent
+        while not folder.exists() and not folder.is_symlink() and folder != folder.parent:
+            folder = folder.parent
+        if not folder.is_dir():
+            raise StoreError(f"cannot open the results store {self.path}: {folder} is not a directory")
+        if not os.access(folder, os.W_OK | os.X_OK):
+            raise StoreError(f"cannot open the results store {self.path}: {folder} is not writable")
+
+    def _made(self) -> sqlite3.Connection:
+        """The database, made now if it is new (recognised again: another sweep may have made it meanwhile)."""
+        if self._db is None:
+            self._db = self._open_writable(self._recognise())
+        return self._db
 
     # --- opening -------------------------------------------------------------------------------
 
@@ -232,68 +265,88 @@ class ResultStore:
     def _open_writable(self, kind: str) -> sqlite3.Connection:
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            self._db = sqlite3.connect(self.path, timeout=30)
+            db = sqlite3.connect(self.path, timeout=30)
         except (OSError, sqlite3.Error) as exc:
             raise StoreError(f"cannot open the results store {self.path}: "
                              f"{getattr(exc, 'strerror', None) or exc}") from None
         try:
-            self._db.execute("PRAGMA journal_mode=WAL")
+            db.execute("PRAGMA journal_mode=WAL")
             if kind != "ours":  # a recognised store is not written until there is a result to store
-                self._create()
+                _create(db)
         except sqlite3.Error as exc:
-            self._db.close()
+            db.close()
             raise StoreError(f"cannot write to the results store {self.path}: {exc}") from None
-        return self._db
-
-    def _create(self) -> None:
-        self._db.execute(_TABLE)
-        self._db.execute("CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT)")
-        self._db.executemany("INSERT OR REPLACE INTO meta VALUES (?, ?)",
-                             [("application", APPLICATION), ("schema", SCHEMA)])
-        self._db.commit()
+        return db
 
     # --- reading and writing -------------------------------------------------------------------
 
-    def load(self, fingerprints: Mapping[str, str], rings: Iterable[Ring],
-             max_states: int) -> dict[tuple[str, Ring], RingResult]:
-        """The stored results of these claims (name -> fingerprint) on these rings.
+    def load(self, fingerprints: Mapping[str, str], rings: Iterable[Ring], max_states: int, *,
+             recurrent: Collection[str] = ()) -> dict[tuple[str, Ring], RingResult]:
+        """The stored results of these claims (name -> fingerprint) on these rings; the witnesses of the
+        claims named in ``recurrent`` that start at their own state must be recurrent.
 
         Raises
         ------
         StoreError
-            If a stored record is not valid JSON of a ring result.
+            If a stored record is not valid JSON of a ring result, is longer than a result on its ring
+            can be, or is not consistent with its ring (:mod:`recurrence.consistency`): such a store
+            is refused, never shown.
         """
         wanted = {ring_key(r): r for r in rings}
+        longest = max((record_limit(r) for r in wanted.values()), default=0)
         out: dict[tuple[str, Ring], RingResult] = {}
         for name, fingerprint in fingerprints.items():
-            for key, record in self._rows(name, fingerprint, max_states):
+            for key, size, record in self._rows(name, fingerprint, max_states, longest):
                 if key in wanted:
-                    out[(name, wanted[key])] = self._decode(record, name, wanted[key], fingerprint, max_states)
+                    ring = wanted[key]
+                    if record is None or size > record_limit(ring):
+                        raise self.damaged(name, ring, f"{size:,} characters, more than the "
+                                            f"{record_limit(ring):,} a result on this ring can take")
+                    out[(name, ring)] = self._decode(record, name, ring, fingerprint, max_states,
+                                                     name in recurrent)
         return out
 
-    def _rows(self, name: str, fingerprint: str, max_states: int) -> list[tuple[tuple[Any, ...], str]]:
+    def _rows(self, name: str, fingerprint: str, max_states: int,
+              longest: int) -> list[tuple[tuple[Any, ...], int, Any]]:
+        """``(key, size, record)`` of every row of a claim under a fingerprint; a record longer than
+        ``longest`` characters is not read (``None``)."""
+        db = self._db
+        if db is None:
+            return []
         try:
-            rows = self._db.execute(
-                "SELECT sites, booths, vmax, t_wait, record FROM claim_results "
-                "WHERE claim=? AND fingerprint=? AND max_states=?", (name, fingerprint, max_states)).fetchall()
+            rows = db.execute(
+                "SELECT sites, booths, vmax, t_wait, length(record), "
+                "CASE WHEN length(record) <= ? THEN record END FROM claim_results "
+                "WHERE claim=? AND fingerprint=? AND max_states=?",
+                (longest, name, fingerprint, max_states)).fetchall()
         except sqlite3.OperationalError as exc:
             if "no such table" in str(exc):
                 return []
             raise StoreError(f"cannot read the results store {self.path}: {exc}") from None
         except sqlite3.DatabaseError as exc:
             raise StoreError(f"the results store {self.path} is damaged: {exc}") from None
-        return [(tuple(r[:4]), r[4]) for r in rows]
+        return [(tuple(r[:4]), int(r[4] or 0), r[5]) for r in rows]
 
-    def _decode(self, record: str, name: str, ring: Ring, fingerprint: str, max_states: int) -> RingResult:
+    def damaged(self, name: str, ring: Ring, what: str) -> StoreError:
+        """The error for a record of claim ``name`` on ``ring`` that is not to be believed, saying ``what``."""
+        waits = ring.t_wait if ring.equal_waits else list(ring.waits)
+        rule = "" if ring.rule == "tollbooth" else f", rule {ring.rule}"
+        return StoreError(f"the results store {self.path} is damaged: the record of claim {name} on N = "
+                          f"{ring.sites}, booths {list(ring.booths)}, V_max = {ring.vmax}, t_wait = {waits}{rule}: "
+                          f"{what}; remove the store or choose another --store")
+
+    def _decode(self, record: Any, name: str, ring: Ring, fingerprint: str, max_states: int,
+                recurrent: bool) -> RingResult:
         try:
             result = RingResult.from_json(json.loads(record))
         except (ValueError, TypeError, RecordError) as exc:
-            raise StoreError(f"the results store {self.path} is damaged: the record of claim {name} on "
-                             f"N = {ring.sites}, booths {list(ring.booths)}: {exc}") from None
+            raise self.damaged(name, ring, str(exc)) from None
         if (result.claim, result.ring, result.fingerprint, result.max_states) != (name, ring, fingerprint,
                                                                                    max_states):
-            raise StoreError(f"the results store {self.path} is damaged: a record filed under claim {name} on "
-                             f"N = {ring.sites}, booths {list(ring.booths)} holds another key")
+            raise self.damaged(name, ring, "it holds another key")
+        problem = result_problem(result, ring, recurrent=recurrent)
+        if problem is not None:
+            raise self.damaged(name, ring, problem)
         return result
 
     def put_many(self, results: Iterable[RingResult]) -> None:
@@ -301,22 +354,30 @@ class ResultStore:
         if self.readonly:
             raise StoreError(f"the results store {self.path} is open read-only")
         rows = [(r.claim, r.fingerprint, *ring_key(r.ring), r.max_states, json.dumps(r.to_json())) for r in results]
+        if not rows:
+            return
+        db = self._made()
         try:
-            with self._db:
-                self._db.executemany("INSERT OR REPLACE INTO claim_results VALUES (?, ?, ?, ?, ?, ?, ?, ?)", rows)
+            with db:
+                db.executemany("INSERT OR REPLACE INTO claim_results VALUES (?, ?, ?, ?, ?, ?, ?, ?)", rows)
         except sqlite3.Error as exc:
             raise StoreError(f"cannot write to the results store {self.path}: {exc}") from None
 
     def discard(self, claim: str, fingerprint: str) -> None:
         """Remove every result of one claim under one fingerprint (a claim found broken)."""
+        db = self._db
+        if db is None:
+            return
         try:
-            with self._db:
-                self._db.execute("DELETE FROM claim_results WHERE claim=? AND fingerprint=?", (claim, fingerprint))
+            with db:
+                db.execute("DELETE FROM claim_results WHERE claim=? AND fingerprint=?", (claim, fingerprint))
         except sqlite3.Error as exc:
             raise StoreError(f"cannot write to the results store {self.path}: {exc}") from None
 
     def stored_keys(self) -> list[tuple[str, str, int, int]]:
         """Every ``(claim, fingerprint, max_states)`` the store holds results under, with its number of rows."""
+        if self._db is None:
+            return []
         try:
             rows = self._db.execute("SELECT claim, fingerprint, max_states, COUNT(*) FROM claim_results "
                                     "GROUP BY claim, fingerprint, max_states ORDER BY claim, fingerprint").fetchall()
@@ -330,6 +391,8 @@ class ResultStore:
         """Remove every result stored under these ``(claim, fingerprint, max_states)`` in one transaction."""
         if self.readonly:
             raise StoreError(f"the results store {self.path} is open read-only")
+        if self._db is None:
+            return
         try:
             with self._db:
                 self._db.executemany("DELETE FROM claim_results WHERE claim=? AND fingerprint=? AND max_states=?",
@@ -339,13 +402,17 @@ class ResultStore:
 
     def count(self) -> int:
         """Rows stored, over every claim and fingerprint."""
+        db = self._db
+        if db is None:
+            return 0
         try:
-            return int(self._db.execute("SELECT COUNT(*) FROM claim_results").fetchone()[0])
+            return int(db.execute("SELECT COUNT(*) FROM claim_results").fetchone()[0])
         except sqlite3.OperationalError:
             return 0
 
     def close(self) -> None:
-        self._db.close()
+        if self._db is not None:
+            self._db.close()
         if self.readonly and not self.memory:
             _remove_lock_files(self._created)  # made by this reader's connection, which was the only one
 

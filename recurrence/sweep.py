@@ -26,10 +26,11 @@ import functools
 import importlib
 import multiprocessing as mp
 import os
+import signal
 import sys
 import uuid
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field, replace
 from fractions import Fraction
@@ -38,7 +39,9 @@ from typing import TYPE_CHECKING, Any, Literal
 
 from recurrence._progress import Progress
 from recurrence._resources import check_jobs, memory_limit
+from recurrence._workers import end_workers, ring_pool
 from recurrence.claims import Claim, ClaimError, resolve_claims
+from recurrence.consistency import recurrent_witnesses, witness_problem
 from recurrence.costs import announce, check_time, time_limit, verify_estimate
 from recurrence.fingerprint import claim_fingerprint
 from recurrence.model import ModelError, ModelTypeError, Ring, _check_bool, _show
@@ -305,10 +308,22 @@ def _run(c: Claim, ring: Ring, cars: int | None, check: Any, outcomes: dict[str,
     except (Exception, SystemExit) as exc:  # a user's check may raise anything, exit included
         broken[c.name] = f"{_where(c, ring, cars)}: check raised {type(exc).__name__}: {exc}"
         return
-    if w is not None and not isinstance(w, Witness):
-        broken[c.name] = f"{_where(c, ring, cars)}: check returned {type(w).__name__}, not a Witness or None"
+    problem = _returned_problem(c, w, ring, cars)
+    if problem is not None:
+        broken[c.name] = f"{_where(c, ring, cars)}: check returned {problem}"
         return
     outcomes[c.name].append(Outcome(cars, "ok") if w is None else Outcome(cars, "failed", w))
+
+
+def _returned_problem(c: Claim, w: object, ring: Ring, cars: int | None) -> str | None:
+    """What is wrong with what a check returned for a case (words after "check returned"), or ``None``:
+    a witness must be one the store would read back (:func:`recurrence.consistency.witness_problem`)."""
+    if w is None:
+        return None
+    if not isinstance(w, Witness):
+        return f"{type(w).__name__}, not a Witness or None"
+    problem = witness_problem(w, ring, cars, recurrent=bool(recurrent_witnesses([c])))
+    return None if problem is None else f"a witness that {problem}"
 
 
 def witness_diagram(witness: Witness) -> str | None:
@@ -640,7 +655,7 @@ def _verify(grid: Grid, claims: tuple[Claim, ...], store: ResultStore, *, jobs: 
                                  symmetry=symmetry)
 
     have = sweep_rings(rings, claims, keys, store, grid.max_states, plan, jobs=jobs, scheduler=scheduler,
-                       progress=progress, from_store=from_store)
+                       progress=progress, from_store=from_store, cases=exhaustive_cases)
     out = []
     for c in claims:
         results = [have[(c.name, r)] for r in rings if (c.name, r) in have]
@@ -650,12 +665,17 @@ def _verify(grid: Grid, claims: tuple[Claim, ...], store: ResultStore, *, jobs: 
 
 def sweep_rings(rings: list[Ring], claims: Sequence[Claim], keys: dict[str, str], store: ResultStore,
                 key: int, plan: Callable[[list[tuple[Ring, list[Claim]]], str], RingCheck], *, jobs: int,
-                scheduler: str | None, progress: bool | None,
-                from_store: bool) -> dict[tuple[str, Ring], RingResult]:
+                scheduler: str | None, progress: bool | None, from_store: bool,
+                cases: Callable[[Claim, Ring], tuple[int | None, ...]] | None = None,
+                ) -> dict[tuple[str, Ring], RingResult]:
     """Every (claim, ring) result of a sweep: those in the store under ``keys`` and ``key``, and (unless
     ``from_store``) the others computed and stored.  ``plan(todo, run)`` refuses up front what would not
-    fit, then gives the check of one ring."""
-    have = store.load(keys, rings, key)
+    fit, then gives the check of one ring.  ``cases(claim, ring)`` gives the car counts a result must
+    have outcomes for, in order (``None`` for a claim about the ring): a stored result with others (one
+    whose failed case was taken out, say) refuses the store."""
+    have = store.load(keys, rings, key, recurrent=recurrent_witnesses(claims))
+    if cases is not None:
+        _check_cases(have, claims, cases, store)
     if from_store:
         return have
     todo = [(r, [c for c in claims if (c.name, r) not in have]) for r in rings]
@@ -668,6 +688,38 @@ def sweep_rings(rings: list[Ring], claims: Sequence[Claim], keys: dict[str, str]
             have.update({(r.claim, r.ring): r for r in results})
             bar.advance(1)
     return have
+
+
+def _check_cases(have: Mapping[tuple[str, Ring], RingResult], claims: Sequence[Claim],
+                 cases: Callable[[Claim, Ring], tuple[int | None, ...]], store: ResultStore) -> None:
+    """Refuse a store whose result of a claim on a ring has outcomes for other car counts than it is checked on."""
+    by_name = {c.name: c for c in claims}
+    for (name, ring), result in have.items():
+        want, got = cases(by_name[name], ring), tuple(o.cars for o in result.outcomes)
+        if got != want:
+            raise store.damaged(name, ring, f"it has outcomes for n = {_counts(got)}, the claim is checked on "
+                                            f"n = {_counts(want)}")
+
+
+def _counts(cars: tuple[int | None, ...]) -> str:
+    shown = ", ".join("the ring" if n is None else str(n) for n in cars[:12])
+    return f"[{shown}{', ...' if len(cars) > 12 else ''}]"
+
+
+def exhaustive_cases(c: Claim, ring: Ring) -> tuple[int | None, ...]:
+    """The car counts :func:`check_ring` gives ``c`` outcomes for on ``ring`` (``None``: the ring itself).
+
+    >>> exhaustive_cases(resolve_claims(["lemma3"])[0], Ring.uniform(4, 2, 2, 0))
+    (1, 2, 3, 4)
+    """
+    broken: dict[str, str] = {}
+    if c.level == "ring":
+        out: tuple[int | None, ...] = (None,) if _applies(c, ring, 0, broken) else ()
+    else:
+        out = tuple(n for n in range(1, ring.sites + 1) if _applies(c, ring, n, broken))
+    if broken:
+        raise ClaimError(next(iter(broken.values())))
+    return out
 
 
 def _check_grid_memory(todo: list[tuple[Ring, list[Claim]]], max_states: int, max_memory: int | None,
@@ -766,21 +818,53 @@ def _execute_local(todo: list[tuple[Ring, list[Claim]]], keys: dict[str, str], c
 
 
 def _in_processes(tasks: list[Task], jobs: int) -> Iterator[_Done]:
-    """The tasks in forked worker processes, as they finish; a worker that dies is one line, not a hang."""
-    pool = ProcessPoolExecutor(jobs, mp_context=mp.get_context("fork"))
+    """The tasks in forked worker processes, as they finish; a worker that dies is one line, not a hang.
+    The workers die with this process (:mod:`recurrence._workers`), and are ended at once when the sweep
+    stops early (an error, an interrupt)."""
+    global _RUNNING
+    _RUNNING = mp.get_context("fork").RawArray("q", len(tasks))
+    pool = ring_pool(jobs)
+    finished = False
     try:
-        futures = {pool.submit(_ring_task, t): t for t in tasks}
+        futures = [pool.submit(_tracked_task, i, t) for i, t in enumerate(tasks)]
+        workers = dict(getattr(pool, "_processes", None) or {})
         for future in as_completed(futures):
             try:
                 yield future.result()
             except BrokenProcessPool:
-                ring = ring_from_json(futures[future][1])
-                raise ModelError(f"a worker process died while checking N = {ring.sites}, booths "
-                                 f"{list(ring.booths)}, V_max = {ring.vmax}, t_wait = {ring.t_wait} (killed, "
-                                 "out of memory, or a claim that exits the process); finished rings are "
-                                 "stored") from None
+                end_workers(pool)
+                raise ModelError(_died(tasks, workers)) from None
+        finished = True
     finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+        if finished:
+            pool.shutdown(wait=True)
+        else:  # an error, an interrupt or a consumer that stopped early: the rings in flight are dropped
+            end_workers(pool)
+        _RUNNING = None
+
+
+_RUNNING: Any = None
+"""Per task of the pool in progress, the process id of the worker running it (0 when none is), in memory
+shared with the forked workers: what a dead worker was doing."""
+
+
+def _tracked_task(index: int, task: Task) -> _Done:
+    _RUNNING[index] = os.getpid()
+    done = _ring_task(task)
+    _RUNNING[index] = 0
+    return done
+
+
+def _died(tasks: list[Task], workers: Mapping[int, Any]) -> str:
+    """The line for a worker that died: the ring it was checking (the workers the pool ended afterwards
+    exit by ``SIGTERM``; when that does not tell, every ring that was in flight)."""
+    running = [(i, pid) for i, pid in enumerate(_RUNNING) if pid]
+    dead = [i for i, pid in running if pid in workers and workers[pid].exitcode != -signal.SIGTERM]
+    rings = [ring_from_json(tasks[i][1]) for i in (dead if len(dead) == 1 else [i for i, _ in running])]
+    where = " or ".join(f"N = {r.sites}, booths {list(r.booths)}, V_max = {r.vmax}, t_wait = {r.t_wait}"
+                        for r in rings[:3]) + (f" or {len(rings) - 3} more rings" if len(rings) > 3 else "")
+    return (f"a worker process died while checking {where or 'a ring'} (killed, out of memory, or a claim that "
+            "exits the process); finished rings are stored")
 
 
 def _execute_dask(todo: list[tuple[Ring, list[Claim]]], keys: dict[str, str], check: RingCheck,

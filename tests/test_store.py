@@ -9,6 +9,7 @@ import stat
 from collections.abc import Iterator
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from recurrence.cli import main
@@ -274,3 +275,120 @@ def test_result_store_refuses_bad_arguments_naming_them(
         ResultStore(path, **kwargs)  # type: ignore[arg-type]
     assert isinstance(info.value, ModelError) and message in str(info.value)
     assert not any(tmp_path.iterdir())
+
+
+RAISES = "from recurrence import Claim\nbad = Claim('bad', '', '', lambda r, n: True, lambda s: 1 / 0)\n"
+
+
+@pytest.mark.parametrize("argv", [
+    ["--sampled", "--sites", "100000", "--spacing", "10", "--vmax", "2", "--t-wait", "1", "--samples", "100000"],
+    ["--max-sites", "4", "--max-memory", "1K"],
+    ["--max-sites", "4", "--jobs", "1", "--claims-from", "{raises}"],
+])
+def test_a_refused_run_writes_no_store(capsys: pytest.CaptureFixture[str], tmp_path: Path, argv: list[str]) -> None:
+    (tmp_path / "raises.py").write_text(RAISES)
+    store = tmp_path / "new" / "s.sqlite"
+    argv = [a.replace("{raises}", str(tmp_path / "raises.py")) for a in argv]
+    code = main(["verify", "--quiet", "--store", str(store), *argv])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.strip().splitlines()) == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["raises.py"]  # neither the store nor its folder
+
+
+def test_a_new_store_in_an_unwritable_folder_is_refused_before_computing(tmp_path: Path) -> None:
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    folder.chmod(stat.S_IRUSR | stat.S_IXUSR)
+    try:
+        if os.access(folder, os.W_OK):
+            pytest.skip("this user may write anywhere")
+        with pytest.raises(StoreError, match="not writable"):
+            ResultStore(folder / "sub" / "s.sqlite")
+    finally:
+        folder.chmod(stat.S_IRWXU)
+
+
+HELPED = {  # how a claims file imports its helper: at the top, from a package beside it, or inside its check
+    "top": ("import {m}\n", "", "{m}.py"),
+    "package": ("import {m}_pkg.limits\n", "", "{m}_pkg/limits.py"),
+    "in the check": ("", "    import {m}\n", "{m}.py"),
+}
+
+
+@pytest.mark.parametrize("how", sorted(HELPED))
+@pytest.mark.parametrize("jobs", ["1", "2"])
+def test_a_report_never_overwrites_a_module_the_claims_file_loads(capsys: pytest.CaptureFixture[str],
+                                                                   tmp_path: Path, how: str, jobs: str) -> None:
+    module = f"helper_{how.replace(' ', '_')}_{jobs}"  # a name of its own: modules stay loaded between tests
+    top, inside, helper = (part.format(m=module) for part in HELPED[how])
+    (tmp_path / f"{module}_pkg").mkdir()
+    (tmp_path / f"{module}_pkg" / "__init__.py").write_text("")
+    (tmp_path / helper).write_text("LIMIT = 3\n")
+    claims = tmp_path / f"uses_{module}.py"
+    claims.write_text(f"from recurrence import Claim\n{top}def _check(sector):\n{inside}    return None\n"
+                      f"c_{module} = Claim('c_{module}', '', '', lambda r, n: True, _check)\n")
+    code, out, err = _verify(capsys, "--store", str(tmp_path / "s.sqlite"), "--claims-from", str(claims),
+                             "--jobs", jobs, "--report", str(tmp_path / helper))
+    assert code == 2 and out == "" and "would overwrite" in err and len(err.strip().splitlines()) == 1
+    assert (tmp_path / helper).read_text() == "LIMIT = 3\n" and not (tmp_path / "s.sqlite").exists()
+
+
+CRAFTED_RING = Ring.uniform(4, 1, vmax=2, t_wait=1)
+
+
+def _transient_state(cars: int) -> str:
+    """A state of S(4, cars) of the crafted ring that is not recurrent, found by the state-space engine."""
+    from recurrence.model import format_state
+    from recurrence.statespace import explore
+
+    e = explore(CRAFTED_RING, cars, symmetry=False)
+    heights = e.heights(np.arange(e.index.size))
+    return format_state(CRAFTED_RING, e.state(int(np.flatnonzero(heights == 0)[0])))
+
+
+def _far_witness(cars: int) -> dict[str, object]:
+    ring = {"sites": 100000, "booth_sites": [0], "vmax": 2, "t_wait": 1}
+    return {"ring": ring, "cars": cars, "state": None, "start": None, "note": "far away"}
+
+
+def _own_witness(cars: int, state: str, start: str | None = None, witness_cars: int | None = None) -> object:
+    return {"ring": {"sites": 4, "booth_sites": [0], "vmax": 2, "t_wait": 1}, "cars": witness_cars or cars,
+            "state": state, "start": start or state, "note": "crafted"}
+
+
+CRAFTS = {  # what a hostile store holds in place of theorem1's outcomes on N = 4, K = 1, V_max = 2, t_wait = 1
+    "duplicate car counts": lambda outs: [*outs, outs[0]],
+    "more cars than sites": lambda outs: [{**outs[0], "cars": 99}, *outs[1:]],
+    "negative cars": lambda outs: [{**outs[0], "cars": -5}, *outs[1:]],
+    "negative states": lambda outs: [{**outs[0], "states": -1}, *outs[1:]],
+    "a witness of another ring": lambda outs: [{"cars": 1, "status": "failed", "witness": _far_witness(1)},
+                                               *outs[1:]],
+    "a witness of another car count": lambda outs: [
+        {"cars": 1, "status": "failed", "witness": _own_witness(1, "[0]011", witness_cars=2)}, *outs[1:]],
+    "a non-recurrent witness": lambda outs: [
+        *outs[:1], {"cars": 2, "status": "failed", "witness": _own_witness(2, _transient_state(2))}, *outs[2:]],
+    "a witness its start does not reach": lambda outs: [
+        *outs[:1], {"cars": 2, "status": "failed", "witness": _own_witness(2, _transient_state(2), "[0]011")},
+        *outs[2:]],
+    "two million outcomes (the first 20,000)": lambda outs: [{"cars": 1, "status": "ok"}] * 20_000,
+    "a case taken out": lambda outs: outs[1:],
+}
+
+
+@pytest.mark.parametrize("craft", sorted(CRAFTS))
+@pytest.mark.parametrize("from_store", [False, True])
+def test_a_crafted_record_is_refused_not_shown(capsys: pytest.CaptureFixture[str], real_store: Path, craft: str,
+                                               from_store: bool) -> None:
+    with sqlite3.connect(real_store) as db:
+        where = "claim = 'theorem1' AND sites = 4 AND booths = '0' AND vmax = 2 AND t_wait = 1"
+        (record,) = db.execute(f"SELECT record FROM claim_results WHERE {where}").fetchone()
+        data = json.loads(record)
+        data["outcomes"] = CRAFTS[craft](data["outcomes"])
+        db.execute(f"UPDATE claim_results SET record = ? WHERE {where}", (json.dumps(data),))
+    db.close()
+    before = _files(real_store.parent)
+    code, out, err = _verify(capsys, "--store", str(real_store), "--claims", "theorem1",
+                             *(["--from-store"] if from_store else []))
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
+    assert "is damaged: the record of claim theorem1 on N = 4, booths [0], V_max = 2, t_wait = 1" in err
+    assert _files(real_store.parent) == before

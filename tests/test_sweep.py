@@ -121,7 +121,7 @@ def test_up_front_memory_refusal_computes_nothing(tmp_path: Path) -> None:
     path = tmp_path / "m.sqlite"
     with pytest.raises(MemoryLimitError, match=r"largest sector S\(6, 5\)"):
         verify(SMALL, ["theorem1"], store=path, max_memory=1024)
-    assert _rows(path) == {}
+    assert not path.exists()  # nothing written, the store's file included
 
 
 # --- verdicts --------------------------------------------------------------------------------------
@@ -545,3 +545,22 @@ def test_the_exit_codes_are_documented() -> None:
     for code in EXIT_CODES:
         assert f"{code} " in text
     assert "3 no claim failed but cases were left out" in text and "exit code 3" in readme.lower()
+
+
+def _elsewhere(sector: Sector) -> Witness | None:
+    far = Ring.uniform(100, 1, vmax=sector.ring.vmax, t_wait=sector.ring.t_wait)
+    return Witness(far, sector.cars, None, "a witness of a ring of another size")
+
+
+def _cars_elsewhere(sector: Sector) -> Witness | None:
+    return Witness(sector.ring, sector.cars % sector.ring.sites + 1, None, "a witness of another car count")
+
+
+@pytest.mark.parametrize(("check", "message"), [(_elsewhere, "a witness that is on N = 100"),
+                                                (_cars_elsewhere, "a witness that is for n = ")])
+def test_a_witness_off_its_case_is_a_broken_claim_not_a_result(tmp_path: Path, check: Any, message: str) -> None:
+    from recurrence.claims import ClaimError
+
+    c = Claim("off_case", "", "", applies=lambda ring, cars: ring.sites > 1, check=check)
+    with pytest.raises(ClaimError, match=f"claim off_case .* check returned {message}"):
+        verify(Grid(max_sites=3, vmax=(1,), t_wait=(0,)), [c], store=tmp_path / "s.sqlite")
