@@ -71,7 +71,8 @@ from typing import Any
 
 from recurrence.model import ModelError
 
-__all__ = ["MAX_BYTES", "MAX_FILES", "PREFIX", "ClaimFileError", "Snapshot", "portable_name", "snapshot_of"]
+__all__ = ["MAX_BYTES", "MAX_FILES", "PREFIX", "ClaimFileError", "Snapshot", "portable_name", "snapshot_files",
+           "snapshot_of"]
 
 PREFIX = "recurrence_claims_"
 """How the module names of every snapshot begin."""
@@ -389,6 +390,15 @@ class _Loader(importlib.abc.Loader):
 
 
 _FINDER = _Finder()
+
+
+def snapshot_files() -> frozenset[Path]:
+    """The file of every module that a loaded claims file's snapshot holds (sub-packages included).
+
+    >>> isinstance(snapshot_files(), frozenset)
+    True
+    """
+    return frozenset(m.path.resolve() for s in list(_SNAPSHOTS.values()) for m in s.modules.values())
 
 
 def _install_finder() -> None:

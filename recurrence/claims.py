@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import os
 import re
+import sys
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -543,8 +544,10 @@ def loaded_sources(files: Iterable[str | Path] = ()) -> tuple[Path, ...]:
     >>> Path(me.__file__).resolve() in loaded_sources()
     True
     """
-    out = {Path(f).resolve() for f in files}
-    for folder in {f.parent for f in out}:
+    from recurrence.claimfiles import snapshot_files
+
+    out = {Path(f).resolve() for f in files} | snapshot_files()
+    for folder in {Path(f).resolve().parent for f in files}:
         out.update(p.resolve() for p in folder.glob("*.py"))
     for module in list(sys.modules.values()):
         path = getattr(module, "__file__", None)

@@ -56,7 +56,7 @@ from recurrence.ensemble import estimate_memory as engine_memory
 from recurrence.ensemble import random_states
 from recurrence.fingerprint import SAMPLED_ROOTS, claim_fingerprint, closure_digest
 from recurrence.model import ModelError, ModelTypeError, Ring, _check_fraction, _show
-from recurrence.records import Outcome, RingResult, Witness
+from recurrence.records import Outcome, RingResult
 from recurrence.sector import SecondImages, Sector, StateSpaceNeeded
 from recurrence.statespace import MemoryLimitError
 from recurrence.store import ResultStore

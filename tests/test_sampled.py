@@ -411,7 +411,7 @@ def test_verify_sampled_refuses_bad_arguments_naming_them(
 ) -> None:
     import recurrence.sweep as sweep
 
-    monkeypatch.setattr(sweep, "ProcessPoolExecutor", lambda *a, **k: pytest.fail("a worker pool was started"))
+    monkeypatch.setattr(sweep, "ring_pool", lambda *a, **k: pytest.fail("a worker pool was started"))
     args = {"grid": TINY, "store": ":memory:", **kwargs}
     with pytest.raises(kind, match=message) as info:
         verify_sampled(args.pop("grid"), ["prop3"], **args)  # type: ignore[arg-type]

@@ -479,7 +479,7 @@ def test_verify_refuses_bad_arguments_naming_them(
     import recurrence.sweep as sweep
     from recurrence.model import ModelError
 
-    monkeypatch.setattr(sweep, "ProcessPoolExecutor", _no_workers)
+    monkeypatch.setattr(sweep, "ring_pool", _no_workers)
     args = {"grid": Grid(max_sites=3), "claims": ["prop1"], "store": ":memory:", **kwargs}
     with pytest.raises(kind) as info:
         verify(args.pop("grid"), args.pop("claims"), **args)
