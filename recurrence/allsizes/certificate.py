@@ -6,11 +6,19 @@ density restriction ``ρ ≤ ρ*`` or ``ρ ≥ ρ*`` (or none) and a multiplier 
 ring of the family and every state ``x`` of ``n`` cars on ``N`` sites,
 
 - ``ΔΦ(x) = Φ(T x) − Φ(x) ≤ μ (n − ρ* N)`` (``μ (ρ* N − n)`` for ``ρ ≥ ρ*``; ``0`` without one), and
-- ``ΔΦ(x) ≤ that − 1`` when one of the patterns occurs in ``x``.
+- ``ΔΦ(x) ≤ that − 1`` when one of the patterns occurs in ``x`` — with ``count = "runs"``, when one
+  occurs at some site but not at every site; and then no state of a sector meeting the restriction
+  has a pattern at every site.
 
 ``T`` conserves ``n``, so on a sector that meets the restriction ``ΔΦ ≤ 0`` everywhere and ``≤ −1``
 where a pattern occurs: around a cycle of ``T`` the ``ΔΦ`` add up to ``0``, so each is ``0`` and no
-recurrent state of the sector contains a pattern.  The file format is documented in
+recurrent state of the sector contains a pattern.
+
+Why runs: with ``count = "all"`` the search asks ``ΔΦ ≤ −(number of occurrences)``, which no bounded
+local potential can give where occurrences take quadratically long to die out (a cluster of ``k``
+cars under rule 184 holds ``k − 1`` occurrences of ``11`` for about ``k`` steps); counting only the
+first occurrence of each run of consecutive ones is enough, and a pattern at every site is a
+periodic state that the density restriction must exclude.  The file format is documented in
 ``docs/certificates.md``; :func:`brute_force_check` checks the two inequalities with nothing but the
 reference step :func:`recurrence.model.step`, state by state, on every small ring.
 """
@@ -37,6 +45,7 @@ __all__ = [
     "BruteForceCheck",
     "Certificate",
     "CertificateError",
+    "Count",
     "Density",
     "brute_force_check",
     "key_text",
@@ -55,7 +64,11 @@ MAX_BRUTE_STATES = 5_000_000
 MAX_WINDOW_DIGITS = 6
 _FRACTION = re.compile(r"-?(0|[1-9][0-9]{0,17})(/[1-9][0-9]{0,17})?\Z")
 _SITE = re.compile(r"0|1|\[0\]|\[1\]|\[1:([1-9][0-9]{0,17})\]")
-_KEYS = ("format", "spacing", "vmax", "t_wait", "rule", "patterns", "density", "window", "mu", "phi")
+_KEYS = ("format", "spacing", "vmax", "t_wait", "rule", "patterns", "density", "window", "count", "mu", "phi")
+_COUNTS = ("all", "runs")
+
+Count = Literal["all", "runs"]
+"""What a certificate counts: every occurrence of a pattern, or each run of consecutive occurrences once."""
 
 Key = tuple[int, tuple[int, ...]]
 """A window of the potential: the phase of its first site and the cells of its ``m`` sites."""
@@ -189,6 +202,9 @@ class Certificate:
         The density multiplier ``μ ≥ 0`` (``0`` without a restriction).
     phi : tuple of (Key, Fraction)
         The non-zero terms, sorted by key; every other window weighs ``0``.
+    count : {"all", "runs"}
+        Whether the ``−1`` is asked wherever a pattern occurs, or only where it occurs but not at every
+        site (module docstring).
 
     Examples
     --------
@@ -208,12 +224,15 @@ class Certificate:
     window: int
     mu: Fraction
     phi: tuple[tuple[Key, Fraction], ...]
+    count: Count = "all"
     weights: dict[Key, Fraction] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         for key, value in self.phi:
             if value == 0 or len(key[1]) != self.window:
                 raise CertificateError(f"phi term {key!r} must be non-zero and read {self.window} sites")
+        if self.count not in _COUNTS:
+            raise CertificateError(f"count must be 'all' or 'runs', got {_show(self.count)}")
         if self.mu < 0 or (self.density is None and self.mu != 0):
             raise CertificateError(f"mu = {self.mu} must be >= 0, and 0 without a density restriction")
         object.__setattr__(self, "phi", tuple(sorted(self.phi)))
@@ -239,7 +258,7 @@ class Certificate:
         return {"format": FORMAT, "spacing": self.spacing, "vmax": self.vmax, "t_wait": self.t_wait,
                 "rule": self.rule, "patterns": list(self.patterns),
                 "density": None if self.density is None else str(self.density), "window": self.window,
-                "mu": str(self.mu), "phi": {key_text(self.spacing, k): str(v) for k, v in self.phi}}
+                "count": self.count, "mu": str(self.mu), "phi": {key_text(self.spacing, k): str(v) for k, v in self.phi}}
 
     def to_json(self) -> str:
         """The certificate file's text."""
@@ -269,11 +288,13 @@ class Certificate:
                                          (("spacing", 1), ("vmax", 1), ("t_wait", 0), ("window", 1)))
         if vmax is None or t_wait is None or window is None:
             raise CertificateError("the certificate's vmax, t_wait and window must be integers")
+        if data["count"] not in _COUNTS:
+            raise CertificateError(f"the certificate's count must be 'all' or 'runs', got {_show(data['count'])}")
         if data["rule"] not in RULES:
             raise CertificateError(f"the certificate's rule {_show(data['rule'])} is not one of {sorted(RULES)}")
         return cls(spacing, vmax, t_wait, data["rule"], _patterns(data["patterns"]),
                    None if data["density"] is None else parse_density(data["density"]), window,
-                   _value(data["mu"], "mu"), _phi(data["phi"], spacing, t_wait, window))
+                   _value(data["mu"], "mu"), _phi(data["phi"], spacing, t_wait, window), count=data["count"])
 
 
 def _int(data: dict[str, Any], key: str, low: int) -> int | None:
@@ -430,14 +451,24 @@ def brute_force_check(cert: Certificate, max_sites: int = 12) -> BruteForceCheck
 
 
 def _check_state(cert: Certificate, patterns: tuple[Pattern, ...], ring: Ring, x: State) -> Witness | None:
-    n = x.n_cars
-    bound = Fraction(0) if cert.density is None else cert.mu * cert.density.slack(n, ring.sites)
-    hit = next((p for p in patterns if any(p.matches(ring, x, at) for at in range(ring.sites))), None)
+    n, sites = x.n_cars, ring.sites
+    admitted = cert.density is None or cert.density.admits(n, sites)
+    bound = Fraction(0) if cert.density is None else cert.mu * cert.density.slack(n, sites)
+    hit, everywhere = None, None
+    for p in patterns:
+        at = [p.matches(ring, x, i) for i in range(sites)]
+        if all(at) and everywhere is None:
+            everywhere = p
+        if any(at) and hit is None and (cert.count == "all" or not all(at)):
+            hit = p
+    if everywhere is not None and admitted and cert.count == "runs":
+        return Witness(ring, n, x, f"pattern {everywhere.text} occurs at every site of a state of the "
+                                   "density the certificate speaks of")
     if hit is not None:
         bound -= 1
     before, after = potential(cert, ring, x), potential(cert, ring, step(ring, x).state)
     if after - before <= bound:
         return None
-    why = f"pattern {hit.text} occurs" if hit is not None else "no pattern occurs"
+    why = f"pattern {hit.text} occurs" if hit is not None else "no pattern counts"
     return Witness(ring, n, x, f"Phi = {before}, Phi(T x) = {after}: Delta Phi = {after - before} > {bound} "
                                f"(the bound, {why})")
