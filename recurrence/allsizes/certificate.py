@@ -268,7 +268,7 @@ class Certificate:
     def from_json(cls, text: str) -> Certificate:
         """Read a certificate file's text strictly; :class:`CertificateError` (one line) on any problem."""
         try:
-            data = json.loads(text)
+            data = json.loads(text, object_pairs_hook=_unique)
         except (json.JSONDecodeError, RecursionError) as exc:
             raise CertificateError(f"the certificate is not valid JSON ({getattr(exc, 'msg', exc)})") from None
         return cls.from_dict(data)
@@ -295,6 +295,16 @@ class Certificate:
         return cls(spacing, vmax, t_wait, data["rule"], _patterns(data["patterns"]),
                    None if data["density"] is None else parse_density(data["density"]), window,
                    _value(data["mu"], "mu"), _phi(data["phi"], spacing, t_wait, window), count=data["count"])
+
+
+def _unique(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    """A JSON object that names no key twice (a repeated key would silently hide a value)."""
+    out: dict[str, Any] = {}
+    for key, value in pairs:
+        if key in out:
+            raise CertificateError(f"the certificate names the key {_show(key)} twice")
+        out[key] = value
+    return out
 
 
 def _int(data: dict[str, Any], key: str, low: int) -> int | None:
@@ -330,8 +340,6 @@ def _phi(value: object, spacing: int | None, t_wait: int, window: int) -> tuple[
     out: dict[Key, Fraction] = {}
     for text, v in value.items():
         key = parse_key(spacing, t_wait, window, text)
-        if key in out:
-            raise CertificateError(f"phi key {_show(text)} names a window given twice")
         weight = _value(v, f"phi[{text!r}]")
         if weight == 0:
             raise CertificateError(f"phi[{text!r}] is 0: list only the non-zero terms")

@@ -180,7 +180,7 @@ def _check_patterns(family: Family, patterns: Sequence[str]) -> tuple[Pattern, .
         raise ModelError("give at least one pattern (a sequence of pattern strings)")
     parsed = []
     for text in patterns:
-        p = parse_pattern(text, family.ring(1) if family.t_wait else None)
+        p = parse_pattern(text, family.ring(1))
         if not any(_can_match(family, p, r) for r in range(family.period)):
             raise ModelError(f"pattern {p.text!r} matches no site of these rings: its booth tokens fall off "
                              f"the booths (every {family.spacing or 'no'} sites)")
