@@ -252,7 +252,7 @@ def prove_recurrent(family: Family, patterns: Sequence[str], *, density: str | D
     if dens is not None and not isinstance(dens, Density):
         raise CertificateError(f"density must be a string such as '<=1/2', got {_show(density)}")
     _check_window(family, parsed, max_window)
-    reasons, size, count = [], GraphSize(0, 0), None
+    infeasible, unrounded, size, count = [], [], GraphSize(0, 0), None
     for m in range(1, max_window + 1):
         graph = build_window_graph(family, m, texts)
         size = GraphSize(graph.nodes, graph.edges)
@@ -260,7 +260,7 @@ def prove_recurrent(family: Family, patterns: Sequence[str], *, density: str | D
             count = _count(graph, dens)
         lp = solve_lp(graph, dens, count)
         if not lp.feasible:
-            reasons.append(f"m = {m}: the LP has no solution ({lp.message.rstrip('.')})")
+            infeasible.append(m)
             continue
         for cert in round_solution(graph, dens, lp, count):
             if check_certificate(cert, graph).valid:
@@ -268,7 +268,23 @@ def prove_recurrent(family: Family, patterns: Sequence[str], *, density: str | D
                           f"checked exactly on {graph.nodes:,} nodes and {graph.edges:,} edges")
                 return Proof("recurrent", family, texts, None, None if dens is None else str(dens), "proved",
                              BlockSet.of([], []), None, size, reason, cert, m)
-        reasons.append(f"m = {m}: the LP's answer rounds to no exactly valid certificate")
-    reason = f"unknown up to window {max_window}: " + "; ".join(reasons[-2:])
+        unrounded.append(m)
     return Proof("recurrent", family, texts, None, None if dens is None else str(dens), "unknown",
-                 BlockSet.of([], []), None, size, reason, None, None)
+                 BlockSet.of([], []), None, size, _unknown(max_window, infeasible, unrounded, dens), None, None)
+
+
+def _unknown(max_window: int, infeasible: list[int], unrounded: list[int], density: Density | None) -> str:
+    parts = []
+    if infeasible:
+        parts.append(f"no potential exists with window {_windows(infeasible)} (the LP is infeasible)")
+    if unrounded:
+        parts.append(f"the LP's answer at window {_windows(unrounded)} rounds to no exactly valid certificate")
+    if density is not None:
+        parts.append("a density restriction only excludes states with a pattern at every site: "
+                     "the multiplier mu is 0 in every valid certificate (docs/certificates.md)")
+    return f"unknown up to window {max_window}: " + "; ".join(parts)
+
+
+def _windows(ms: list[int]) -> str:
+    return str(ms[0]) if len(ms) == 1 else f"{ms[0]}-{ms[-1]}" if ms == list(range(ms[0], ms[-1] + 1)) \
+        else ", ".join(map(str, ms))
