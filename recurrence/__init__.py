@@ -12,7 +12,9 @@ The public API, re-exported lazily from the modules that define it (importing
   recurrent states, checked over grids of rings with verdicts and witnesses (:func:`verify`);
 - :mod:`recurrence.sampled`: the same claims on the attractors reached from random states of large rings
   (:func:`verify_sampled`);
-- :mod:`recurrence.ensemble`: batched exact orbits of many states of large rings, finite-size scans.
+- :mod:`recurrence.ensemble`: batched exact orbits of many states of large rings, finite-size scans;
+- :mod:`recurrence.allsizes`: proofs for every ring size at once (:func:`prove_recurrent`: certificates that a
+  pattern never occurs in a recurrent state).
 """
 
 from __future__ import annotations
@@ -39,6 +41,7 @@ _EXPORTS: dict[str, str] = {
     **dict.fromkeys(["SampledGrid", "verify_sampled"], "recurrence.sampled"),
     **dict.fromkeys(["EnsembleResult", "RowOrbit", "batch_orbits", "batch_step", "finite_size_scan",
                      "random_ensemble", "random_states", "states_ensemble"], "recurrence.ensemble"),
+    "prove_recurrent": "recurrence.allsizes.recurrent",
 }
 
 __all__ = [
@@ -80,6 +83,7 @@ __all__ = [
     "mean_speed",
     "parse_state",
     "predict",
+    "prove_recurrent",
     "random_ensemble",
     "random_states",
     "regime",
@@ -110,6 +114,7 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:
+    from recurrence.allsizes.recurrent import prove_recurrent
     from recurrence.claims import CLAIMS, Claim, ClaimError, load_claims
     from recurrence.ensemble import (
         EnsembleResult,

@@ -87,7 +87,7 @@ def test_tampered_files_are_one_line_errors(change: str, words: str) -> None:
 
 @pytest.mark.parametrize("text", [RULE184.to_json()[:-20], "", "[]", '{"format": 1, "format": 1}', "nul"])
 def test_truncated_or_not_an_object(text: str) -> None:
-    with pytest.raises(CertificateError, match="JSON|object|twice"):
+    with pytest.raises(CertificateError, match=r"JSON|object|twice"):
         Certificate.from_json(text)
 
 
@@ -108,7 +108,8 @@ def test_brute_force_accepts_the_rule184_certificate() -> None:
 
 def test_brute_force_catches_half_the_potential() -> None:
     """Half of the rule 184 potential falls by only 1/2 where 1100 occurs: the first failing state is shown."""
-    half = Certificate(None, 1, 0, "fi", ("1100",), None, 4, Fraction(0), (((0, (0, 0, EMPTY, EMPTY)), Fraction(1, 2)),))
+    half = Certificate(None, 1, 0, "fi", ("1100",), None, 4, Fraction(0),
+                       (((0, (0, 0, EMPTY, EMPTY)), Fraction(1, 2)),))
     r = brute_force_check(half)
     assert not r.valid and r.failure is not None
     assert r.failure.ring.sites == 4 and r.failure.note.startswith("Phi = 1/2, Phi(T x) = 0")

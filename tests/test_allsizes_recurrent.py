@@ -102,3 +102,25 @@ def test_exact_check_agrees_with_brute_force(phi: dict[tuple[int, tuple[int, ...
     cert = Certificate(None, 1, 0, "fi", (pattern,), None, 2, Fraction(0),
                        tuple((k, Fraction(v)) for k, v in phi.items()), count=count)  # type: ignore[arg-type]
     assert check_certificate(cert).valid <= brute_force_check(cert, 8).valid
+
+
+BOOTH_PROOFS = [
+    (Family(2, 2, 1), "[1]10", 3),
+    (Family(2, 2, 1), "01[1:+]", 2),
+    pytest.param(Family(2, 3, 1), "[1]10", 3, marks=pytest.mark.slow),
+    (Family(3, 2, 0), "10[0]", 3),
+    pytest.param(Family(2, 2, 2), "01[1:+]", 3, marks=pytest.mark.slow),
+]
+
+
+@pytest.mark.parametrize(("family", "pattern", "window"), BOOTH_PROOFS)
+def test_booth_patterns_proved(family: Family, pattern: str, window: int) -> None:
+    """Patterns with booth tokens never recurrent on any ring of the family: each proof checked exactly,
+    by brute force on every ring N <= 12 and against the exhaustive engine."""
+    proof = prove_recurrent(family, [pattern], max_window=window)
+    assert proof.status == "proved" and proof.window == window
+    cert = proof.certificate
+    assert isinstance(cert, Certificate)
+    assert check_certificate(Certificate.from_json(cert.to_json())).valid
+    assert brute_force_check(cert, 12).valid
+    assert _recurrent_somewhere(family, pattern, 12) is None

@@ -47,6 +47,7 @@ BASINS = ["plot", "basins", *TINY, "--cars", "2", "-o", "b.png"]
 VERIFY = ["verify", "--quick", "--quiet", "--store", "s.db"]
 SAMPLED = ["verify", "--sampled", "--quiet", "--store", "s.db"]
 SCAN = ["scan", "--sites", "6", "--booths", "2", "--vmax", "2", "--t-wait", "1", "--quiet"]
+PROVE = ["prove", "--recurrent", "--booths", "0", "--vmax", "1", "--rule", "fi", "--pattern", "1100"]
 HUGE = "99999999999999999999"
 LONG = "9" * 5000
 
@@ -210,6 +211,35 @@ CASES: list[tuple[str, list[str], str]] = [
     # orbit: a state file and the step limit
     ("orbit-state-file-missing", [*ORBIT[:-2], "--state-file", "nothere.txt"], "cannot read nothere.txt"),
     ("orbit-max-steps-zero", [*ORBIT, "--max-steps", "0"], "--max-steps must be at least 1"),
+    # prove --recurrent and --check-certificate
+    ("prove-density-two", [*PROVE, "--density", "<=2"], "with 0 < p/q <= 1"),
+    ("prove-density-zero", [*PROVE, "--density", ">=0"], "with 0 < p/q <= 1"),
+    ("prove-density-no-comparison", [*PROVE, "--density", "1/2"], "must be <=p/q or >=p/q"),
+    ("prove-density-decimal", [*PROVE, "--density", "<=0.5"], "must be <=p/q or >=p/q"),
+    ("prove-density-huge", [*PROVE, "--density", "<=1/" + LONG], "must be <=p/q or >=p/q"),
+    ("prove-density-without-recurrent", ["prove", "--steps", "1", *PROVE[2:], "--density", "<=1/2"],
+     "--density needs --recurrent"),
+    ("prove-certificate-without-recurrent", ["prove", "--steps", "1", *PROVE[2:], "--certificate", "c.json"],
+     "--certificate needs --recurrent"),
+    ("prove-max-window-huge", [*PROVE, "--max-window", HUGE], "max window must be at most 12"),
+    ("prove-max-window-zero", [*PROVE, "--max-window", "0"], "max window must be at least 1"),
+    ("prove-window-refused", ["prove", "--recurrent", "--spacing", "2", "--vmax", "3", "--t-wait", "2",
+                              "--pattern", "11", "--max-window", "12", "--certificate", "c.json"],
+     "needs up to 42,467,328 edges"),
+    ("prove-no-pattern", PROVE[:-2], "give at least one --pattern"),
+    ("prove-no-family", [*PROVE[:2], *PROVE[4:]], "give --spacing L"),
+    ("prove-no-t-wait", ["prove", "--recurrent", "--spacing", "2", "--vmax", "2", "--pattern", "11"],
+     "need --t-wait"),
+    ("prove-bad-pattern", _with(PROVE, "--pattern", "1x"), "cannot read the pattern"),
+    ("prove-booth-token-without-booths", _with(PROVE, "--pattern", "[1]0"), "matches no site"),
+    ("prove-wait-above-t-wait", ["prove", "--recurrent", "--spacing", "2", "--vmax", "2", "--t-wait", "1",
+                                 "--pattern", "[1:2]0"], "asks for wait 2"),
+    ("prove-certificate-no-directory", [*PROVE, "--certificate", "no/such/c.json"], "no such directory"),
+    ("prove-certificate-is-a-directory", [*PROVE, "--certificate", "."], "it is a directory"),
+    ("prove-check-missing", ["prove", "--check-certificate", "nothere.json"], "cannot read the certificate"),
+    ("prove-check-binary", ["prove", "--check-certificate", "binary.bin"], "cannot read the certificate"),
+    ("prove-check-with-family", ["prove", "--check-certificate", "c.json", "--vmax", "2"], "drop --vmax"),
+    ("prove-steps-zero", ["prove", "--steps", "0", *PROVE[2:]], "steps must be at least 1"),
 ]
 
 

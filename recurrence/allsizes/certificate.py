@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import json
 import re
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 from fractions import Fraction
 from itertools import product
@@ -165,7 +165,8 @@ def parse_key(spacing: int | None, t_wait: int, window: int, text: str) -> Key:
     head, sep, body = text.partition("|")
     if not sep or re.fullmatch(r"0|[1-9][0-9]{0,5}", head) is None or int(head) >= _period(spacing):
         raise CertificateError(f"phi key {_show(text)} must start with a phase 0..{_period(spacing) - 1} and '|'")
-    r, cells, pos = int(head), [], 0
+    r, pos = int(head), 0
+    cells: list[int] = []
     while pos < len(body) and len(cells) <= window:
         m = _SITE.match(body, pos)
         if m is None:
@@ -258,7 +259,8 @@ class Certificate:
         return {"format": FORMAT, "spacing": self.spacing, "vmax": self.vmax, "t_wait": self.t_wait,
                 "rule": self.rule, "patterns": list(self.patterns),
                 "density": None if self.density is None else str(self.density), "window": self.window,
-                "count": self.count, "mu": str(self.mu), "phi": {key_text(self.spacing, k): str(v) for k, v in self.phi}}
+                "count": self.count, "mu": str(self.mu),
+                "phi": {key_text(self.spacing, k): str(v) for k, v in self.phi}}
 
     def to_json(self) -> str:
         """The certificate file's text."""

@@ -9,6 +9,7 @@
 from __future__ import annotations
 
 import argparse
+import importlib
 import os
 import tempfile
 import time
@@ -80,9 +81,9 @@ def _family(args: argparse.Namespace) -> Any:
 
 
 def _run_image(args: argparse.Namespace, family: Any) -> int:
-    from recurrence.allsizes.image import prove_image
     from recurrence.cli import print_json
 
+    prove_image = importlib.import_module("recurrence.allsizes.image").prove_image
     start = time.perf_counter()
     proof = prove_image(family, args.pattern, args.steps)
     if args.json:

@@ -15,6 +15,7 @@ import json
 from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
+from itertools import pairwise
 from math import lcm
 from typing import Any
 
@@ -68,7 +69,7 @@ class CycleCheck:
         return json.dumps(self.to_dict())
 
 
-def find_positive_cycle(nodes: int, tails: Sequence[int], heads: Sequence[int],
+def find_positive_cycle(nodes: int, tails: Sequence[int] | IntArray, heads: Sequence[int] | IntArray,
                         weights: Sequence[Fraction | int]) -> CycleCheck:
     """Decide exactly whether the digraph has a cycle of positive weight.
 
@@ -180,7 +181,8 @@ def positive_cycle_networkx(nodes: int, tails: Sequence[int], heads: Sequence[in
                             weights: Sequence[Fraction | int]) -> tuple[int, ...] | None:
     """The naive twin: a positive cycle as a negative one of ``−w`` (networkx), or ``None``.
 
-    Of parallel edges only the heaviest can lie on a positive cycle, so it alone is kept; the cycle is returned as edge indices in walk order.
+    Of parallel edges only the heaviest can lie on a positive cycle, so it alone is kept; the cycle is
+    returned as edge indices in walk order.
 
     >>> positive_cycle_networkx(2, [0, 1, 1], [1, 0, 0], [2, -3, -1])
     (0, 2)
@@ -208,4 +210,4 @@ def positive_cycle_networkx(nodes: int, tails: Sequence[int], heads: Sequence[in
         ring = nx.find_negative_cycle(g, "source")
     except nx.NetworkXError:
         return None
-    return tuple(best[u, v] for u, v in zip(ring, ring[1:], strict=False))
+    return tuple(best[u, v] for u, v in pairwise(ring))

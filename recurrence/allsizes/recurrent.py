@@ -12,10 +12,10 @@ from __future__ import annotations
 
 import json
 import time
-from math import lcm
 from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
+from math import lcm
 from typing import Any
 
 import numpy as np
@@ -114,8 +114,11 @@ def check_certificate(cert: Certificate, graph: WindowGraph | None = None) -> Ce
     Examples
     --------
     >>> c = Certificate(None, 1, 0, "fi", ("1100",), None, 1, Fraction(0), ())
-    >>> check_certificate(c).describe()
-    'invalid: Delta Phi + pattern occurrences - mu * slack = 1 > 0 on a closed walk of 4 sites: the state 1001 of 4 sites (each car with its displacement: 1(1) 0 0 1(0)) (24 nodes, 48 edges)'
+    >>> print(check_certificate(c).describe().replace(": ", ":\n"))
+    invalid:
+    Delta Phi + pattern occurrences - mu * slack = 1 > 0 on a closed walk of 4 sites:
+    the state 1001 of 4 sites (each car with its displacement:
+    1(1) 0 0 1(0)) (24 nodes, 48 edges)
     """
     start = time.perf_counter()
     family = family_of(cert)
@@ -193,7 +196,7 @@ def _can_match(family: Family, p: Pattern, r: int) -> bool:
         booth = family.is_booth(r + j)
         if t.booth is not None and t.booth != booth:
             return False
-        if (t.wait is not None and t.wait > 0 or t.waiting) and not (booth and family.t_wait > 0):
+        if ((t.wait is not None and t.wait > 0) or t.waiting) and not (booth and family.t_wait > 0):
             return False
     return True
 
@@ -282,7 +285,7 @@ def _unknown(max_window: int, infeasible: list[int], unrounded: list[int], densi
     if density is not None:
         parts.append("a density restriction only excludes states with a pattern at every site: "
                      "the multiplier mu is 0 in every valid certificate (docs/certificates.md)")
-    return f"unknown up to window {max_window}: " + "; ".join(parts)
+    return f"nothing found up to window {max_window}: " + "; ".join(parts)
 
 
 def _windows(ms: list[int]) -> str:

@@ -215,17 +215,19 @@ def _assemble(family: Family, window: int, patterns: tuple[str, ...], parsed: Se
         here = [_at(family, r, run, pat, 0) for pat in parsed]
         after = [_at(family, r, run, pat, 1) for pat in parsed]
         hits.append(sum(after))
-        starts.append(sum(b and not a for a, b in zip(here, after, strict=True)))
-        for i, a in enumerate(here):
-            matched[i].append(a)
+        starts.append(sum(later and not now for now, later in zip(here, after, strict=True)))
+        for i, now in enumerate(here):
+            matched[i].append(now)
         occ.append(int(run[0][0] != EMPTY))
     keys = tuple(sorted(key_of, key=key_of.__getitem__))
-    a = np.asarray
-    return WindowGraph(family, window, patterns, width, len(node_of), a(tails, dtype=np.int64),
-                       a(heads, dtype=np.int64), tuple(run for _, run in runs),
-                       a([r for r, _ in runs], dtype=np.int64), a(hits, dtype=np.int64), a(starts, dtype=np.int64),
-                       tuple(a(m, dtype=np.bool_) for m in matched), a(occ, dtype=np.int64),
-                       a(new, dtype=np.int64), a(old, dtype=np.int64), keys)
+    return WindowGraph(family, window, patterns, width, len(node_of), _ints(tails), _ints(heads),
+                       tuple(run for _, run in runs), _ints([r for r, _ in runs]), _ints(hits), _ints(starts),
+                       tuple(np.asarray(m, dtype=np.bool_) for m in matched), _ints(occ), _ints(new), _ints(old),
+                       keys)
+
+
+def _ints(values: list[int]) -> IntArray:
+    return np.asarray(values, dtype=np.int64)
 
 
 def density_coefficients(graph: WindowGraph, density: Density | None) -> list[Fraction]:
