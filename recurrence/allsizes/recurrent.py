@@ -114,11 +114,9 @@ def check_certificate(cert: Certificate, graph: WindowGraph | None = None) -> Ce
     Examples
     --------
     >>> c = Certificate(None, 1, 0, "fi", ("1100",), None, 1, Fraction(0), ())
-    >>> print(check_certificate(c).describe().replace(": ", ":\n"))
-    invalid:
-    Delta Phi + pattern occurrences - mu * slack = 1 > 0 on a closed walk of 4 sites:
-    the state 1001 of 4 sites (each car with its displacement:
-    1(1) 0 0 1(0)) (24 nodes, 48 edges)
+    >>> r = check_certificate(c)  # no potential at all: where 1100 occurs, Delta Phi = 0 > -1
+    >>> r.valid, r.weight, format_state(r.witness.ring, r.witness.state)
+    (False, Fraction(1, 1), '1001')
     """
     start = time.perf_counter()
     family = family_of(cert)
