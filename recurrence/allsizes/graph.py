@@ -22,8 +22,9 @@ from dataclasses import dataclass
 from functools import cached_property
 from typing import TYPE_CHECKING, Any
 
-from recurrence.allsizes.lifted import EMPTY, Family, Symbol, consistent, image_cell, symbols
+from recurrence.allsizes.lifted import Family, Symbol, consistent, image_cell, symbols
 from recurrence.allsizes.proof import GraphSize, ResourceError
+from recurrence.model import EMPTY
 
 if TYPE_CHECKING:
     import networkx as nx
@@ -110,7 +111,7 @@ class LiftedGraph:
     def adjacency(self, nodes: list[int] | None = None) -> Any:
         """The adjacency matrix (``scipy.sparse`` CSR of int64), optionally of the subgraph on ``nodes``."""
         import numpy as np
-        from scipy import sparse
+        from scipy import sparse  # type: ignore[import-untyped]
 
         keep = list(range(len(self.nodes))) if nodes is None else nodes
         where = {u: i for i, u in enumerate(keep)}

@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 from collections.abc import Collection, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 from recurrence.allsizes.proof import BlockSet, Progression, ResourceError
 
@@ -129,10 +130,10 @@ class Lengths:
     threshold: int | None = None
 
 
-def _flagged(succ: Succ, comp: list[int], required: Collection[int] | None) -> tuple[object, dict[int, int]]:
+def _flagged(succ: Succ, comp: list[int], required: Collection[int] | None) -> tuple[Any, dict[int, int]]:
     """The component's adjacency, transposed, on (node, seen a required node) pairs: ``2i + flag``."""
     import numpy as np
-    from scipy import sparse
+    from scipy import sparse  # type: ignore[import-untyped]
 
     where = {u: i for i, u in enumerate(comp)}
     rows, cols = [], []

@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Literal
 
 from recurrence.allsizes.lifted import Family
@@ -202,6 +202,8 @@ class Proof:
         A certificate record (with ``to_dict()``), for the recurrent question.
     window : int or None
         The certificate's window.
+    seconds : float or None
+        How long deciding it took (shown, never compared; not in :meth:`to_dict`).
 
     Examples
     --------
@@ -225,6 +227,7 @@ class Proof:
     reason: str
     certificate: Any = None
     window: int | None = None
+    seconds: float | None = field(default=None, compare=False)
 
     def summary(self) -> str:
         """The one-line answer."""
