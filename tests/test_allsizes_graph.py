@@ -79,5 +79,5 @@ def test_completable_is_exactly_some_completion_consistent() -> None:
 
 
 def test_a_graph_too_large_is_refused_with_its_estimate() -> None:
-    with pytest.raises(ResourceError, match="would have about"):
+    with pytest.raises(ResourceError, match="needs more than"):
         build_graph(Family(1, 3, 2), 3, max_nodes=1000)

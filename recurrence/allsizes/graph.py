@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 from typing import TYPE_CHECKING, Any
 
 from recurrence.allsizes.lifted import Family, Symbol, consistent, image_cell, symbols
@@ -129,13 +129,13 @@ def _widths(family: Family, layers: int, top_width: int) -> list[int]:
     return [top_width + (layers - 1 - i) * family.vmax for i in range(layers)]
 
 
-def _extend(family: Family, layers: Layers, offset: int, phase: int, widths: list[int]) -> Iterator[Layers]:
+def _extend(family: Family, layers: Layers, offset: int, phase: int) -> Iterator[Layers]:
     """Every way to append the site of phase ``phase`` to a (partial) staircase.
 
     ``offset`` is that site's position from the staircase's first site: layer ``i`` takes a symbol only
     from position ``i · V_max`` on.  Each new site is checked at once.
     """
-    vmax, period = family.vmax, family.period
+    vmax = family.vmax
 
     def go(i: int, acc: tuple[tuple[Symbol, ...], ...]) -> Iterator[Layers]:
         if i == len(layers):
@@ -144,28 +144,35 @@ def _extend(family: Family, layers: Layers, offset: int, phase: int, widths: lis
         if offset < i * vmax:
             yield from go(i + 1, (*acc, layers[i]))
             return
-        if i == 0:
-            options: tuple[Symbol, ...] = symbols(family, phase)
-        else:
-            below = acc[i - 1][-(vmax + 1):]
-            cell = image_cell(family, phase, below)
-            options = tuple(s for s in symbols(family, phase) if s[0] == cell)
-        for s in options:
-            grown = layers[i] + (s,)
-            if _checked(family, grown, (phase - len(grown) + 1) % period):
-                yield from go(i + 1, (*acc, grown))
+        below = acc[i - 1][-(vmax + 1):] if i else None
+        row = layers[i]
+        for s in _options(family, phase, below):
+            tail = (*row[-vmax:], s)
+            if _checked(family, (phase - len(tail) + 1) % family.period, tail, len(row) >= vmax):
+                yield from go(i + 1, (*acc, (*row, s)))
 
     yield from go(0, ())
 
 
-def _checked(family: Family, row: tuple[Symbol, ...], phase0: int) -> bool:
-    """The checks a row's newest site makes possible: consistency of the site ``V_max`` behind it,
-    completability of the sites after that."""
-    vmax, period = family.vmax, family.period
-    n = len(row)
-    if n >= vmax + 1 and not consistent(family, (phase0 + n - vmax - 1) % period, row[n - vmax - 1:]):
+@lru_cache(maxsize=1 << 16)
+def _options(family: Family, phase: int, below: tuple[Symbol, ...] | None) -> tuple[Symbol, ...]:
+    """The symbols a new site may take: any, on layer 0; those of the cell the layer below makes."""
+    if below is None:
+        return symbols(family, phase)
+    cell = image_cell(family, phase, below)
+    return tuple(s for s in symbols(family, phase) if s[0] == cell)
+
+
+@lru_cache(maxsize=1 << 20)
+def _checked(family: Family, phase0: int, tail: tuple[Symbol, ...], full: bool) -> bool:
+    """The checks a row's newest site makes possible, on the row's last ``V_max + 1`` sites (``full``:
+    the row has that many; ``phase0``: of ``tail``'s first site): the consistency of the site ``V_max``
+    behind the newest, the completability of the sites after it."""
+    period = family.period
+    if full and not consistent(family, phase0, tail):
         return False
-    return all(completable(family, (phase0 + j) % period, row[j:]) for j in range(max(0, n - vmax), n))
+    first = 1 if full else 0
+    return all(completable(family, (phase0 + j) % period, tail[j:]) for j in range(first, len(tail)))
 
 
 def build_graph(family: Family, layers: int = 1, top_width: int | None = None, *,
@@ -175,8 +182,8 @@ def build_graph(family: Family, layers: int = 1, top_width: int | None = None, *
     Raises
     ------
     ResourceError
-        Up front, when the windows built so far project above ``max_nodes`` nodes (the message gives the
-        projection).
+        As soon as the windows being built number more than ``max_nodes`` (the message gives the count
+        and how far the building got).
 
     Examples
     --------
@@ -190,26 +197,20 @@ def build_graph(family: Family, layers: int = 1, top_width: int | None = None, *
     level: set[tuple[int, Layers]] = {(r, ((),) * layers) for r in range(period)}
     for offset in range(widths[0]):
         nxt = {(r, grown) for r, stair in level
-               for grown in _extend(family, stair, offset, (r + offset) % period, widths)}
-        _refuse(len(level), len(nxt), widths[0] - offset - 1, max_nodes)
+               for grown in _extend(family, stair, offset, (r + offset) % period)}
+        if len(nxt) > max_nodes:
+            raise ResourceError(f"the graph needs more than {len(nxt):,} windows ({offset + 1} of its "
+                                f"{widths[0]} sites built), above the limit of {max_nodes:,} nodes")
         level = nxt
     nodes = tuple(sorted(level))
     index = {node: i for i, node in enumerate(nodes)}
     succ = []
     for r, stair in nodes:
         out = set()
-        for grown in _extend(family, stair, widths[0], (r + widths[0]) % period, widths):
+        for grown in _extend(family, stair, widths[0], (r + widths[0]) % period):
             out.add(index[((r + 1) % period, tuple(row[1:] for row in grown))])
         succ.append(tuple(sorted(out)))
     return LiftedGraph(family, layers, top, nodes, tuple(succ))
-
-
-def _refuse(before: int, after: int, remaining: int, max_nodes: int) -> None:
-    growth = max(1.0, after / max(before, 1))
-    projected = after * growth ** remaining
-    if projected > max_nodes:
-        raise ResourceError(f"the graph would have about {projected:,.0f} nodes (projected from its windows "
-                            f"so far), above the limit of {max_nodes:,}")
 
 
 def de_bruijn(family: Family, *, max_nodes: int = MAX_NODES) -> LiftedGraph:
