@@ -56,8 +56,8 @@ def solve_lp(graph: WindowGraph, density: Density | None, count: Count = "all") 
     >>> [solve_lp(build_window_graph(rule184, m, ["1100"]), None).feasible for m in (3, 4)]
     [False, True]
     """
-    from scipy.optimize import linprog
-    from scipy.sparse import coo_matrix
+    from scipy.optimize import linprog  # type: ignore[import-untyped]
+    from scipy.sparse import coo_matrix  # type: ignore[import-untyped]
 
     k, v, e = len(graph.keys), graph.nodes, graph.edges
     with_mu = density is not None
