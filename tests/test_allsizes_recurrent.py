@@ -107,20 +107,21 @@ def test_exact_check_agrees_with_brute_force(phi: dict[tuple[int, tuple[int, ...
 BOOTH_PROOFS = [
     (Family(2, 2, 1), "[1]10", 3),
     (Family(2, 2, 1), "01[1:+]", 2),
-    pytest.param(Family(2, 3, 1), "[1]10", 3, marks=pytest.mark.slow),
+    (Family(2, 3, 1), "[1]10", 3),
     (Family(3, 2, 0), "10[0]", 3),
-    pytest.param(Family(2, 2, 2), "01[1:+]", 3, marks=pytest.mark.slow),
+    (Family(2, 2, 2), "01[1:+]", 3),
 ]
 
 
 @pytest.mark.parametrize(("family", "pattern", "window"), BOOTH_PROOFS)
-def test_booth_patterns_proved(family: Family, pattern: str, window: int) -> None:
+@pytest.mark.parametrize("sites", [8, pytest.param(12, marks=pytest.mark.slow)])
+def test_booth_patterns_proved(family: Family, pattern: str, window: int, sites: int) -> None:
     """Patterns with booth tokens never recurrent on any ring of the family: each proof checked exactly,
-    by brute force on every ring N <= 12 and against the exhaustive engine."""
+    by brute force on every ring N <= 12 (N <= 8 in the quick suite) and against the exhaustive engine."""
     proof = prove_recurrent(family, [pattern], max_window=window)
     assert proof.status == "proved" and proof.window == window
     cert = proof.certificate
     assert isinstance(cert, Certificate)
     assert check_certificate(Certificate.from_json(cert.to_json())).valid
-    assert brute_force_check(cert, 12).valid
-    assert _recurrent_somewhere(family, pattern, 12) is None
+    assert brute_force_check(cert, sites).valid
+    assert _recurrent_somewhere(family, pattern, sites) is None
