@@ -32,7 +32,7 @@ _EXPORTS: dict[str, str] = {
     **dict.fromkeys(["Orbit", "analyze_orbit", "brent", "floyd", "spacetime_diagram"], "recurrence.orbits"),
     **dict.fromkeys(["check_continuity", "critical_densities", "mean_speed", "regime", "regimes",
                      "ring_theorem_speed", "symbolic_mean_speed", "theorem_case"], "recurrence.theorem"),
-    **dict.fromkeys(["Claim", "ClaimError", "CLAIMS", "load_claims"], "recurrence.claims"),
+    **dict.fromkeys(["Claim", "ClaimError", "CLAIMS", "PatternForm", "load_claims"], "recurrence.claims"),
     **dict.fromkeys(["Outcome", "RingResult", "Witness"], "recurrence.records"),
     "Sector": "recurrence.sector",
     **dict.fromkeys(["Grid", "Verdict", "Verdicts", "verify"], "recurrence.sweep"),
@@ -55,6 +55,7 @@ __all__ = [
     "ModelError",
     "Orbit",
     "Outcome",
+    "PatternForm",
     "Prediction",
     "ResultStore",
     "Ring",
@@ -115,7 +116,7 @@ def __dir__() -> list[str]:
 
 if TYPE_CHECKING:
     from recurrence.allsizes.recurrent import prove_recurrent
-    from recurrence.claims import CLAIMS, Claim, ClaimError, load_claims
+    from recurrence.claims import CLAIMS, Claim, ClaimError, PatternForm, load_claims
     from recurrence.ensemble import (
         EnsembleResult,
         RowOrbit,

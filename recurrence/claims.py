@@ -59,7 +59,7 @@ from recurrence.sector import Sector
 from recurrence.statespace import explore
 from recurrence.theorem import critical_densities, mean_speed, regime, regimes, transition_limits
 
-__all__ = ["CLAIMS", "CLAIM_NAMES", "Claim", "ClaimError", "claim", "load_claims", "resolve_claims"]
+__all__ = ["CLAIMS", "CLAIM_NAMES", "Claim", "ClaimError", "PatternForm", "claim", "load_claims", "resolve_claims"]
 
 BoolArray = npt.NDArray[np.bool_]
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
@@ -67,6 +67,57 @@ _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
 class ClaimError(ModelError):
     """A claim that cannot be loaded or run: a broken claims file, or a check that raised."""
+
+
+@dataclass(frozen=True)
+class PatternForm:
+    """One piece of a claim stated as patterns, for the proofs over every ring size (:mod:`recurrence.allsizes`).
+
+    ``steps=None``: no recurrent state of a sector with the ``density`` restriction (``"<=p/q"``,
+    ``">=p/q"`` or ``None``) shows one of ``patterns``; ``steps=k``: no state of ``T^k(S)`` does.  A claim's
+    forms together must say exactly what its check says, sector by sector (the test suite compares them on
+    every sector of small rings).
+
+    >>> PatternForm(("11",), "<=1/2").describe()
+    '11 never in a recurrent state with rho <=1/2'
+    >>> PatternForm(("1x",))
+    Traceback (most recent call last):
+    ...
+    recurrence.claims.ClaimError: pattern form: cannot read the pattern at character 2: 'x'
+    """
+
+    patterns: tuple[str, ...]
+    density: str | None = None
+    steps: int | None = None
+
+    def __post_init__(self) -> None:
+        from recurrence.allsizes.certificate import parse_density
+
+        given: object = self.patterns
+        if isinstance(given, str) or not isinstance(given, tuple) or not given:
+            raise ClaimError("pattern form: patterns must be a non-empty tuple of pattern strings")
+        try:
+            for p in self.patterns:
+                parse_pattern(p)
+            if self.density is not None:
+                parse_density(self.density)
+        except ModelError as exc:
+            raise ClaimError(f"pattern form: {exc}") from None
+        if self.steps is not None and (isinstance(self.steps, bool) or not isinstance(self.steps, int)
+                                       or self.steps < 1):
+            raise ClaimError(f"pattern form: steps must be an integer >= 1 or None, got {self.steps!r}")
+
+    def admits(self, cars: int, sites: int) -> bool:
+        """Whether a sector of ``cars`` on ``sites`` is one this form speaks of."""
+        from recurrence.allsizes.certificate import parse_density
+
+        return self.density is None or parse_density(self.density).admits(cars, sites)
+
+    def describe(self) -> str:
+        """The form in words."""
+        where = "a recurrent state" if self.steps is None else f"T^{self.steps}(S)"
+        rho = "" if self.density is None else f" with rho {self.density}"
+        return f"{', '.join(self.patterns)} never in {where}{rho}"
 
 
 @dataclass(frozen=True)
@@ -97,6 +148,9 @@ class Claim:
         The rules ``T`` it speaks of (names of :data:`recurrence.rules.RULES`; the paper's,
         ``("tollbooth",)``, by default).  On a ring of another rule it applies to no case, and a
         grid of such rings leaves it ``unchecked``.
+    patterns : tuple of PatternForm
+        The claim stated as patterns, when it has such a form (empty otherwise): what the proofs for
+        every ring size (``recurrence prove``) decide.
 
     Examples
     --------
@@ -119,6 +173,7 @@ class Claim:
     hypothesis: str = field(default="", kw_only=True)
     source: str = field(default="built-in", kw_only=True)
     rules: tuple[str, ...] = field(default=("tollbooth",), kw_only=True)
+    patterns: tuple[PatternForm, ...] = field(default=(), kw_only=True)
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not _NAME.match(self.name):
@@ -138,6 +193,10 @@ class Claim:
             raise ClaimError(f"claim {self.name}: rules must be a non-empty tuple of rule names "
                              f"({', '.join(sorted(RULES))}), got {rules!r}")
         object.__setattr__(self, "rules", tuple(rules))
+        forms: object = self.patterns
+        if not isinstance(forms, tuple | list) or not all(isinstance(f, PatternForm) for f in forms):
+            raise ClaimError(f"claim {self.name}: patterns must be a tuple of PatternForm")
+        object.__setattr__(self, "patterns", tuple(forms))
 
 
 def _first_column(mask: BoolArray) -> int | None:
@@ -436,12 +495,14 @@ CLAIMS: dict[str, Claim] = {c.name: c for c in [
           "under T^2 is an empty set",
           "on rings of N >= 4 sites (so that x, x+1, x+2 and the site behind x are distinct), no state of "
           "T^2(S) has a ready car on a booth x, site x+1 empty and x+2 occupied (pattern [1]01)",
-          _applies_key_step, _check_lemma2_key_step, hypothesis="t_wait > 0, V_max > 1 and N >= 4"),
+          _applies_key_step, _check_lemma2_key_step, hypothesis="t_wait > 0, V_max > 1 and N >= 4",
+          patterns=(PatternForm((LEMMA2_KEY_STEP,), steps=2),)),
     Claim("lemma3", "Let t_wait = 0 and V_max > 1. Then if rho <= 1/2, all car clusters in a recurrent "
           "state consist of only one car. And if rho >= 1/2, the recurrent state contains no "
           "consecutive empty site",
           "rho <= 1/2: no two adjacent cars in a recurrent state; rho >= 1/2: no two adjacent empty sites",
-          _applies_lemma3, _check_lemma3, hypothesis="t_wait = 0 and V_max > 1"),
+          _applies_lemma3, _check_lemma3, hypothesis="t_wait = 0 and V_max > 1",
+          patterns=(PatternForm(("11",), "<=1/2"), PatternForm(("00",), ">=1/2"))),
     Claim("prop2", "In case (c), whenever rho_c1 < rho <= rho_c2, a car in a recurrent state can only be "
           "blocked by another car right at a tollbooth site when the car occupying that tollbooth site "
           "is moving away [... for rho_c2 < rho <= rho_c3: ... going to move away in the next timestep]",
@@ -535,7 +596,7 @@ def _from_file(c: Claim, file: Path) -> Claim:
     if c.source != "built-in":
         return c
     return Claim(c.name, c.quote, c.precise, c.applies, c.check, level=c.level, hypothesis=c.hypothesis,
-                 source=str(file), rules=c.rules)
+                 source=str(file), rules=c.rules, patterns=c.patterns)
 
 
 def resolve_claims(names: Iterable[str] | None = None, extra: Iterable[Claim] = ()) -> tuple[Claim, ...]:

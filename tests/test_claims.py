@@ -301,3 +301,51 @@ def test_a_claim_speaks_of_the_rules_it_declares() -> None:
     assert claim("theorem1").rules == ("tollbooth",)
     with pytest.raises(ClaimError, match="rules must be a non-empty tuple of rule names"):
         Claim("x", "q", "p", applies=fi_only.applies, check=fi_only.check, rules=("nagel",))
+
+
+# --- claims stated as patterns -------------------------------------------------------------------
+
+
+def _form_holds(claim_: Claim, ring: Ring, cars: int) -> bool:
+    """Whether every pattern form of the claim that speaks of this sector holds on it, by the exhaustive engine."""
+    from recurrence.patterns import check_pattern
+
+    exploration = explore(ring, cars)
+    for form in claim_.patterns:
+        if not form.admits(cars, ring.sites):
+            continue
+        for p in form.patterns:
+            absent = check_pattern(exploration, p).absent_from
+            if absent is None or (form.steps is not None and absent > form.steps):
+                return False
+    return True
+
+
+PATTERN_RINGS = [Ring.uniform(k * spacing, k, vmax, t_wait)
+                 for spacing in (1, 2, 3, 4) for k in range(1, 9 // spacing + 1)
+                 for vmax in (2, 3) for t_wait in (0, 1)]
+
+
+@pytest.mark.parametrize("name", [n for n, c in CLAIMS.items() if c.patterns])
+def test_pattern_forms_say_what_the_check_says(name: str) -> None:
+    """On every sector of every small uniform ring the claim applies to, its pattern forms hold exactly when
+    its check finds no witness."""
+    c = CLAIMS[name]
+    checked = 0
+    for ring in PATTERN_RINGS:
+        for cars in range(ring.sites + 1):
+            if not c.applies(ring, cars):
+                continue
+            held = c.check(Sector.from_exploration(explore(ring, cars))) is None
+            assert held == _form_holds(c, ring, cars), (ring, cars)
+            checked += 1
+    assert checked > 20
+
+
+def test_pattern_forms_are_declared() -> None:
+    from recurrence.claims import PatternForm
+
+    assert CLAIMS["lemma3"].patterns == (PatternForm(("11",), "<=1/2"), PatternForm(("00",), ">=1/2"))
+    assert CLAIMS["lemma2_key_step"].patterns == (PatternForm(("[1]01",), steps=2),)
+    with pytest.raises(ClaimError, match="patterns must be a tuple of PatternForm"):
+        Claim("mine", "q", "p", applies=lambda ring, cars: True, check=lambda s: None, patterns=("11",))  # type: ignore[arg-type]
