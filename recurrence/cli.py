@@ -1004,6 +1004,8 @@ def _add_verify(sub: Any) -> None:
     p.add_argument("--store", type=_path, metavar="FILE", help=f"results database (default {default_store_path()})")
     p.add_argument("--from-store", action="store_true", help="report stored results, compute nothing")
     p.add_argument("--report", metavar="FILE", help="also write the verdicts as Markdown")
+    p.add_argument("--all-sizes", action="store_true", help="decide the claims stated as patterns for every "
+                   "ring size of each family (--spacing, --vmax, --t-wait): proved / fails / unknown")
     add_symmetry_argument(p)
     p.add_argument("--json", action="store_true", help="print JSON")
     add_resource_arguments(p)
@@ -1066,6 +1068,10 @@ def _chosen_claims(args: argparse.Namespace) -> tuple[Claim, ...]:
 def _run_verify(args: argparse.Namespace) -> int:
     if args.list_claims:
         return _list_claims(_chosen_claims(args))
+    if args.all_sizes:
+        from recurrence.allsizes.cli import run_all_sizes
+
+        return run_all_sizes(args, _chosen_claims(args))
     return _emit_verdicts(args, _compute_verdicts(args))
 
 

@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-__all__ = ["add_subparser", "run"]
+__all__ = ["add_subparser", "run", "run_all_sizes"]
 
 
 def add_subparser(sub: Any) -> None:
@@ -139,6 +139,29 @@ def _run_check(args: argparse.Namespace) -> int:
         print(result.describe())
         print(f"  checked in {result.seconds:.2f} s")
     return 0 if result.valid else 1
+
+
+def run_all_sizes(args: argparse.Namespace, claims: Any) -> int:
+    """``verify --all-sizes``: one line per claim stated as patterns and family; 0 when every one is proved."""
+    from recurrence.allsizes.table import all_sizes_table, families
+    from recurrence.cli import UsageError, print_json
+
+    if args.sampled or args.from_store or args.report is not None:
+        raise UsageError("--all-sizes runs on its own: drop --sampled, --from-store and --report")
+    grid = families(args.spacing or (1, 2, 3, 4), args.vmax, args.t_wait)
+    if len(grid) > 200:
+        raise UsageError(f"--all-sizes over {len(grid)} families is more than 200: give shorter lists")
+    cells = all_sizes_table(claims, grid, max_sites=args.max_sites or 8)
+    if not cells:
+        raise UsageError("no claim stated as patterns applies to a family of this grid")
+    if args.json:
+        print_json([c.to_dict() for c in cells])
+    else:
+        print(f"{'claim':18} {'L':>2} {'V_max':>5} {'t_wait':>6}  every ring size")
+        for c in cells:
+            f = c.family
+            print(f"{c.claim:18} {f.spacing:>2} {f.vmax:>5} {f.t_wait:>6}  {c.describe()}")
+    return 0 if all(c.answer == "proved" for c in cells) else 1
 
 
 def _writable(path: str) -> Path:
