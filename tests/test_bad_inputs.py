@@ -240,6 +240,10 @@ CASES: list[tuple[str, list[str], str]] = [
     ("prove-check-binary", ["prove", "--check-certificate", "binary.bin"], "cannot read the certificate"),
     ("prove-check-with-family", ["prove", "--check-certificate", "c.json", "--vmax", "2"], "drop --vmax"),
     ("prove-steps-zero", ["prove", "--steps", "0", *PROVE[2:]], "steps must be at least 1"),
+    ("verify-all-sizes-sampled", ["verify", "--all-sizes", "--sampled", "--vmax", "2", "--t-wait", "0"],
+     "--all-sizes runs on its own"),
+    ("verify-all-sizes-no-claim-applies", ["verify", "--all-sizes", "--vmax", "1", "--t-wait", "0",
+                                           "--spacing", "2", "--claims", "lemma3"], "no claim stated as patterns"),
 ]
 
 
