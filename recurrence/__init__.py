@@ -12,7 +12,8 @@ The public API, re-exported lazily from the modules that define it (importing
   recurrent states, checked over grids of rings with verdicts and witnesses (:func:`verify`);
 - :mod:`recurrence.sampled`: the same claims on the attractors reached from random states of large rings
   (:func:`verify_sampled`);
-- :mod:`recurrence.ensemble`: batched exact orbits of many states of large rings, finite-size scans.
+- :mod:`recurrence.ensemble`: batched exact orbits of many states of large rings, finite-size scans;
+- :mod:`recurrence.allsizes`: questions decided for every ring size of a family at once (:func:`prove_image`).
 """
 
 from __future__ import annotations
@@ -33,6 +34,9 @@ _EXPORTS: dict[str, str] = {
     **dict.fromkeys(["Claim", "ClaimError", "CLAIMS", "load_claims"], "recurrence.claims"),
     **dict.fromkeys(["Outcome", "RingResult", "Witness"], "recurrence.records"),
     "Sector": "recurrence.sector",
+    "Family": "recurrence.allsizes.lifted",
+    "Proof": "recurrence.allsizes.proof",
+    "prove_image": "recurrence.allsizes.image",
     **dict.fromkeys(["Grid", "Verdict", "Verdicts", "verify"], "recurrence.sweep"),
     "ResultStore": "recurrence.store",
     **dict.fromkeys(["Scan", "ScanRow", "scan"], "recurrence.tables"),
@@ -48,11 +52,13 @@ __all__ = [
     "Claim",
     "ClaimError",
     "EnsembleResult",
+    "Family",
     "Grid",
     "ModelError",
     "Orbit",
     "Outcome",
     "Prediction",
+    "Proof",
     "ResultStore",
     "Ring",
     "RingResult",
@@ -80,6 +86,7 @@ __all__ = [
     "mean_speed",
     "parse_state",
     "predict",
+    "prove_image",
     "random_ensemble",
     "random_states",
     "regime",
@@ -110,6 +117,9 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:
+    from recurrence.allsizes.image import prove_image
+    from recurrence.allsizes.lifted import Family
+    from recurrence.allsizes.proof import Proof
     from recurrence.claims import CLAIMS, Claim, ClaimError, load_claims
     from recurrence.ensemble import (
         EnsembleResult,

@@ -1255,6 +1255,13 @@ def _pattern_json(ring: Ring, n: int, r: PatternResult) -> dict[str, Any]:
             "start": None if r.start is None else format_state(ring, r.start)}
 
 
+def _add_prove(sub: Any) -> None:
+    from recurrence.allsizes.cli import add_subparser  # its handler and options live with the proofs
+
+    add_subparser(sub)
+
+
 _SUBCOMMANDS: list[Callable[[Any], None]] = [
     _add_verify, _add_pattern, _add_orbit, _add_theorem, _add_states, _add_ensemble, _add_scan, _add_plot,
+    _add_prove,
 ]

@@ -134,3 +134,12 @@ def test_bad_patterns(patterns: list[str], message: str) -> None:
 def test_bad_steps() -> None:
     with pytest.raises(ModelError, match="steps must be at least 1"):
         prove_image(Family(2, 2, 1), ["1"], 0)
+
+
+def test_the_package_root_exports_prove_image_without_scipy() -> None:
+    import subprocess
+    import sys
+
+    script = ("import sys, recurrence; f = recurrence.prove_image; fam = recurrence.Family(2, 1, 0); "
+              "sys.exit('scipy' in sys.modules or 'sympy' in sys.modules)")
+    assert subprocess.run([sys.executable, "-c", script]).returncode == 0

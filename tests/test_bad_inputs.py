@@ -46,6 +46,7 @@ CASCADE = ["plot", "cascade", *TINY, "-o", "c.png"]
 BASINS = ["plot", "basins", *TINY, "--cars", "2", "-o", "b.png"]
 VERIFY = ["verify", "--quick", "--quiet", "--store", "s.db"]
 SAMPLED = ["verify", "--sampled", "--quiet", "--store", "s.db"]
+PROVE = ["prove", "--pattern", "[1]01", "--steps", "2", "--spacing", "4", "--vmax", "2", "--t-wait", "1"]
 SCAN = ["scan", "--sites", "6", "--booths", "2", "--vmax", "2", "--t-wait", "1", "--quiet"]
 HUGE = "99999999999999999999"
 LONG = "9" * 5000
@@ -210,6 +211,25 @@ CASES: list[tuple[str, list[str], str]] = [
     # orbit: a state file and the step limit
     ("orbit-state-file-missing", [*ORBIT[:-2], "--state-file", "nothere.txt"], "cannot read nothere.txt"),
     ("orbit-max-steps-zero", [*ORBIT, "--max-steps", "0"], "--max-steps must be at least 1"),
+    # prove: patterns, the question and the family
+    ("prove-pattern-invalid", _with(PROVE, "--pattern", "1x"), "cannot read the pattern at character 2"),
+    ("prove-pattern-empty", _with(PROVE, "--pattern", ""), "the pattern is empty"),
+    ("prove-pattern-missing", ["prove", *PROVE[3:]], "give at least one --pattern"),
+    ("prove-booth-off-phase", _with(PROVE, "--pattern", "[1]0[1]"), "are not whole blocks apart (spacing 4)"),
+    ("prove-booth-without-booths", ["prove", "--pattern", "[1]0", "--steps", "1", "--booths", "0", "--vmax", "2"],
+     "has a booth token but the rings have no booths"),
+    ("prove-wait-too-large", _with(PROVE, "--pattern", "[1:3]"), "but t_wait = 1: it can never match"),
+    ("prove-steps-zero", _with(PROVE, "--steps", "0"), "steps must be at least 1"),
+    ("prove-steps-huge", _with(PROVE, "--steps", HUGE), "steps must be at most 16"),
+    ("prove-no-question", [*PROVE[:3], *PROVE[5:]], "one of the arguments --steps is required"),
+    ("prove-booths-nonzero", ["prove", "--pattern", "1", "--steps", "1", "--booths", "2", "--vmax", "2"],
+     "prove takes --booths 0 (no booths) only"),
+    ("prove-spacing-zero", _with(PROVE, "--spacing", "0"), "spacing must be at least 1"),
+    ("prove-spacing-and-booths", [*PROVE, "--booths", "0"], "not allowed with argument --spacing"),
+    ("prove-spacing-without-t-wait", PROVE[:-2],
+     "required for a family with booths: --t-wait"),
+    ("prove-vmax-huge", _with(PROVE, "--vmax", HUGE), "vmax must be at most 64"),
+    ("prove-graph-too-large", [*PROVE, "--max-nodes", "100"], "the graph needs more than"),
 ]
 
 
