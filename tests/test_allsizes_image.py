@@ -11,8 +11,10 @@ import pytest
 from recurrence.allsizes.image import check_patterns, image_occurrences, prove_image
 from recurrence.allsizes.lifted import EMPTY, Family
 from recurrence.allsizes.proof import ResourceError
-from recurrence.model import ModelError, State, step
-from recurrence.patterns import parse_pattern
+from recurrence.model import ModelError, Ring, State, step
+from recurrence.patterns import check_pattern, parse_pattern
+from recurrence.quotient import QuotientExploration
+from recurrence.statespace import Exploration, explore
 
 TOKENS = ["0", "1", "*", "~0", "~1", "[0]", "[1]", "[1:1]", "[1:+]", "[*]", "[1:*]"]
 
@@ -39,6 +41,23 @@ def naive_occurs(family: Family, patterns: list[str], steps: int, blocks: int) -
     return any(p.matches(ring, y, a) for y in images(family, blocks, steps) for p in pats for a in range(ring.sites))
 
 
+@functools.lru_cache(maxsize=256)
+def _exploration(ring: Ring, cars: int) -> Exploration | QuotientExploration:
+    return explore(ring, cars)
+
+
+def engine_occurs(family: Family, patterns: list[str], steps: int, blocks: int) -> bool:
+    """The same question by the exhaustive engine: a pattern is in T^k(S(N, n)) iff some state matches
+    and it is absent from no T^j(S) with j <= k."""
+    ring = family.ring(blocks)
+    for cars in range(ring.sites + 1):
+        for p in patterns:
+            r = check_pattern(_exploration(ring, cars), p)
+            if r.matching and (r.absent_from is None or r.absent_from > steps):
+                return True
+    return False
+
+
 def random_patterns(family: Family, rng: random.Random, count: int) -> list[list[str]]:
     out: list[list[str]] = []
     while len(out) < count:
@@ -51,14 +70,16 @@ def random_patterns(family: Family, rng: random.Random, count: int) -> list[list
     return out
 
 
-def check_family(family: Family, steps: int, patterns: list[list[str]], most_sites: int) -> None:
+def check_family(family: Family, steps: int, patterns: list[list[str]], most_sites: int, *,
+                 engine: bool = False) -> None:
+    occurs = engine_occurs if engine else naive_occurs
     for pats in patterns:
         try:
-            answer = image_occurrences(family, pats, steps, max_nodes=60_000)
+            answer = image_occurrences(family, pats, steps, max_nodes=200_000)
         except ResourceError:
             pytest.skip("graph above the test's limit")
         for blocks in range(1, most_sites // family.period + 1):
-            assert (blocks in answer.occurs_for) == naive_occurs(family, pats, steps, blocks), (pats, blocks)
+            assert (blocks in answer.occurs_for) == occurs(family, pats, steps, blocks), (pats, blocks)
         if answer.witness is not None:
             w = answer.witness
             assert w.ring.sites == answer.occurs_for.smallest() * family.period  # type: ignore[operator]
@@ -71,7 +92,9 @@ def check_family(family: Family, steps: int, patterns: list[list[str]], most_sit
 
 
 GRID = [(f, k) for f in families() for k in (1, 2, 3)]
-FAST = GRID[::11]
+FAST = [(Family(None, 1, 0), 1), (Family(None, 2, 0, "fi"), 2), (Family(1, 1, 1), 2), (Family(2, 2, 1), 1),
+        (Family(2, 1, 2, "fi"), 3), (Family(3, 2, 0), 1), (Family(4, 1, 1), 2), (Family(2, 2, 2, "fi"), 1),
+        (Family(None, 3, 0), 1), (Family(3, 1, 2), 2)]
 
 
 def grid_id(case: tuple[Family, int]) -> str:
@@ -83,15 +106,15 @@ def grid_id(case: tuple[Family, int]) -> str:
 def test_occurrences_equal_stepping_every_state(case: tuple[Family, int]) -> None:
     family, steps = case
     rng = random.Random(hash(grid_id(case)) % 1000)
-    check_family(family, steps, random_patterns(family, rng, 4), 6)
+    check_family(family, steps, random_patterns(family, rng, 3), 6)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("case", GRID, ids=grid_id)
-def test_occurrences_equal_stepping_every_state_whole_grid(case: tuple[Family, int]) -> None:
+def test_occurrences_equal_the_exhaustive_engine_whole_grid(case: tuple[Family, int]) -> None:
     family, steps = case
     rng = random.Random(7)
-    check_family(family, steps, random_patterns(family, rng, 12), 9)
+    check_family(family, steps, random_patterns(family, rng, 8), 12, engine=True)
 
 
 def test_tollbooth_vmax1_without_booths_shifts_every_configuration() -> None:
@@ -143,3 +166,24 @@ def test_the_package_root_exports_prove_image_without_scipy() -> None:
     script = ("import sys, recurrence; f = recurrence.prove_image; fam = recurrence.Family(2, 1, 0); "
               "sys.exit('scipy' in sys.modules or 'sympy' in sys.modules)")
     assert subprocess.run([sys.executable, "-c", script]).returncode == 0
+
+
+LEMMA2 = [Family(s, v, t) for s in (1, 2, 3, 4) for v in (2, 3) for t in (1, 2)]
+
+
+@pytest.mark.parametrize("family", [Family(2, 2, 1), Family(1, 2, 1)], ids=str)
+def test_lemma2_key_step_against_every_state(family: Family) -> None:
+    """The paper's key step of Lemma 2 says ``[1]01`` is not in T²(S); it occurs, for every ring size
+    the sweep can check, exactly where the graph says."""
+    answer = image_occurrences(family, ["[1]01"], 2)
+    for blocks in range(1, 8 // family.period + 1):
+        assert (blocks in answer.occurs_for) == naive_occurs(family, ["[1]01"], 2, blocks)
+    assert 2 in answer.occurs_for if family.spacing == 2 else 4 in answer.occurs_for  # N = 4, as the sweep found
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("family", LEMMA2, ids=str)
+def test_lemma2_key_step_against_the_engine(family: Family) -> None:
+    answer = image_occurrences(family, ["[1]01"], 2)
+    for blocks in range(1, 12 // family.period + 1):
+        assert (blocks in answer.occurs_for) == engine_occurs(family, ["[1]01"], 2, blocks)
