@@ -32,7 +32,8 @@ from recurrence.model import EMPTY, ModelError, Ring, State, _check_int, format_
 from recurrence.patterns import Pattern, SiteTest, parse_pattern
 from recurrence.records import Witness
 
-__all__ = ["MAX_STEPS", "ImageAnswer", "check_patterns", "image_occurrences", "prove_image"]
+__all__ = ["MAX_STEPS", "ImageAnswer", "check_patterns", "image_graph", "image_occurrences", "in_blocks",
+           "marked_nodes", "nonfull_nodes", "prove_image"]
 
 MAX_STEPS = 16
 """The most steps ``k`` asked for (the graph grows with every step)."""
@@ -117,8 +118,13 @@ class ImageAnswer:
     threshold: int | None
 
 
-def _in_blocks(lengths: BlockSet, period: int) -> BlockSet:
-    """A set of walk lengths (multiples of ``period``) as the numbers of blocks."""
+def in_blocks(lengths: BlockSet, period: int) -> BlockSet:
+    """A set of walk lengths (multiples of ``period``) as the numbers of blocks.
+
+    >>> from recurrence.allsizes.proof import Progression
+    >>> in_blocks(BlockSet.of([2], [Progression(6, 4, 2)]), 2).describe()
+    'K ∈ {K ≥ 1 : K ≡ 1 mod 2}'
+    """
     finite = [n // period for n in lengths.finite]
     progs = []
     for p in lengths.progressions:
@@ -126,6 +132,19 @@ def _in_blocks(lengths: BlockSet, period: int) -> BlockSet:
         modulus = p.modulus // period
         progs.append(Progression(-(-p.start // period), modulus, (p.residue // period) % modulus))
     return BlockSet.of(finite, progs)
+
+
+def marked_nodes(g: LiftedGraph, patterns: Sequence[Pattern]) -> list[int]:
+    """The nodes whose top layer reads a pattern from its first site on."""
+    top = (g.layers - 1) * g.family.vmax
+    return [i for i, (r, rows) in enumerate(g.nodes)
+            if _reads(g.family, (r + top) % g.family.period, [c for c, _ in rows[-1]], patterns)]
+
+
+def nonfull_nodes(g: LiftedGraph) -> list[int]:
+    """The nodes whose first site of ``x_0`` is empty: a closed walk through one is a ring with an empty
+    site, whose every layer is then the true lift."""
+    return [i for i in range(len(g.nodes)) if g.first(i)[0] == EMPTY]
 
 
 def image_graph(family: Family, steps: int, patterns: Sequence[Pattern], *, max_nodes: int = MAX_NODES) -> LiftedGraph:
@@ -152,12 +171,9 @@ def image_occurrences(family: Family, patterns: Sequence[str], steps: int, *,
     _check_int("steps", steps, minimum=1, maximum=MAX_STEPS)
     pats = check_patterns(family, patterns)
     g = image_graph(family, steps, pats, max_nodes=max_nodes)
-    top = steps * family.vmax
-    marked = [i for i, (r, rows) in enumerate(g.nodes)
-              if _reads(family, (r + top) % family.period, [c for c, _ in rows[-1]], pats)]
-    required = [i for i in range(len(g.nodes)) if g.first(i)[0] == EMPTY]
-    found = walk_lengths(g.succ, marked, required)
-    partial = _in_blocks(found.lengths, family.period)
+    required = nonfull_nodes(g)
+    found = walk_lengths(g.succ, marked_nodes(g, pats), required)
+    partial = in_blocks(found.lengths, family.period)
     full, full_state = _full_rings(family, pats, steps)
     occurs = BlockSet.of([*partial.finite, *full.finite], [*partial.progressions, *full.progressions])
     witness = None
@@ -189,7 +205,7 @@ def _full_rings(family: Family, pats: Sequence[Pattern], steps: int) -> tuple[Bl
     succ = [[index[((r + 1) % period, (*w[1:], c))] for c in alphabet[(r + width) % period]] for r, w in nodes]
     marked = [i for i, (r, w) in enumerate(nodes) if _reads(family, r, w, pats)]
     found = walk_lengths(succ, marked)
-    blocks = _in_blocks(found.lengths, period)
+    blocks = in_blocks(found.lengths, period)
 
     def preimage(k: int) -> State:
         assert found.start is not None
