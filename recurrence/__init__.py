@@ -13,8 +13,8 @@ The public API, re-exported lazily from the modules that define it (importing
 - :mod:`recurrence.sampled`: the same claims on the attractors reached from random states of large rings
   (:func:`verify_sampled`);
 - :mod:`recurrence.ensemble`: batched exact orbits of many states of large rings, finite-size scans;
-- :mod:`recurrence.allsizes`: proofs for every ring size at once (:func:`prove_recurrent`: certificates that a
-  pattern never occurs in a recurrent state).
+- :mod:`recurrence.allsizes`: questions decided for every ring size of a family at once (:func:`prove_image`;
+  :func:`prove_recurrent`: certificates that a pattern never occurs in a recurrent state).
 """
 
 from __future__ import annotations
@@ -35,6 +35,9 @@ _EXPORTS: dict[str, str] = {
     **dict.fromkeys(["Claim", "ClaimError", "CLAIMS", "PatternForm", "load_claims"], "recurrence.claims"),
     **dict.fromkeys(["Outcome", "RingResult", "Witness"], "recurrence.records"),
     "Sector": "recurrence.sector",
+    "Family": "recurrence.allsizes.lifted",
+    "Proof": "recurrence.allsizes.proof",
+    "prove_image": "recurrence.allsizes.image",
     **dict.fromkeys(["Grid", "Verdict", "Verdicts", "verify"], "recurrence.sweep"),
     "ResultStore": "recurrence.store",
     **dict.fromkeys(["Scan", "ScanRow", "scan"], "recurrence.tables"),
@@ -51,12 +54,14 @@ __all__ = [
     "Claim",
     "ClaimError",
     "EnsembleResult",
+    "Family",
     "Grid",
     "ModelError",
     "Orbit",
     "Outcome",
     "PatternForm",
     "Prediction",
+    "Proof",
     "ResultStore",
     "Ring",
     "RingResult",
@@ -84,6 +89,7 @@ __all__ = [
     "mean_speed",
     "parse_state",
     "predict",
+    "prove_image",
     "prove_recurrent",
     "random_ensemble",
     "random_states",
@@ -115,6 +121,9 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:
+    from recurrence.allsizes.image import prove_image
+    from recurrence.allsizes.lifted import Family
+    from recurrence.allsizes.proof import Proof
     from recurrence.allsizes.recurrent import prove_recurrent
     from recurrence.claims import CLAIMS, Claim, ClaimError, PatternForm, load_claims
     from recurrence.ensemble import (

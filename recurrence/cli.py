@@ -1262,7 +1262,7 @@ def _pattern_json(ring: Ring, n: int, r: PatternResult) -> dict[str, Any]:
 
 
 def _add_prove(sub: Any) -> None:
-    from recurrence.allsizes.cli import add_subparser
+    from recurrence.allsizes.cli import add_subparser  # its handler and options live with the proofs
 
     add_subparser(sub)
 

@@ -1,105 +1,163 @@
-"""The ``prove`` subcommand: decide patterns for every ring size of a family at once.
+"""The ``recurrence prove`` subcommand: decide a question for every ring size of a family at once.
 
-``--steps k`` asks whether a pattern occurs in ``T^k(S)`` (:func:`~recurrence.allsizes.image.prove_image`);
+``--steps k`` asks whether a pattern occurs in ``T^k(S)`` (:func:`recurrence.allsizes.image.prove_image`);
 ``--recurrent`` searches for a certificate that no recurrent state shows it
-(:func:`~recurrence.allsizes.recurrent.prove_recurrent`), optionally written with ``--certificate FILE``;
+(:func:`recurrence.allsizes.recurrent.prove_recurrent`), written with ``--certificate FILE``;
 ``--check-certificate FILE`` re-checks a certificate exactly, with no linear program (exit 0 valid, 1 invalid).
+The family is ``--spacing L`` (a booth every ``L`` sites, the ring of ``K`` blocks has ``N = K·L`` sites)
+or ``--booths 0`` (no booths, ``N = K``).
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
 import os
+import shlex
 import tempfile
 import time
 from pathlib import Path
 from typing import Any
 
-__all__ = ["add_subparser", "run", "run_all_sizes"]
+from recurrence.allsizes.lifted import MAX_FAMILY, Family
+from recurrence.allsizes.proof import Proof
+from recurrence.cli import UsageError, _integer, _rule, print_json
+from recurrence.model import format_state
+
+__all__ = ["add_subparser", "family_from_args", "replay_command", "run", "run_all_sizes"]
+
+MAX_STEPS_OPTION = 16
 
 
-def add_subparser(sub: Any) -> None:
-    """Register ``prove`` on the subcommand table of :func:`recurrence.cli.build_parser`."""
-    from recurrence.allsizes.recurrent import MAX_WINDOW
-    from recurrence.cli import _VMAX, _integer, _rule
-
-    p = sub.add_parser("prove", help="decide patterns for every ring size at once",
-                       description="Prove, for every ring size of a family at once, that a pattern occurs "
-                                   "in T^k(S) for which K, or never occurs in a recurrent state.")
-    mode = p.add_mutually_exclusive_group(required=True)
-    mode.add_argument("--steps", type=_integer("steps", 1, 64), metavar="k", help="the image question T^k(S)")
-    mode.add_argument("--recurrent", action="store_true", help="certify that no recurrent state shows a pattern")
-    mode.add_argument("--check-certificate", metavar="FILE", help="re-check a certificate file exactly (no LP)")
-    p.add_argument("--pattern", action="append", metavar="P", help="a pattern (repeatable), e.g. '11' or '[1]01'")
-    where = p.add_mutually_exclusive_group()
-    where.add_argument("--spacing", type=_integer("spacing", 1, 64), metavar="L",
-                       help="a booth every L sites (rings of K blocks of L sites)")
-    where.add_argument("--booths", type=_integer("booths", 0, 0), metavar="0", help="0: rings without booths")
-    p.add_argument("--vmax", type=_VMAX, metavar="V", help="V_max")
-    p.add_argument("--t-wait", type=_integer("t_wait", 0, 64), metavar="W", help="every booth's wait")
-    p.add_argument("--rule", type=_rule, default="tollbooth", metavar="NAME", help="the rule (default tollbooth)")
-    p.add_argument("--density", metavar="'<=P/Q'", help="with --recurrent: only the densities rho <= P/Q (or >=)")
-    p.add_argument("--max-window", type=_integer("max window", 1, MAX_WINDOW), default=4, metavar="m",
-                   help=f"with --recurrent: the largest potential window tried (default 4, at most {MAX_WINDOW})")
-    p.add_argument("--certificate", metavar="FILE", help="with --recurrent: write the certificate found here")
+def add_subparser(sub: Any) -> argparse.ArgumentParser:
+    """Add ``prove`` to the subcommands; returns its parser (further questions add their options)."""
+    p = sub.add_parser("prove", help="decide a pattern question for every ring size of a family at once",
+                       description="Decide for every ring size K at once whether patterns occur in T^k(S) "
+                                   "of the ring of K blocks (--steps), or certify that they never occur in a "
+                                   "recurrent state (--recurrent; --check-certificate re-checks a certificate).")
+    p.add_argument("--pattern", action="append", metavar="P",
+                   help="a pattern in the notation of recurrence.patterns, e.g. '[1]01' (repeatable: any of them)")
+    question = p.add_mutually_exclusive_group(required=True)
+    question.add_argument("--steps", type=_integer("steps", 1, MAX_STEPS_OPTION), metavar="k",
+                          help=f"the image question: does a pattern occur in T^k(S)? (1 <= k <= {MAX_STEPS_OPTION})")
+    question.add_argument("--recurrent", action="store_true",
+                          help="certify that no recurrent state shows a pattern (a potential found by an LP, "
+                               "checked exactly)")
+    question.add_argument("--check-certificate", metavar="FILE",
+                          help="re-check a certificate file exactly, no LP (exit 0 valid, 1 invalid)")
+    g = p.add_argument_group("family (not with --check-certificate: the file names it)")
+    where = g.add_mutually_exclusive_group()
+    where.add_argument("--spacing", type=_integer("spacing", 1, MAX_FAMILY), metavar="L",
+                       help="a booth every L sites, on each block's first site (N = K L)")
+    where.add_argument("--booths", type=_no_booths, metavar="0",
+                       help="0: no booths (N = K); for booths give --spacing")
+    g.add_argument("--vmax", type=_integer("vmax", 1, MAX_FAMILY), metavar="V",
+                   help=f"1 <= V_max <= {MAX_FAMILY}")
+    g.add_argument("--t-wait", type=_integer("t_wait", 0, MAX_FAMILY), metavar="W",
+                   help="every booth's wait (needed with --spacing)")
+    g.add_argument("--rule", type=_rule, default="tollbooth", metavar="NAME",
+                   help="the rule T: tollbooth (the paper's, default) or fi (no green wave)")
+    p.add_argument("--max-nodes", type=_integer("max nodes", 1, 10**8), default=None, metavar="M",
+                   help="refuse a graph above M nodes (default 400,000)")
+    _add_certificate_arguments(p)
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(handler=run)
+    parser: argparse.ArgumentParser = p
+    return parser
 
 
-def run(args: argparse.Namespace) -> int:
-    """Run ``prove``: 0 when answered (proved, occurs or unknown) or a certificate is valid, 1 when invalid."""
-    from recurrence.cli import UsageError
+def _add_certificate_arguments(p: argparse.ArgumentParser) -> None:
+    from recurrence.allsizes.recurrent import MAX_WINDOW
 
-    if args.check_certificate is not None:
-        extra = [o for o, v in (("--pattern", args.pattern), ("--spacing", args.spacing), ("--vmax", args.vmax),
-                                ("--certificate", args.certificate), ("--density", args.density)) if v is not None]
-        if extra:
-            raise UsageError(f"--check-certificate reads the family from the file; drop {extra[0]}")
-        return _run_check(args)
-    if not args.recurrent and (args.density is not None or args.certificate is not None):
-        raise UsageError(f"{'--density' if args.density is not None else '--certificate'} needs --recurrent")
-    family = _family(args)
-    if not args.pattern:
-        raise UsageError("give at least one --pattern")
-    if args.steps is not None:
-        return _run_image(args, family)
-    return _run_recurrent(args, family)
+    g = p.add_argument_group("certificates (--recurrent)")
+    g.add_argument("--density", metavar="'<=P/Q'",
+                   help="only the sectors with rho <= P/Q (or >=P/Q), 0 < P/Q <= 1")
+    g.add_argument("--max-window", type=_integer("max window", 1, MAX_WINDOW), default=4, metavar="m",
+                   help=f"the largest potential window tried (default 4, at most {MAX_WINDOW})")
+    g.add_argument("--certificate", metavar="FILE", help="write the certificate found here (whole or not at all)")
 
 
-def _family(args: argparse.Namespace) -> Any:
-    from recurrence.allsizes.lifted import Family
-    from recurrence.cli import UsageError
-
-    if args.spacing is None and args.booths is None:
-        raise UsageError("give --spacing L (a booth every L sites) or --booths 0 (no booths)")
-    if args.vmax is None:
-        raise UsageError("give --vmax")
-    if args.spacing is not None and args.t_wait is None:
-        raise UsageError("rings with booths need --t-wait")
-    return Family(args.spacing, args.vmax, args.t_wait or 0, args.rule)
-
-
-def _run_image(args: argparse.Namespace, family: Any) -> int:
-    from recurrence.cli import print_json
-
-    prove_image = importlib.import_module("recurrence.allsizes.image").prove_image
-    start = time.perf_counter()
-    proof = prove_image(family, args.pattern, args.steps)
-    if args.json:
-        print_json(proof.to_dict())
-    else:
-        print(f"patterns {', '.join(proof.patterns)} in T^{args.steps}(S), {family.describe()}")
-        print(proof.summary())
-        print(f"  {proof.reason}")
-        print(f"  graph: {proof.graph.nodes:,} nodes, {proof.graph.edges:,} edges; {time.perf_counter() - start:.2f} s")
+def _no_booths(text: str) -> int:
+    """An argparse type: ``0`` only (a family with booths is given by its spacing)."""
+    if text.strip() != "0":
+        raise argparse.ArgumentTypeError(f"prove takes --booths 0 (no booths) only, got {text[:20]!r}; "
+                                         "for booths give --spacing L")
     return 0
 
 
-def _run_recurrent(args: argparse.Namespace, family: Any) -> int:
+def family_from_args(args: argparse.Namespace) -> Family:
+    """The :class:`Family` of ``--spacing | --booths 0``, ``--vmax``, ``--t-wait``, ``--rule``."""
+    if args.spacing is None and args.booths is None:
+        raise UsageError("one of the arguments --spacing --booths is required")
+    if args.vmax is None:
+        raise UsageError("the following arguments are required: --vmax")
+    if args.spacing is not None and args.t_wait is None:
+        raise UsageError("the following arguments are required for a family with booths: --t-wait")
+    return Family(args.spacing, args.vmax, 0 if args.t_wait is None else args.t_wait, args.rule)
+
+
+def replay_command(proof: Proof) -> str | None:
+    """The ``recurrence orbit`` command showing the witness's orbit from ``x``."""
+    w = proof.witness
+    if w is None or w.state is None:
+        return None
+    r = w.ring
+    words = ["recurrence", "orbit", "--sites", str(r.sites), "--booths", str(len(r.booths)),
+             "--vmax", str(r.vmax)]
+    if r.booths:
+        words += ["--t-wait", str(r.t_wait)]
+    if r.rule != "tollbooth":
+        words += ["--rule", r.rule]
+    return shlex.join([*words, "--state", format_state(r, w.state), "--diagram"])
+
+
+def run(args: argparse.Namespace) -> int:
+    """Handle ``recurrence prove``: 0 when answered or a certificate is valid, 1 when it is invalid."""
+    if args.check_certificate is not None:
+        given = [o for o, v in (("--pattern", args.pattern), ("--spacing", args.spacing), ("--booths", args.booths),
+                                ("--vmax", args.vmax), ("--t-wait", args.t_wait), ("--certificate", args.certificate),
+                                ("--density", args.density)) if v is not None]
+        if given:
+            raise UsageError(f"--check-certificate reads the family and patterns from the file; drop {given[0]}")
+        return _run_check(args)
+    if not args.recurrent and (args.density is not None or args.certificate is not None):
+        raise UsageError(f"{'--density' if args.density is not None else '--certificate'} needs --recurrent")
+    if not args.pattern:
+        raise UsageError("give at least one --pattern")
+    family = family_from_args(args)
+    if args.recurrent:
+        return _run_recurrent(args, family)
+    return _run_image(args, family)
+
+
+def _run_image(args: argparse.Namespace, family: Family) -> int:
+    from recurrence.allsizes.graph import MAX_NODES
+    from recurrence.allsizes.image import prove_image
+
+    begun = time.perf_counter()
+    proof = prove_image(family, args.pattern, args.steps,
+                        max_nodes=MAX_NODES if args.max_nodes is None else args.max_nodes)
+    seconds = time.perf_counter() - begun
+    if args.json:
+        print_json({**proof.to_dict(), "seconds": f"{seconds:.3f}", "replay": replay_command(proof)})
+        return 0
+    sites = "K" if family.period == 1 else f"{family.period}K"
+    print(f"family: {family.describe()} (the ring of K blocks has N = {sites} sites)")
+    print(f"question: {' or '.join(proof.patterns)} in T^{proof.steps}(S)")
+    print(f"answer: {proof.summary()}")
+    w = proof.witness
+    if w is not None and w.state is not None:
+        blocks = w.ring.sites // family.period
+        cars = f"{w.cars} car" + ("" if w.cars == 1 else "s")
+        print(f"smallest witness: K = {blocks} (N = {w.ring.sites}, {cars}), "
+              f"x = {format_state(w.ring, w.state)}: {w.note}")
+        print(f"  replay: {replay_command(proof)}")
+    print(f"graph: {proof.graph.nodes:,} nodes, {proof.graph.edges:,} edges; {seconds:.2f} s")
+    return 0
+
+
+def _run_recurrent(args: argparse.Namespace, family: Family) -> int:
     from recurrence.allsizes.certificate import parse_density
     from recurrence.allsizes.recurrent import prove_recurrent
-    from recurrence.cli import print_json
 
     density = None if args.density is None else parse_density(args.density)
     target = None if args.certificate is None else _writable(args.certificate)
@@ -113,23 +171,24 @@ def _run_recurrent(args: argparse.Namespace, family: Any) -> int:
     if args.json:
         d = proof.to_dict()
         d["certificate_record"], d["certificate"] = d["certificate"], written
-        print_json(d)
+        print_json({**d, "seconds": f"{seconds:.3f}"})
         return 0
-    where = "" if density is None else f", density {density}"
-    print(f"patterns {', '.join(proof.patterns)} never in a recurrent state? {family.describe()}{where}")
-    print(proof.summary())
+    sites = "K" if family.period == 1 else f"{family.period}K"
+    where = "" if density is None else f", rho {density}"
+    print(f"family: {family.describe()} (the ring of K blocks has N = {sites} sites)")
+    print(f"question: {' or '.join(proof.patterns)} never in a recurrent state{where}")
+    print(f"answer: {proof.summary()}")
     if proof.status == "proved":
         print(f"  {proof.reason}")
-    print(f"  graph: {proof.graph.nodes:,} nodes, {proof.graph.edges:,} edges; {seconds:.2f} s")
     if target is not None:
         print(f"  certificate written to {written}" if written else "  no certificate: nothing written")
+    print(f"graph: {proof.graph.nodes:,} nodes, {proof.graph.edges:,} edges; {seconds:.2f} s")
     return 0
 
 
 def _run_check(args: argparse.Namespace) -> int:
     from recurrence.allsizes.certificate import read_certificate
     from recurrence.allsizes.recurrent import check_certificate
-    from recurrence.cli import print_json
 
     cert = read_certificate(args.check_certificate)
     result = check_certificate(cert)
@@ -144,7 +203,6 @@ def _run_check(args: argparse.Namespace) -> int:
 def run_all_sizes(args: argparse.Namespace, claims: Any) -> int:
     """``verify --all-sizes``: one line per claim stated as patterns and family; 0 when every one is proved."""
     from recurrence.allsizes.table import all_sizes_table, families
-    from recurrence.cli import UsageError, print_json
 
     if args.sampled or args.from_store or args.report is not None:
         raise UsageError("--all-sizes runs on its own: drop --sampled, --from-store and --report")
@@ -166,8 +224,6 @@ def run_all_sizes(args: argparse.Namespace, claims: Any) -> int:
 
 def _writable(path: str) -> Path:
     """``path`` if its directory exists and it is not a directory (checked before any work)."""
-    from recurrence.cli import UsageError
-
     target = Path(path)
     if target.is_dir() or not target.parent.is_dir():
         raise UsageError(f"cannot write the certificate to {path}: "
@@ -177,8 +233,6 @@ def _writable(path: str) -> Path:
 
 def _write(target: Path, text: str) -> None:
     """Write ``text`` to ``target`` whole or not at all (a temporary file renamed over it)."""
-    from recurrence.cli import UsageError
-
     fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.")
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as f:

@@ -34,7 +34,7 @@ from recurrence.allsizes.windows import (
     window_width,
 )
 from recurrence.model import EMPTY, ModelError, State, _show, format_state
-from recurrence.patterns import Pattern, parse_pattern
+from recurrence.patterns import Pattern
 from recurrence.records import Witness
 
 __all__ = ["MAX_WINDOW", "CertificateCheck", "check_certificate", "everywhere_cycle", "family_of", "prove_recurrent"]
@@ -177,16 +177,14 @@ def _witness(family: Family, cycle: tuple[Symbol, ...], note: str) -> Witness | 
 
 def _check_patterns(family: Family, patterns: Sequence[str]) -> tuple[Pattern, ...]:
     """Parse the patterns; refuse one that matches no site of any ring of the family."""
-    if isinstance(patterns, str) or not patterns:
-        raise ModelError("give at least one pattern (a sequence of pattern strings)")
-    parsed = []
-    for text in patterns:
-        p = parse_pattern(text, family.ring(1))
+    from recurrence.allsizes.image import check_patterns
+
+    parsed = check_patterns(family, patterns)
+    for p in parsed:
         if not any(_can_match(family, p, r) for r in range(family.period)):
-            raise ModelError(f"pattern {p.text!r} matches no site of these rings: its booth tokens fall off "
-                             f"the booths (every {family.spacing or 'no'} sites)")
-        parsed.append(p)
-    return tuple(parsed)
+            raise ModelError(f"pattern {p.text!r} matches no site of these rings: its tokens ask for booths "
+                             f"or waits where the rings have none")
+    return parsed
 
 
 def _can_match(family: Family, p: Pattern, r: int) -> bool:
