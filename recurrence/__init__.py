@@ -15,6 +15,8 @@ The public API, re-exported lazily from the modules that define it (importing
 - :mod:`recurrence.ensemble`: batched exact orbits of many states of large rings, finite-size scans;
 - :mod:`recurrence.conjecture`: the piecewise formula of ``⟨V⟩(ρ)`` of a family of rings found blind from
   exact data (:func:`conjecture`), and checked on rings the fit never saw.
+- :mod:`recurrence.allsizes`: questions decided for every ring size of a family at once (:func:`prove_image`;
+  :func:`prove_recurrent`: certificates that a pattern never occurs in a recurrent state).
 """
 
 from __future__ import annotations
@@ -32,9 +34,12 @@ _EXPORTS: dict[str, str] = {
     **dict.fromkeys(["Orbit", "analyze_orbit", "brent", "floyd", "spacetime_diagram"], "recurrence.orbits"),
     **dict.fromkeys(["check_continuity", "critical_densities", "mean_speed", "regime", "regimes",
                      "ring_theorem_speed", "symbolic_mean_speed", "theorem_case"], "recurrence.theorem"),
-    **dict.fromkeys(["Claim", "ClaimError", "CLAIMS", "load_claims"], "recurrence.claims"),
+    **dict.fromkeys(["Claim", "ClaimError", "CLAIMS", "PatternForm", "load_claims"], "recurrence.claims"),
     **dict.fromkeys(["Outcome", "RingResult", "Witness"], "recurrence.records"),
     "Sector": "recurrence.sector",
+    "Family": "recurrence.allsizes.lifted",
+    "Proof": "recurrence.allsizes.proof",
+    "prove_image": "recurrence.allsizes.image",
     **dict.fromkeys(["Grid", "Verdict", "Verdicts", "verify"], "recurrence.sweep"),
     "ResultStore": "recurrence.store",
     **dict.fromkeys(["Scan", "ScanRow", "scan"], "recurrence.tables"),
@@ -42,6 +47,7 @@ _EXPORTS: dict[str, str] = {
     **dict.fromkeys(["Conjecture", "conjecture"], "recurrence.conjecture"),
     **dict.fromkeys(["EnsembleResult", "RowOrbit", "batch_orbits", "batch_step", "finite_size_scan",
                      "random_ensemble", "random_states", "states_ensemble"], "recurrence.ensemble"),
+    "prove_recurrent": "recurrence.allsizes.recurrent",
 }
 
 __all__ = [
@@ -52,11 +58,14 @@ __all__ = [
     "ClaimError",
     "Conjecture",
     "EnsembleResult",
+    "Family",
     "Grid",
     "ModelError",
     "Orbit",
     "Outcome",
+    "PatternForm",
     "Prediction",
+    "Proof",
     "ResultStore",
     "Ring",
     "RingResult",
@@ -85,6 +94,8 @@ __all__ = [
     "mean_speed",
     "parse_state",
     "predict",
+    "prove_image",
+    "prove_recurrent",
     "random_ensemble",
     "random_states",
     "regime",
@@ -115,7 +126,11 @@ def __dir__() -> list[str]:
 
 
 if TYPE_CHECKING:
-    from recurrence.claims import CLAIMS, Claim, ClaimError, load_claims
+    from recurrence.allsizes.image import prove_image
+    from recurrence.allsizes.lifted import Family
+    from recurrence.allsizes.proof import Proof
+    from recurrence.allsizes.recurrent import prove_recurrent
+    from recurrence.claims import CLAIMS, Claim, ClaimError, PatternForm, load_claims
     from recurrence.conjecture import Conjecture, conjecture
     from recurrence.ensemble import (
         EnsembleResult,

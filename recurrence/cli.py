@@ -1118,6 +1118,8 @@ def _add_verify(sub: Any) -> None:
     p.add_argument("--prune", action="store_true", help="remove the store's rows of the claims of the run that no "
                    "current fingerprint reads (results of earlier code), say how many, compute nothing")
     p.add_argument("--report", metavar="FILE", help="also write the verdicts as Markdown")
+    p.add_argument("--all-sizes", action="store_true", help="decide the claims stated as patterns for every "
+                   "ring size of each family (--spacing, --vmax, --t-wait): proved / fails / unknown")
     add_symmetry_argument(p)
     p.add_argument("--json", action="store_true", help="print JSON")
     add_resource_arguments(p)
@@ -1184,6 +1186,10 @@ def _run_verify(args: argparse.Namespace) -> int:
         return _list_claims(_chosen_claims(args))
     if args.prune:
         return _prune(args)
+    if args.all_sizes:
+        from recurrence.allsizes.cli import run_all_sizes
+
+        return run_all_sizes(args, _chosen_claims(args))
     return _emit_verdicts(args, _compute_verdicts(args))
 
 
@@ -1418,7 +1424,14 @@ def _add_conjecture(sub: Any) -> None:
     add_subparser(sub)
 
 
+def _add_prove(sub: Any) -> None:
+    from recurrence.allsizes.cli import add_subparser  # its handler and options live with the proofs
+
+    add_subparser(sub)
+
+
 _SUBCOMMANDS: list[Callable[[Any], None]] = [
     _add_verify, _add_pattern, _add_orbit, _add_theorem, _add_states, _add_ensemble, _add_scan, _add_plot,
     _add_conjecture,
+    _add_prove,
 ]

@@ -46,9 +46,11 @@ CASCADE = ["plot", "cascade", *TINY, "-o", "c.png"]
 BASINS = ["plot", "basins", *TINY, "--cars", "2", "-o", "b.png"]
 VERIFY = ["verify", "--quick", "--quiet", "--store", "s.db"]
 SAMPLED = ["verify", "--sampled", "--quiet", "--store", "s.db"]
+PROVE = ["prove", "--pattern", "[1]01", "--steps", "2", "--spacing", "4", "--vmax", "2", "--t-wait", "1"]
 SCAN = ["scan", "--sites", "6", "--booths", "2", "--vmax", "2", "--t-wait", "1", "--quiet"]
 CONJECTURE = ["conjecture", "--spacing", "3", "--vmax", "2", "--t-wait", "1", "--max-sites", "6", "--no-held-out",
               "--quiet"]
+RECURRENT = ["prove", "--recurrent", "--booths", "0", "--vmax", "1", "--rule", "fi", "--pattern", "1100"]
 HUGE = "99999999999999999999"
 LONG = "9" * 5000
 
@@ -266,6 +268,58 @@ CASES: list[tuple[str, list[str], str]] = [
     ("conjecture-samples-zero", [*CONJECTURE, "--samples", "0"], "samples must be at least 1"),
     ("conjecture-rule-unknown", [*CONJECTURE, "--rule", "nagel"], "unknown rule 'nagel'"),
     ("conjecture-vmax-zero", _with(CONJECTURE, "--vmax", "0"), "vmax must be at least 1"),
+    # prove: patterns, the question and the family
+    ("prove-pattern-invalid", _with(PROVE, "--pattern", "1x"), "cannot read the pattern at character 2"),
+    ("prove-pattern-empty", _with(PROVE, "--pattern", ""), "the pattern is empty"),
+    ("prove-pattern-missing", ["prove", *PROVE[3:]], "give at least one --pattern"),
+    ("prove-booth-off-phase", _with(PROVE, "--pattern", "[1]0[1]"), "are not whole blocks apart (spacing 4)"),
+    ("prove-booth-without-booths", ["prove", "--pattern", "[1]0", "--steps", "1", "--booths", "0", "--vmax", "2"],
+     "has a booth token but the rings have no booths"),
+    ("prove-wait-too-large", _with(PROVE, "--pattern", "[1:3]"), "but t_wait = 1: it can never match"),
+    ("prove-steps-zero", _with(PROVE, "--steps", "0"), "steps must be at least 1"),
+    ("prove-steps-huge", _with(PROVE, "--steps", HUGE), "steps must be at most 16"),
+    ("prove-no-question", [*PROVE[:3], *PROVE[5:]],
+     "one of the arguments --steps --recurrent --check-certificate is required"),
+    ("prove-booths-nonzero", ["prove", "--pattern", "1", "--steps", "1", "--booths", "2", "--vmax", "2"],
+     "prove takes --booths 0 (no booths) only"),
+    ("prove-spacing-zero", _with(PROVE, "--spacing", "0"), "spacing must be at least 1"),
+    ("prove-spacing-and-booths", [*PROVE, "--booths", "0"], "not allowed with argument --spacing"),
+    ("prove-spacing-without-t-wait", PROVE[:-2],
+     "required for a family with booths: --t-wait"),
+    ("prove-vmax-huge", _with(PROVE, "--vmax", HUGE), "vmax must be at most 64"),
+    ("prove-graph-too-large", [*PROVE, "--max-nodes", "100"], "the graph needs more than"),
+    # prove --recurrent and --check-certificate
+    ("prove-density-two", [*RECURRENT, "--density", "<=2"], "with 0 < p/q <= 1"),
+    ("prove-density-zero", [*RECURRENT, "--density", ">=0"], "with 0 < p/q <= 1"),
+    ("prove-density-no-comparison", [*RECURRENT, "--density", "1/2"], "must be <=p/q or >=p/q"),
+    ("prove-density-decimal", [*RECURRENT, "--density", "<=0.5"], "must be <=p/q or >=p/q"),
+    ("prove-density-huge", [*RECURRENT, "--density", "<=1/" + LONG], "must be <=p/q or >=p/q"),
+    ("prove-density-without-recurrent", ["prove", "--steps", "1", *RECURRENT[2:], "--density", "<=1/2"],
+     "--density needs --recurrent"),
+    ("prove-certificate-without-recurrent", ["prove", "--steps", "1", *RECURRENT[2:], "--certificate", "c.json"],
+     "--certificate needs --recurrent"),
+    ("prove-max-window-huge", [*RECURRENT, "--max-window", HUGE], "max window must be at most 12"),
+    ("prove-max-window-zero", [*RECURRENT, "--max-window", "0"], "max window must be at least 1"),
+    ("prove-window-refused", ["prove", "--recurrent", "--spacing", "2", "--vmax", "3", "--t-wait", "2",
+                              "--pattern", "11", "--max-window", "12", "--certificate", "c.json"],
+     "needs up to 42,467,328 edges"),
+    ("prove-recurrent-no-pattern", RECURRENT[:-2], "give at least one --pattern"),
+    ("prove-recurrent-no-family", [*RECURRENT[:2], *RECURRENT[4:]], "one of the arguments --spacing --booths"),
+    ("prove-recurrent-no-vmax", [*RECURRENT[:4], *RECURRENT[6:]], "the following arguments are required: --vmax"),
+    ("prove-recurrent-tilde-on-booths", ["prove", "--recurrent", "--spacing", "1", "--vmax", "2", "--t-wait", "0",
+                                         "--pattern", "~01"], "matches no site of these rings"),
+    ("prove-recurrent-booth-without-booths", _with(RECURRENT, "--pattern", "[1]0"), "has a booth token"),
+    ("prove-wait-above-t-wait", ["prove", "--recurrent", "--spacing", "2", "--vmax", "2", "--t-wait", "1",
+                                 "--pattern", "[1:2]0"], "asks for wait 2"),
+    ("prove-certificate-no-directory", [*RECURRENT, "--certificate", "no/such/c.json"], "no such directory"),
+    ("prove-certificate-is-a-directory", [*RECURRENT, "--certificate", "."], "it is a directory"),
+    ("prove-check-missing", ["prove", "--check-certificate", "nothere.json"], "cannot read the certificate"),
+    ("prove-check-binary", ["prove", "--check-certificate", "binary.bin"], "cannot read the certificate"),
+    ("prove-check-with-family", ["prove", "--check-certificate", "c.json", "--vmax", "2"], "drop --vmax"),
+    ("verify-all-sizes-sampled", ["verify", "--all-sizes", "--sampled", "--vmax", "2", "--t-wait", "0"],
+     "--all-sizes runs on its own"),
+    ("verify-all-sizes-no-claim-applies", ["verify", "--all-sizes", "--vmax", "1", "--t-wait", "0",
+                                           "--spacing", "2", "--claims", "lemma3"], "no claim stated as patterns"),
 ]
 
 
