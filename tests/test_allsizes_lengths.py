@@ -47,6 +47,8 @@ def test_component_path_equals_naive_twin_and_matrix_powers(g: Graph) -> None:
     succ, marked, required = g
     clever, naive = walk_lengths(succ, marked, required), naive_walk_lengths(succ, marked, required)
     assert clever.lengths == naive.lengths
+    one_by_one = walk_lengths(succ, marked, required, chunk=1)  # further starts only while some length is unshown
+    assert one_by_one.lengths == naive.lengths
     assert list(clever.lengths.up_to(60)) == by_matrix_powers(succ, marked, required, 60)
     least = clever.lengths.smallest()
     if least is not None:
@@ -79,6 +81,8 @@ def test_real_graphs_both_ways(family: Family) -> None:
     g = de_bruijn(family)
     marked = {i for i in range(len(g.nodes)) if g.first(i)[0] != EMPTY and g.first(i)[1] == 0}
     required = {i for i in range(len(g.nodes)) if g.first(i)[0] == EMPTY}
-    assert walk_lengths(g.succ, marked, required).lengths == naive_walk_lengths(g.succ, marked, required).lengths
+    naive = naive_walk_lengths(g.succ, marked, required).lengths
+    assert walk_lengths(g.succ, marked, required).lengths == naive
+    assert walk_lengths(g.succ, marked, required, chunk=3).lengths == naive
     reach = nx.descendants(g.to_networkx(), min(marked)) if marked else set()
     assert reach <= set(range(len(g.nodes)))
