@@ -84,5 +84,7 @@ def test_real_graphs_both_ways(family: Family) -> None:
     naive = naive_walk_lengths(g.succ, marked, required).lengths
     assert walk_lengths(g.succ, marked, required).lengths == naive
     assert walk_lengths(g.succ, marked, required, chunk=3).lengths == naive
-    reach = nx.descendants(g.to_networkx(), min(marked)) if marked else set()
-    assert reach <= set(range(len(g.nodes)))
+    graph = g.to_networkx()
+    for u in sorted(marked)[::max(1, len(marked) // 12)]:  # a closed walk through u and a required node
+        both_ways = any(nx.has_path(graph, u, r) and nx.has_path(graph, r, u) for r in required)
+        assert (not walk_lengths(g.succ, {u}, required).lengths.is_empty()) == both_ways
