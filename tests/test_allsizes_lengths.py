@@ -11,7 +11,8 @@ from hypothesis import strategies as st
 
 from recurrence.allsizes.graph import de_bruijn
 from recurrence.allsizes.lengths import components, naive_walk_lengths, period, shortest_walk, walk_lengths
-from recurrence.allsizes.lifted import EMPTY, Family
+from recurrence.allsizes.lifted import Family
+from recurrence.model import EMPTY
 
 
 @st.composite
