@@ -23,7 +23,12 @@ MAX_STEPS_OPTION = 16
 
 
 def add_subparser(sub: Any) -> argparse.ArgumentParser:
-    """Add ``prove`` to the subcommands; returns its parser (further questions add their options)."""
+    """Add ``prove`` to the subcommands; returns its parser (further questions add their options).
+
+    >>> from recurrence.cli import build_parser
+    >>> build_parser().parse_args(["prove", "--steps", "2", "--booths", "0", "--vmax", "1"]).steps
+    2
+    """
     p = sub.add_parser("prove", help="decide a pattern question for every ring size of a family at once",
                        description="Decide for every ring size K at once whether patterns occur in T^k(S) "
                                    "of the ring of K blocks.")
@@ -61,14 +66,25 @@ def _no_booths(text: str) -> int:
 
 
 def family_from_args(args: argparse.Namespace) -> Family:
-    """The :class:`Family` of ``--spacing | --booths 0``, ``--vmax``, ``--t-wait``, ``--rule``."""
+    """The :class:`Family` of ``--spacing | --booths 0``, ``--vmax``, ``--t-wait``, ``--rule``.
+
+    >>> from recurrence.cli import build_parser
+    >>> family_from_args(build_parser().parse_args(["prove", "--steps", "1", "--spacing", "3", "--vmax", "2",
+    ...                                              "--t-wait", "1"]))
+    Family(spacing=3, vmax=2, t_wait=1, rule='tollbooth')
+    """
     if args.spacing is not None and args.t_wait is None:
         raise UsageError("the following arguments are required for a family with booths: --t-wait")
     return Family(args.spacing, args.vmax, 0 if args.t_wait is None else args.t_wait, args.rule)
 
 
 def replay_command(proof: Proof) -> str | None:
-    """The ``recurrence orbit`` command showing the witness's orbit from ``x``."""
+    """The ``recurrence orbit`` command showing the witness's orbit from ``x``.
+
+    >>> from recurrence.allsizes.image import prove_image
+    >>> replay_command(prove_image(Family(2, 2, 1), ["[1]01"], 2))
+    "recurrence orbit --sites 2 --booths 1 --vmax 2 --t-wait 1 --state '[0]1' --diagram"
+    """
     w = proof.witness
     if w is None or w.state is None:
         return None
@@ -83,7 +99,15 @@ def replay_command(proof: Proof) -> str | None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Handle ``recurrence prove``."""
+    """Handle ``recurrence prove``: print the answer (or JSON); returns the exit code.
+
+    >>> from recurrence.cli import main
+    >>> main(["prove", "--pattern", "1100", "--steps", "1", "--booths", "0", "--vmax", "1", "--rule", "fi",
+    ...       "--json"]) == 0  # doctest: +ELLIPSIS
+    {...
+      "status": "proved",...
+    True
+    """
     from recurrence.allsizes.graph import MAX_NODES
     from recurrence.allsizes.image import prove_image
 
