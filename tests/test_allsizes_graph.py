@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 
 from recurrence.allsizes.graph import build_graph, completable, de_bruijn
-from recurrence.allsizes.lifted import CHECK_WIDTH, EMPTY, Family, consistent, symbols
+from recurrence.allsizes.lifted import CHECK_WIDTH, Family, consistent, symbols
 from recurrence.allsizes.proof import ResourceError
+from recurrence.model import EMPTY
 
 FAMILIES = [Family(s, v, t, rule) for s in (1, 2, 3, 4, None) for v in (1, 2, 3) for t in (0, 1, 2)
             for rule in ("tollbooth", "fi") if not (s is None and t > 0)]

@@ -11,7 +11,8 @@ from hypothesis import strategies as st
 
 from recurrence.allsizes.graph import de_bruijn
 from recurrence.allsizes.lengths import components, naive_walk_lengths, period, shortest_walk, walk_lengths
-from recurrence.allsizes.lifted import EMPTY, Family
+from recurrence.allsizes.lifted import Family
+from recurrence.model import EMPTY
 
 
 @st.composite
@@ -47,6 +48,8 @@ def test_component_path_equals_naive_twin_and_matrix_powers(g: Graph) -> None:
     succ, marked, required = g
     clever, naive = walk_lengths(succ, marked, required), naive_walk_lengths(succ, marked, required)
     assert clever.lengths == naive.lengths
+    one_by_one = walk_lengths(succ, marked, required, chunk=1)  # further starts only while some length is unshown
+    assert one_by_one.lengths == naive.lengths
     assert list(clever.lengths.up_to(60)) == by_matrix_powers(succ, marked, required, 60)
     least = clever.lengths.smallest()
     if least is not None:
@@ -79,6 +82,10 @@ def test_real_graphs_both_ways(family: Family) -> None:
     g = de_bruijn(family)
     marked = {i for i in range(len(g.nodes)) if g.first(i)[0] != EMPTY and g.first(i)[1] == 0}
     required = {i for i in range(len(g.nodes)) if g.first(i)[0] == EMPTY}
-    assert walk_lengths(g.succ, marked, required).lengths == naive_walk_lengths(g.succ, marked, required).lengths
-    reach = nx.descendants(g.to_networkx(), min(marked)) if marked else set()
-    assert reach <= set(range(len(g.nodes)))
+    naive = naive_walk_lengths(g.succ, marked, required).lengths
+    assert walk_lengths(g.succ, marked, required).lengths == naive
+    assert walk_lengths(g.succ, marked, required, chunk=3).lengths == naive
+    graph = g.to_networkx()
+    for u in sorted(marked)[::max(1, len(marked) // 12)]:  # a closed walk through u and a required node
+        both_ways = any(nx.has_path(graph, u, r) and nx.has_path(graph, r, u) for r in required)
+        assert (not walk_lengths(g.succ, {u}, required).lengths.is_empty()) == both_ways

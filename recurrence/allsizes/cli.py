@@ -29,7 +29,12 @@ MAX_STEPS_OPTION = 16
 
 
 def add_subparser(sub: Any) -> argparse.ArgumentParser:
-    """Add ``prove`` to the subcommands; returns its parser (further questions add their options)."""
+    """Add ``prove`` to the subcommands; returns its parser (further questions add their options).
+
+    >>> from recurrence.cli import build_parser
+    >>> build_parser().parse_args(["prove", "--steps", "2", "--booths", "0", "--vmax", "1"]).steps
+    2
+    """
     p = sub.add_parser("prove", help="decide a pattern question for every ring size of a family at once",
                        description="Decide for every ring size K at once whether patterns occur in T^k(S) "
                                    "of the ring of K blocks (--steps), or certify that they never occur in a "
@@ -96,7 +101,12 @@ def family_from_args(args: argparse.Namespace) -> Family:
 
 
 def replay_command(proof: Proof) -> str | None:
-    """The ``recurrence orbit`` command showing the witness's orbit from ``x``."""
+    """The ``recurrence orbit`` command showing the witness's orbit from ``x``.
+
+    >>> from recurrence.allsizes.image import prove_image
+    >>> replay_command(prove_image(Family(2, 2, 1), ["[1]01"], 2))
+    "recurrence orbit --sites 2 --booths 1 --vmax 2 --t-wait 1 --state '[0]1' --diagram"
+    """
     w = proof.witness
     if w is None or w.state is None:
         return None

@@ -83,7 +83,14 @@ class LiftedGraph:
 
     @property
     def size(self) -> GraphSize:
-        """Its nodes and edges."""
+        """Its nodes and edges.
+
+        >>> g = de_bruijn(Family(None, 1, 0))
+        >>> g.size, g.phase(0), g.first(2), g.succ[2]
+        (GraphSize(nodes=3, edges=6), 0, (0, 1), (0, 2))
+        >>> sorted(g.to_networkx().edges)[:3], g.adjacency().toarray().tolist()
+        ([(0, 0), (0, 1), (0, 2)], [[1, 1, 1], [0, 1, 0], [1, 0, 1]])
+        """
         return GraphSize(len(self.nodes), sum(map(len, self.succ)))
 
     @cached_property

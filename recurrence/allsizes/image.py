@@ -135,7 +135,13 @@ def in_blocks(lengths: BlockSet, period: int) -> BlockSet:
 
 
 def marked_nodes(g: LiftedGraph, patterns: Sequence[Pattern]) -> list[int]:
-    """The nodes whose top layer reads a pattern from its first site on."""
+    """The nodes whose top layer reads a pattern from its first site on.
+
+    >>> f = Family(None, 1, 0)
+    >>> g = image_graph(f, 1, check_patterns(f, ["11"]))
+    >>> len(g.nodes), len(marked_nodes(g, check_patterns(f, ["11"]))), len(nonfull_nodes(g))
+    (20, 10, 10)
+    """
     top = (g.layers - 1) * g.family.vmax
     return [i for i, (r, rows) in enumerate(g.nodes)
             if _reads(g.family, (r + top) % g.family.period, [c for c, _ in rows[-1]], patterns)]
@@ -148,7 +154,7 @@ def nonfull_nodes(g: LiftedGraph) -> list[int]:
 
 
 def image_graph(family: Family, steps: int, patterns: Sequence[Pattern], *, max_nodes: int = MAX_NODES) -> LiftedGraph:
-    """The k-step image graph, its top layer wide enough to read every pattern."""
+    """The k-step image graph, its top layer wide enough to read every pattern (see :func:`marked_nodes`)."""
     return build_graph(family, steps + 1, max(len(p.sites) for p in patterns), max_nodes=max_nodes)
 
 

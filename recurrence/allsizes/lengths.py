@@ -11,8 +11,9 @@ addition (two such walks in a row are one), so ``L_u`` is known exactly once, wi
 element, the least element of every residue class of multiples of ``p`` modulo ``ℓ`` is known: ``L_u`` is
 those plus multiples of ``ℓ``, and holds every multiple of ``p`` above ``F_u = max − ℓ``.  The union over
 the starts therefore holds every multiple of ``p`` above the explicit threshold ``T = min_u F_u``, and below
-``T`` it is read off the walks of length at most ``T``.  The walks of each length are followed for every
-start at once, as the columns of one boolean matrix.
+``T`` it is read off the walks of length at most ``T``.  The walks of each length are followed for many
+starts at once, as the columns of one boolean matrix; further starts are followed only while some
+multiple of ``p`` up to ``T`` has not been shown, and only up to the largest such.
 
 :func:`naive_walk_lengths` is the plain twin: the sets of nodes reachable from each start in exactly
 ``n`` steps, followed until the whole tuple of sets repeats.
@@ -198,8 +199,15 @@ def _component_lengths(succ: Succ, comp: list[int], starts: list[int], req: set[
     width = max(1, min(chunk, MAX_CELLS // size))
     threshold: tuple[int, int] | None = None  # (T, its start)
     hits: dict[int, int] = {}
-    apery: list[tuple[int, int, dict[int, int]]] = []  # (start, least, least per residue class)
+
+    def missing() -> list[int]:
+        """The multiples of p up to T that no start has shown yet (only they need more starts)."""
+        assert threshold is not None
+        return [m for m in range(p, threshold[0] + 1, p) if m not in hits]
+
     for lo in range(0, len(starts), width):
+        if threshold is not None and not missing():
+            break
         block = starts[lo:lo + width]
         cols = np.arange(len(block))
         init = np.array([2 * where[u] + (1 if req is None or u in req else 0) for u in block])
@@ -210,7 +218,7 @@ def _component_lengths(succ: Succ, comp: list[int], starts: list[int], req: set[
         classes: list[dict[int, int]] = [{} for _ in block]
         done = np.zeros(len(block), dtype=bool)
         n = 0
-        while not done.all() and (threshold is None or n < threshold[0]):
+        while not done.all() and (threshold is None or n < max(missing(), default=0)):
             n += 1
             x = (adj_t @ x > 0).astype(np.int8)
             for c in np.flatnonzero((x[target, cols] > 0) & ~done):
@@ -219,16 +227,14 @@ def _component_lengths(succ: Succ, comp: list[int], starts: list[int], req: set[
                 classes[c].setdefault(n % first, n)
                 if len(classes[c]) == first // p:  # every class of multiples of p modulo the least length
                     done[c] = True
-                    apery.append((block[c], first, classes[c]))
                     f_u = max(classes[c].values()) - first
+                    for low in classes[c].values():  # its lengths up to F_u; above, every multiple of p
+                        for m in range(low, f_u + 1, first):
+                            hits.setdefault(m, block[c])
                     if threshold is None or f_u < threshold[0]:
                         threshold = (f_u, block[c])
     assert threshold is not None  # every start of a component with a required node has closed walks
     t = threshold[0]
-    for u, first, cls in apery:  # a finished start's lengths up to T, from its least lengths per class
-        for low in cls.values():
-            for m in range(low, t + 1, first):
-                hits.setdefault(m, u)
     return t, {m: u for m, u in sorted(hits.items()) if m <= t}, threshold[1]
 
 

@@ -50,7 +50,11 @@ class Progression:
         return isinstance(k, int) and k >= self.start and k % self.modulus == self.residue
 
     def first(self) -> int:
-        """Its least element."""
+        """Its least element.
+
+        >>> Progression(4, 3, 2).first()
+        5
+        """
         return self.start + (self.residue - self.start) % self.modulus
 
     def describe(self) -> str:
@@ -168,6 +172,11 @@ class GraphSize:
     edges: int
 
     def to_dict(self) -> dict[str, int]:
+        """``{"nodes", "edges"}``.
+
+        >>> GraphSize(3, 6).to_dict()
+        {'nodes': 3, 'edges': 6}
+        """
         return {"nodes": self.nodes, "edges": self.edges}
 
 
