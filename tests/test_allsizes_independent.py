@@ -195,7 +195,7 @@ def test_the_plain_simulator_replays_the_worked_examples() -> None:
     x = (0, 0, EMPTY, EMPTY, 0, EMPTY, 0, 0, EMPTY, EMPTY)
     assert plain_step(10, booths, 2, 0, "tollbooth", x) == (EMPTY, EMPTY, 0, 0, EMPTY, 0, EMPTY, 0, EMPTY, 0)
     booths = frozenset({0, 6})
-    y = (EMPTY, EMPTY, 0, 0, 0, EMPTY, 1, EMPTY, EMPTY, 0, EMPTY, 0)
+    y: Cells = (EMPTY, EMPTY, 0, 0, 0, EMPTY, 1, EMPTY, EMPTY, 0, EMPTY, 0)
     seen = []
     for _ in range(5):
         y = plain_step(12, booths, 3, 2, "tollbooth", y)
