@@ -5,6 +5,7 @@ from __future__ import annotations
 import functools
 import itertools
 import random
+import zlib
 
 import pytest
 
@@ -106,7 +107,7 @@ def grid_id(case: tuple[Family, int]) -> str:
 @pytest.mark.parametrize("case", FAST, ids=grid_id)
 def test_occurrences_equal_stepping_every_state(case: tuple[Family, int]) -> None:
     family, steps = case
-    rng = random.Random(hash(grid_id(case)) % 1000)
+    rng = random.Random(zlib.crc32(grid_id(case).encode()))  # the same patterns in every process
     check_family(family, steps, random_patterns(family, rng, 3), 6)
 
 

@@ -23,7 +23,7 @@ from typing import Any, Literal
 from recurrence.allsizes.lifted import Family
 from recurrence.allsizes.proof import Proof
 from recurrence.claims import Claim
-from recurrence.model import ModelError, format_state
+from recurrence.model import ModelError, State, format_state
 from recurrence.records import Witness
 
 __all__ = ["AllSizesCell", "all_sizes_table", "families"]
@@ -94,6 +94,36 @@ def _sweep(claim: Claim, family: Family, max_sites: int) -> Witness | None:
     return None
 
 
+MAX_TILES = 64
+"""The most copies of an image proof's witness ring tried to meet a claim's hypothesis."""
+
+
+def _within(claim: Claim, family: Family, witness: Witness | None) -> Witness | None:
+    """The image proof's witness repeated round the fewest copies of its ring that the claim applies to.
+
+    A proof's smallest witness may be a ring so small that the pattern wraps round it, outside the claim's
+    hypothesis. ``T`` commutes with the rotation by a ring's length, so the state repeated ``m`` times on the
+    ring of ``m`` times the blocks has ``T^k`` of it repeated too, and shows the pattern without wrapping.
+
+    >>> from recurrence.claims import CLAIMS
+    >>> from recurrence.allsizes.image import prove_image
+    >>> small = prove_image(Family(2, 2, 1), ["[1]01"], 2).witness
+    >>> small.ring.sites, _within(CLAIMS["lemma2_key_step"], Family(2, 2, 1), small).ring.sites
+    (2, 4)
+    """
+    if witness is None or witness.state is None or witness.cars is None:
+        return witness
+    blocks = witness.ring.sites // family.period
+    for m in range(1, MAX_TILES + 1):
+        ring = family.ring(blocks * m)
+        if claim.applies(ring, witness.cars * m):
+            def tiled(s: State | None) -> State | None:
+                return None if s is None else State(s.cells * m)
+
+            return Witness(ring, witness.cars * m, tiled(witness.state), witness.note, tiled(witness.start))
+    return witness
+
+
 def _prove(family: Family, form: Any, max_window: int) -> Proof | str:
     from recurrence.allsizes.image import prove_image
     from recurrence.allsizes.recurrent import prove_recurrent
@@ -118,7 +148,7 @@ def _cell(claim: Claim, family: Family, max_window: int, max_sites: int) -> AllS
         return AllSizesCell(claim.name, family, "fails", proofs, witness, "the sweep's witness")
     occurs = [p for p in proofs if p.status == "occurs"]
     if occurs:
-        return AllSizesCell(claim.name, family, "fails", proofs, occurs[0].witness,
+        return AllSizesCell(claim.name, family, "fails", proofs, _within(claim, family, occurs[0].witness),
                             f"{', '.join(occurs[0].patterns)} {occurs[0].summary()}")
     reasons = {f"{form.describe()}: {p if isinstance(p, str) else p.reason}": None
                for form, p in zip(claim.patterns, done, strict=True) if isinstance(p, str) or p.status != "proved"}
