@@ -159,5 +159,4 @@ def test_a_module_imported_by_a_computed_name_is_refused_not_run_unfingerprinted
     store = tmp_path / "s.sqlite"
     with pytest.raises(ClaimError, match="does not spell out"):
         verify(GRID, load_claims(folder / "cl.py"), store=store)
-    assert verify(GRID, load_claims(folder / "cl.py"), store=store, from_store=True)["computed"].status \
-        == "unchecked"
+    assert not store.exists()  # nothing was stored: the store is made at its first result

@@ -178,6 +178,8 @@ def test_the_closure_is_the_import_graph_of_grimp() -> None:
     graph = grimp.build_graph("recurrence", exclude_type_checking_imports=True, cache_dir=None)
     for roots, ours in ((ROOTS, engine_modules()), (SAMPLED_ROOTS, sampled_modules())):
         theirs = set(roots).union(*(graph.find_upstream_modules(r) for r in roots))
+        # importing a submodule runs its package's __init__ first: grimp leaves those packages out
+        theirs |= {m.rsplit(".", i)[0] for m in theirs for i in range(1, m.count(".")) if m.count(".") > 1}
         assert set(ours) | set(WALKED) == theirs
 
 
