@@ -1236,7 +1236,14 @@ def _compute_verdicts(args: argparse.Namespace) -> Verdicts:
 
 def _check_outputs(store: Path, report: str | None, inputs: Sequence[str]) -> None:
     """Refuse, before anything is computed or written, a report that would overwrite the store, a claims file
-    or a module loaded (asked again before the report is written: a check may import a helper as it runs)."""
+    or a module loaded (asked again before the report is written: a check may import a helper as it runs),
+    and a store that is a claims file or a module loaded (an empty file would be taken for an empty store)."""
+    from recurrence.claims import loaded_sources
+
+    code = next((p for p in loaded_sources(inputs) if _same_file(store, p)), None)
+    if code is not None:
+        raise UsageError(f"--store {store} would overwrite {code}, Python code beside a claims file or "
+                         "loaded by this run")
     if report is None:
         return
     target = Path(report)
@@ -1246,7 +1253,6 @@ def _check_outputs(store: Path, report: str | None, inputs: Sequence[str]) -> No
         raise UsageError(f"--report {report} would overwrite the results store {store}")
     if any(_same_file(target, Path(i)) for i in inputs):
         raise UsageError(f"--report {report} would overwrite the claims file it reads")
-    from recurrence.claims import loaded_sources
     code = next((p for p in loaded_sources(inputs) if _same_file(target, p)), None)
     if code is not None:  # a helper module of a claims file, or any other code this run has loaded
         raise UsageError(f"--report {report} would overwrite {code}, Python code beside a claims file or "

@@ -676,6 +676,7 @@ def sweep_rings(rings: list[Ring], claims: Sequence[Claim], keys: dict[str, str]
     have = store.load(keys, rings, key, recurrent=recurrent_witnesses(claims))
     if cases is not None:
         _check_cases(have, claims, cases, store)
+    _recheck_failures(have, claims, store)
     if from_store:
         return have
     todo = [(r, [c for c in claims if (c.name, r) not in have]) for r in rings]
@@ -688,6 +689,35 @@ def sweep_rings(rings: list[Ring], claims: Sequence[Claim], keys: dict[str, str]
             have.update({(r.claim, r.ring): r for r in results})
             bar.advance(1)
     return have
+
+
+RECHECKED = 3
+"""How many stored failures of each claim, the smallest, are derived again when they are read."""
+
+RECHECK_STATES = 200_000
+"""The largest sector a stored failure is derived again on."""
+
+
+def _recheck_failures(have: Mapping[tuple[str, Ring], RingResult], claims: Sequence[Claim],
+                      store: ResultStore) -> None:
+    """Refuse a store whose smallest failures of a claim (the headline witnesses, at most :data:`RECHECKED`
+    per claim, on sectors of at most :data:`RECHECK_STATES` states) the claim's own check does not find again:
+    a failure read from a store is shown only if the code there now derives it."""
+    for c in claims:
+        if c.level != "sector":
+            continue
+        failed = sorted(((r.ring.sites, o.cars, i) for i, ((name, _), r) in enumerate(have.items()) if name == c.name
+                         for o in r.outcomes if o.status == "failed" and o.cars is not None))
+        rings = [r.ring for r in have.values()]
+        for _, cars, i in failed[:RECHECKED]:
+            ring = rings[i]
+            try:
+                small = state_space_size(ring, cars) <= RECHECK_STATES
+            except ModelError:  # too large to count
+                small = False
+            if small and c.check(Sector.from_exploration(explore(ring, cars))) is None:
+                raise store.damaged(c.name, ring, f"it says n = {cars} fails, but the claim's check finds "
+                                                  "nothing wrong there")
 
 
 def _check_cases(have: Mapping[tuple[str, Ring], RingResult], claims: Sequence[Claim],

@@ -333,6 +333,21 @@ def test_a_report_never_overwrites_a_module_the_claims_file_loads(capsys: pytest
     assert (tmp_path / helper).read_text() == "LIMIT = 3\n" and not (tmp_path / "s.sqlite").exists()
 
 
+@pytest.mark.parametrize("target", ["helper.py", "pkg/__init__.py", "uses_helper.py"])
+def test_a_store_never_overwrites_python_code_the_claims_file_loads(capsys: pytest.CaptureFixture[str],
+                                                                     tmp_path: Path, target: str) -> None:
+    (tmp_path / "pkg").mkdir()
+    (tmp_path / "pkg" / "__init__.py").write_text("")  # an empty file: sqlite would open it as an empty store
+    (tmp_path / "helper.py").write_text("")
+    claims = tmp_path / "uses_helper.py"
+    claims.write_text("from recurrence import Claim\nimport helper\nimport pkg\n"
+                      "c_store = Claim('c_store', '', '', lambda r, n: True, lambda s: None)\n")
+    before = {p: p.read_bytes() for p in tmp_path.rglob("*.py")}
+    code, out, err = _verify(capsys, "--store", str(tmp_path / target), "--claims-from", str(claims))
+    assert code == 2 and out == "" and "would overwrite" in err and len(err.strip().splitlines()) == 1
+    assert {p: p.read_bytes() for p in tmp_path.rglob("*.py")} == before
+
+
 CRAFTED_RING = Ring.uniform(4, 1, vmax=2, t_wait=1)
 
 
@@ -372,6 +387,8 @@ CRAFTS = {  # what a hostile store holds in place of theorem1's outcomes on N = 
         *outs[2:]],
     "two million outcomes (the first 20,000)": lambda outs: [{"cars": 1, "status": "ok"}] * 20_000,
     "a case taken out": lambda outs: outs[1:],
+    "a failure the claim's check does not find again": lambda outs: [  # a recurrent state where theorem1 holds
+        {"cars": 1, "status": "failed", "witness": _own_witness(1, "[1]000")}, *outs[1:]],
 }
 
 

@@ -117,10 +117,8 @@ def _within(claim: Claim, family: Family, witness: Witness | None) -> Witness | 
     for m in range(1, MAX_TILES + 1):
         ring = family.ring(blocks * m)
         if claim.applies(ring, witness.cars * m):
-            def tiled(s: State | None) -> State | None:
-                return None if s is None else State(s.cells * m)
-
-            return Witness(ring, witness.cars * m, tiled(witness.state), witness.note, tiled(witness.start))
+            start = None if witness.start is None else State(witness.start.cells * m)
+            return Witness(ring, witness.cars * m, State(witness.state.cells * m), witness.note, start)
     return witness
 
 
