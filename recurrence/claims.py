@@ -572,6 +572,8 @@ def load_claims(path: str | Path) -> tuple[Claim, ...]:
     from recurrence.claimfiles import ClaimFileError, Snapshot
 
     file = Path(path)
+    if file.suffix != ".py":
+        raise ClaimError(f"a claims file is Python code and its name ends in .py, got {file}")
     try:
         data = file.read_bytes()
         text = data.decode("utf-8")

@@ -131,6 +131,8 @@ class Grid:
             values = (value,) if isinstance(value, int) else tuple(value)
             if not all(isinstance(v, int) and not isinstance(v, bool) for v in values):
                 raise ModelError(f"every {what} of the grid must be an integer, got {list(values)}")
+            if not values:
+                raise ModelError(f"the grid needs at least one {'V_max' if what == 'vmax' else what}, got none")
             object.__setattr__(self, what, tuple(sorted(set(values))))
         if not self.vmax or min(self.vmax) < 1:
             raise ModelError(f"every V_max of the grid must be at least 1, got {list(self.vmax)}")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pathlib
 from fractions import Fraction
 
 import pytest
@@ -356,3 +357,12 @@ def test_pattern_forms_are_declared() -> None:
     assert CLAIMS["lemma2_key_step"].patterns == (PatternForm(("[1]01",), steps=2),)
     with pytest.raises(ClaimError, match="patterns must be a tuple of PatternForm"):
         Claim("mine", "q", "p", applies=lambda ring, cars: True, check=lambda s: None, patterns=("11",))  # type: ignore[arg-type]
+
+
+def test_a_claims_file_must_be_named_as_python(tmp_path: pathlib.Path) -> None:
+    from recurrence.claims import load_claims
+
+    data = tmp_path / "hostname"
+    data.write_text("machine\n")  # run as Python it would raise NameError
+    with pytest.raises(ClaimError, match=r"a claims file is Python code and its name ends in \.py, got .*hostname"):
+        load_claims(data)

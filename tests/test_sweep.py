@@ -564,3 +564,11 @@ def test_a_witness_off_its_case_is_a_broken_claim_not_a_result(tmp_path: Path, c
     c = Claim("off_case", "", "", applies=lambda ring, cars: ring.sites > 1, check=check)
     with pytest.raises(ClaimError, match=f"claim off_case .* check returned {message}"):
         verify(Grid(max_sites=3, vmax=(1,), t_wait=(0,)), [c], store=tmp_path / "s.sqlite")
+
+
+@pytest.mark.parametrize(("what", "word"), [("vmax", "V_max"), ("t_wait", "t_wait")])
+def test_a_grid_without_values_says_so(what: str, word: str) -> None:
+    from recurrence.model import ModelError
+
+    with pytest.raises(ModelError, match=f"the grid needs at least one {word}, got none"):
+        Grid(max_sites=3, **{what: ()})
