@@ -4,7 +4,9 @@
 ``--report``, ``scan --csv``, ``plot -o``) and by :class:`~recurrence.store.ResultStore`, before
 anything is computed: the name must be a non-empty ``str`` or path whose every component the
 file system accepts (``NAME_MAX``, ``PATH_MAX``), its directory must exist and be writable, and
-the file, if it exists, must be a writable file.  :func:`check_name` is the length check alone,
+the file, if it exists, must be a writable regular file, not a symbolic link; an output is never
+Python code (by its ending, or a file of the package itself) nor an existing results store.
+:func:`check_name` is the length check alone,
 for files only read.
 """
 
@@ -77,11 +79,45 @@ def check_output(path: object, what: str, verb: str = "write") -> Path:
         raise ModelError(f"cannot {verb} {_name(what, str(target))}: its directory {state}")
     if target.is_dir():
         raise ModelError(f"cannot {verb} {_name(what, str(target))}: it is a directory")
+    problem = _not_ours(target)
+    if problem is not None:
+        raise ModelError(f"cannot {verb} {_name(what, str(target))}: {problem}")
     if target.exists() and not os.access(target, os.W_OK):
         raise ModelError(f"cannot {verb} {_name(what, str(target))}: permission denied")
     if not target.exists() and not os.access(parent, os.W_OK | os.X_OK):
         raise ModelError(f"cannot {verb} {_name(what, str(target))}: its directory {parent} is not writable")
     return target
+
+
+_CODE = (".py", ".pyc", ".pyi", ".pyw")
+"""The endings of Python code: an output never overwrites code, nor creates a file that looks like it."""
+
+_SQLITE = b"SQLite format 3\0"
+"""The first bytes of an SQLite database (a results store)."""
+
+
+def _not_ours(target: Path) -> str | None:
+    """Why an output may not be written at ``target`` (a phrase), or ``None``: it is a symbolic link (which
+    would be followed), not a regular file (a fifo would block), Python code, a file of the installed
+    package, or a results store."""
+    if target.is_symlink():
+        return "it is a symbolic link (give the file it points to, or another name)"
+    if target.exists() and not target.is_file():
+        return "it is not a regular file"
+    if target.suffix.lower() in _CODE:
+        return "an output is never written over or as Python code"
+    package = Path(__file__).resolve().parent
+    if package == target.resolve().parent or package in target.resolve().parents:
+        return f"it is inside the installed package {package}"
+    if target.exists():
+        try:
+            with open(target, "rb") as f:
+                head = f.read(len(_SQLITE))
+        except OSError:
+            head = b""
+        if head == _SQLITE:
+            return "it is a results store (an SQLite database)"
+    return None
 
 
 def _name(what: str, path: str) -> str:

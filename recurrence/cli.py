@@ -1218,8 +1218,10 @@ def _compute_verdicts(args: argparse.Namespace) -> Verdicts:
     path = Path(args.store) if args.store is not None else default_store_path()
     check_name(path, "--store", "open")  # its directory is made when missing
     if args.report is not None:
+        check_name(args.report, "--report", "write")
+    _check_outputs(path, args.report, args.claims_from)  # the store's and the claims' own words first
+    if args.report is not None:
         check_output(args.report, "--report")
-    _check_outputs(path, args.report, args.claims_from)
     if args.sampled and not args.from_store:
         from recurrence.report import check_witness_folder
         check_witness_folder(path.parent / "witnesses")

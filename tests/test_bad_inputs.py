@@ -628,3 +628,65 @@ def test_states_refuses_up_front_under_an_address_space_limit(tmp_path: Path) ->
     assert (run.returncode, run.stdout) == (2, "")
     assert run.stderr.count("\n") == 1 and "S(30, 15) has 347,677,200 states" in run.stderr
     assert "the limit is 0." in run.stderr  # below 1 GiB: the address-space limit, not the machine's memory
+
+
+WRITERS = {  # every option that writes a file, with a run that is quick when the file is accepted
+    "verify --report": lambda out: [*VERIFY, "--claims", "prop3", "--max-sites", "4", "--report", out],
+    "scan --csv": lambda out: _with(SCAN, "--csv", out),
+    "plot -o": lambda out: ["plot", "basins", "--sites", "3", "--booths", "1", "--vmax", "1", "--t-wait", "1",
+                            "--cars", "1", "-o", out],
+    "prove --certificate": lambda out: ["prove", "--recurrent", "--booths", "0", "--vmax", "1", "--rule", "fi",
+                                        "--pattern", "1100", "--certificate", out],
+    "conjecture --plot": lambda out: [*CONJECTURE, "--plot", out],
+}
+
+TARGETS = {  # what sits at the output's name, made in the test folder, and the words of the refusal
+    "python code": ("helper.py", "never written over or as Python code|cannot tell the format"),
+    "a symbolic link": ("link.png", "it is a symbolic link"),
+    "a fifo": ("fifo.png", "it is not a regular file"),
+    "a results store": ("store.png", "it is a results store"),
+}
+
+
+def _make_target(tmp_path: Path, kind: str) -> Path:
+    name = TARGETS[kind][0]
+    target = tmp_path / name
+    if kind == "python code":
+        target.write_text("LIMIT = 3\n")
+    elif kind == "a symbolic link":
+        (tmp_path / "elsewhere.txt").write_text("kept\n")
+        target.symlink_to(tmp_path / "elsewhere.txt")
+    elif kind == "a fifo":
+        os.mkfifo(target)
+    else:
+        import sqlite3
+
+        with sqlite3.connect(target) as db:
+            db.execute("CREATE TABLE t (x)")
+        db.close()
+    return target
+
+
+@pytest.mark.parametrize("kind", sorted(TARGETS))
+@pytest.mark.parametrize("writer", sorted(WRITERS))
+def test_no_output_is_written_over_code_a_link_a_fifo_or_a_store(
+    writer: str, kind: str, tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    target = _make_target(tmp_path, kind)
+    before = _snapshot(tmp_path)
+    assert main(WRITERS[writer](str(target))) == 2
+    out, err = capsys.readouterr()
+    assert err.count("\n") == 1 and any(words in err for words in TARGETS[kind][1].split("|")), err
+    assert _snapshot(tmp_path) == before
+
+
+@pytest.mark.parametrize("writer", sorted(WRITERS))
+def test_no_output_is_written_into_the_package(writer: str, capsys: pytest.CaptureFixture[str]) -> None:
+    import recurrence
+
+    package = Path(recurrence.__file__).parent
+    before = sorted(p.name for p in package.iterdir())
+    assert main(WRITERS[writer](str(package / "out.png"))) == 2
+    assert "inside the installed package" in capsys.readouterr().err
+    assert sorted(p.name for p in package.iterdir()) == before

@@ -248,11 +248,17 @@ def run_all_sizes(args: argparse.Namespace, claims: Any) -> int:
 
 def _writable(path: str) -> Path:
     """``path`` if its directory exists and it is not a directory (checked before any work)."""
+    from recurrence._paths import check_output
+    from recurrence.model import ModelError
+
     target = Path(path)
     if target.is_dir() or not target.parent.is_dir():
         raise UsageError(f"cannot write the certificate to {path}: "
                          f"{'it is a directory' if target.is_dir() else 'no such directory'}")
-    return target
+    try:
+        return check_output(target, "the certificate")
+    except ModelError as exc:
+        raise UsageError(str(exc)) from None
 
 
 def _write(target: Path, text: str) -> None:

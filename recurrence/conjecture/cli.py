@@ -78,6 +78,12 @@ def _check_plot(path: str | None) -> None:
         raise UsageError(f"cannot write {path}: its directory does not exist")
     if not os.access(folder, os.W_OK) or (os.path.exists(path) and not os.access(path, os.W_OK)):
         raise UsageError(f"cannot write {path}: permission denied")
+    from recurrence._paths import check_output
+
+    try:
+        check_output(path, "--plot")
+    except ModelError as exc:
+        raise UsageError(str(exc)) from None
     try:
         import matplotlib  # noqa: F401
     except ImportError:
