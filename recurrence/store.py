@@ -341,6 +341,8 @@ class ResultStore:
             result = RingResult.from_json(json.loads(record))
         except (ValueError, TypeError, RecordError) as exc:
             raise self.damaged(name, ring, str(exc)) from None
+        except RecursionError:  # JSON nested deeper than Python's stack
+            raise self.damaged(name, ring, "its JSON is nested too deep") from None
         if (result.claim, result.ring, result.fingerprint, result.max_states) != (name, ring, fingerprint,
                                                                                    max_states):
             raise self.damaged(name, ring, "it holds another key")

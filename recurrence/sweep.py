@@ -703,23 +703,34 @@ RECHECK_STATES = 200_000
 def _recheck_failures(have: Mapping[tuple[str, Ring], RingResult], claims: Sequence[Claim],
                       store: ResultStore) -> None:
     """Refuse a store whose smallest failures of a claim (the headline witnesses, at most :data:`RECHECKED`
-    per claim, on sectors of at most :data:`RECHECK_STATES` states) the claim's own check does not find again:
-    a failure read from a store is shown only if the code there now derives it."""
+    per claim, on sectors of at most :data:`RECHECK_STATES` states) the claim's own check does not find again,
+    with the same witness: a failure read from a store is shown only if the code there now derives it."""
     for c in claims:
         if c.level != "sector":
             continue
-        failed = sorted(((r.ring.sites, o.cars, i) for i, ((name, _), r) in enumerate(have.items()) if name == c.name
-                         for o in r.outcomes if o.status == "failed" and o.cars is not None))
-        rings = [r.ring for r in have.values()]
-        for _, cars, i in failed[:RECHECKED]:
-            ring = rings[i]
+        failed = sorted(((r.ring.sites, o.cars, i, j) for i, ((name, _), r) in enumerate(have.items())
+                         if name == c.name for j, o in enumerate(r.outcomes)
+                         if o.status == "failed" and o.cars is not None), key=lambda f: f[:2])
+        results = list(have.values())
+        for _, cars, i, j in failed[:RECHECKED]:
+            ring, stored = results[i].ring, results[i].outcomes[j].witness
             try:
                 small = state_space_size(ring, cars) <= RECHECK_STATES
             except ModelError:  # too large to count
                 small = False
-            if small and c.check(Sector.from_exploration(explore(ring, cars))) is None:
-                raise store.damaged(c.name, ring, f"it says n = {cars} fails, but the claim's check finds "
-                                                  "nothing wrong there")
+            if small and not _derived_again(c, ring, cars, stored):
+                raise store.damaged(c.name, ring, f"it says n = {cars} fails with a witness the claim's check "
+                                                  "does not find there")
+
+
+def _derived_again(c: Claim, ring: Ring, cars: int, stored: Witness | None) -> bool:
+    """Whether the claim's check, on the sector explored on rotation classes or on every state (the two
+    ways a sweep may have run), fails with the stored witness's states."""
+    for symmetry in (True, False):
+        found = c.check(Sector.from_exploration(explore(ring, cars, symmetry=symmetry)))
+        if found is not None and (stored is None or (found.state, found.start) == (stored.state, stored.start)):
+            return True
+    return False
 
 
 def _check_cases(have: Mapping[tuple[str, Ring], RingResult], claims: Sequence[Claim],

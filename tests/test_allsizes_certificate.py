@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import json
+import os
 from fractions import Fraction
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -127,3 +129,17 @@ def test_brute_force_refuses_too_many_states() -> None:
     big = Certificate(1, 2, 3, "tollbooth", ("11",), None, 1, Fraction(0), ())
     with pytest.raises(CertificateError, match="would step through"):
         brute_force_check(big, 12)
+
+
+@pytest.mark.parametrize(("make", "words"), [
+    (lambda p: p.write_text('{"format": "recurrence-certificate/1", "window": ' + "9" * 5000 + "}"),
+     "a number too long to read"),
+    (lambda p: os.mkfifo(p), "it is not a regular file"),
+])
+def test_a_certificate_file_that_cannot_be_read_sanely_is_one_line(tmp_path: Path, make: Any, words: str) -> None:
+    from recurrence.allsizes.certificate import CertificateError, read_certificate
+
+    path = tmp_path / "c.json"
+    make(path)
+    with pytest.raises(CertificateError, match=words):
+        read_certificate(path)

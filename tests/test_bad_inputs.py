@@ -677,6 +677,7 @@ def test_no_output_is_written_over_code_a_link_a_fifo_or_a_store(
     before = _snapshot(tmp_path)
     assert main(WRITERS[writer](str(target))) == 2
     out, err = capsys.readouterr()
+    assert out == ""
     assert err.count("\n") == 1 and any(words in err for words in TARGETS[kind][1].split("|")), err
     assert _snapshot(tmp_path) == before
 

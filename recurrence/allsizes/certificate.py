@@ -42,6 +42,7 @@ from recurrence.rules import RULES
 __all__ = [
     "FORMAT",
     "MAX_BRUTE_STATES",
+    "MAX_CERTIFICATE_BYTES",
     "BruteForceCheck",
     "Certificate",
     "CertificateError",
@@ -273,6 +274,8 @@ class Certificate:
             data = json.loads(text, object_pairs_hook=_unique)
         except (json.JSONDecodeError, RecursionError) as exc:
             raise CertificateError(f"the certificate is not valid JSON ({getattr(exc, 'msg', exc)})") from None
+        except ValueError as exc:  # an integer of more digits than Python converts
+            raise CertificateError(f"the certificate holds a number too long to read ({exc})") from None
         return cls.from_dict(data)
 
     @classmethod
@@ -349,6 +352,10 @@ def _phi(value: object, spacing: int | None, t_wait: int, window: int) -> tuple[
     return tuple(out.items())
 
 
+MAX_CERTIFICATE_BYTES = 64 * 2**20
+"""The largest certificate file read (a window graph's every key, written out, is far below it)."""
+
+
 def read_certificate(path: str | Path) -> Certificate:
     """Read a certificate file; one-line :class:`CertificateError` if it cannot be read or is malformed.
 
@@ -361,7 +368,15 @@ def read_certificate(path: str | Path) -> Certificate:
     recurrence.allsizes.certificate.CertificateError: the certificate is not valid JSON (Expecting ',' delimiter)
     """
     try:
-        text = Path(path).read_text(encoding="utf-8")
+        file = Path(path)
+        if not file.is_file():
+            raise CertificateError(f"cannot read the certificate {path}: it is not a regular file")
+        with open(file, "rb") as f:
+            data = f.read(MAX_CERTIFICATE_BYTES + 1)
+        if len(data) > MAX_CERTIFICATE_BYTES:
+            raise CertificateError(f"cannot read the certificate {path}: it is larger than "
+                                   f"{MAX_CERTIFICATE_BYTES:,} bytes")
+        text = data.decode("utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise CertificateError(f"cannot read the certificate {path}: {getattr(exc, 'strerror', None) or exc}") from None
     return Certificate.from_json(text)
