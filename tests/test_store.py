@@ -409,3 +409,22 @@ def test_a_crafted_record_is_refused_not_shown(capsys: pytest.CaptureFixture[str
     assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
     assert "is damaged: the record of claim theorem1 on N = 4, booths [0], V_max = 2, t_wait = 1" in err
     assert _files(real_store.parent) == before
+
+
+def test_a_failure_shown_with_a_witness_that_is_no_counterexample_is_refused(
+    capsys: pytest.CaptureFixture[str], real_store: Path,
+) -> None:
+    """prop4_queue fails on S(4, 3) of the crafted ring at [1:1]101; [1]011, the sector's other recurrent
+    state, has its three cars queued onto the booth: a forged witness the sector's failure does not excuse."""
+    where = "claim = 'prop4_queue' AND sites = 4 AND booths = '0' AND vmax = 2 AND t_wait = 1"
+    with sqlite3.connect(real_store) as db:
+        (record,) = db.execute(f"SELECT record FROM claim_results WHERE {where}").fetchone()
+        data = json.loads(record)
+        (failed,) = [o for o in data["outcomes"] if o["status"] == "failed"]
+        assert failed["cars"] == 3 and failed["witness"]["state"] == "[1:1]101"
+        failed["witness"]["state"] = failed["witness"]["start"] = "[1]011"
+        db.execute(f"UPDATE claim_results SET record = ? WHERE {where}", (json.dumps(data),))
+    db.close()
+    code, out, err = _verify(capsys, "--store", str(real_store), "--claims", "prop4_queue", "--from-store")
+    assert code == 2 and out == "" and len(err.strip().splitlines()) == 1
+    assert "with a witness the claim's check does not find there" in err
