@@ -689,7 +689,7 @@ def _verify(grid: SampledGrid, claims: tuple[Claim, ...], store: ResultStore, jo
         return out
 
     have = sweep_rings(rings, claims, keys, store, 0, plan, jobs=jobs, scheduler=scheduler, progress=progress,
-                       from_store=from_store, cases=cases)
+                       from_store=from_store, cases=cases, exhaustive=False)
     out = []
     for c in claims:
         results = [have[(c.name, r)] for r in rings if (c.name, r) in have]

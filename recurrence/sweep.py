@@ -668,17 +668,19 @@ def _verify(grid: Grid, claims: tuple[Claim, ...], store: ResultStore, *, jobs: 
 def sweep_rings(rings: list[Ring], claims: Sequence[Claim], keys: dict[str, str], store: ResultStore,
                 key: int, plan: Callable[[list[tuple[Ring, list[Claim]]], str], RingCheck], *, jobs: int,
                 scheduler: str | None, progress: bool | None, from_store: bool,
-                cases: Callable[[Claim, Ring], tuple[int | None, ...]] | None = None,
+                cases: Callable[[Claim, Ring], tuple[int | None, ...]] | None = None, exhaustive: bool = True,
                 ) -> dict[tuple[str, Ring], RingResult]:
     """Every (claim, ring) result of a sweep: those in the store under ``keys`` and ``key``, and (unless
     ``from_store``) the others computed and stored.  ``plan(todo, run)`` refuses up front what would not
     fit, then gives the check of one ring.  ``cases(claim, ring)`` gives the car counts a result must
     have outcomes for, in order (``None`` for a claim about the ring): a stored result with others (one
-    whose failed case was taken out, say) refuses the store."""
+    whose failed case was taken out, say) refuses the store.  With ``exhaustive`` (the results are of whole
+    sectors, not of sampled attractors) the smallest stored failures are derived again first."""
     have = store.load(keys, rings, key, recurrent=recurrent_witnesses(claims))
     if cases is not None:
         _check_cases(have, claims, cases, store)
-    _recheck_failures(have, claims, store)
+    if exhaustive:
+        _recheck_failures(have, claims, store)
     if from_store:
         return have
     todo = [(r, [c for c in claims if (c.name, r) not in have]) for r in rings]
