@@ -18,7 +18,11 @@ SAMPLED = SampledGrid(sites=(20,), spacing=(5,), vmax=(2,), t_wait=(1,), samples
 CLAIMS = ["theorem1", "lemma2"]
 
 
-def _age(path: Path, where: str = "1=1", fingerprint: str = "'0' || substr(fingerprint, 2)") -> int:
+OLDER = "CASE substr(fingerprint, 1, 1) WHEN '0' THEN '1' ELSE '0' END || substr(fingerprint, 2)"
+"""Another fingerprint for every row: its first digit changed (to 1 where it was 0, else to 0)."""
+
+
+def _age(path: Path, where: str = "1=1", fingerprint: str = OLDER) -> int:
     """Make rows look computed by earlier code: their fingerprint (column and record) changed."""
     with sqlite3.connect(path) as db:
         rows = db.execute(f"SELECT rowid, record, {fingerprint} FROM claim_results WHERE {where}").fetchall()
