@@ -21,7 +21,7 @@ import time
 from recurrence.allsizes.image import check_patterns, image_graph, in_blocks, marked_nodes, nonfull_nodes
 from recurrence.allsizes.lengths import naive_walk_lengths, walk_lengths
 from recurrence.allsizes.lifted import Family
-from recurrence.allsizes.proof import ResourceError
+from recurrence.errors import ResourceError
 
 NAIVE_NODES = 3_000
 

@@ -27,14 +27,14 @@ from typing import TYPE_CHECKING, Any
 __version__ = "0.2.0"
 
 _EXPORTS: dict[str, str] = {
-    **dict.fromkeys(["EMPTY", "ModelError", "Ring", "State", "StepResult", "format_state", "parse_state", "step"],
+    **dict.fromkeys(["EMPTY", "Ring", "State", "StepResult", "format_state", "parse_state", "step"],
                     "recurrence.model"),
     **dict.fromkeys(["RULES", "Rule"], "recurrence.rules"),
     **dict.fromkeys(["Prediction", "predict"], "recurrence.predictions"),
     **dict.fromkeys(["Orbit", "analyze_orbit", "brent", "floyd", "spacetime_diagram"], "recurrence.orbits"),
     **dict.fromkeys(["check_continuity", "critical_densities", "mean_speed", "regime", "regimes",
                      "ring_theorem_speed", "symbolic_mean_speed", "theorem_case"], "recurrence.theorem"),
-    **dict.fromkeys(["Claim", "ClaimError", "CLAIMS", "PatternForm", "load_claims"], "recurrence.claims"),
+    **dict.fromkeys(["Claim", "CLAIMS", "PatternForm", "load_claims"], "recurrence.claims"),
     **dict.fromkeys(["Outcome", "RingResult", "Witness"], "recurrence.records"),
     "Sector": "recurrence.sector",
     "Family": "recurrence.allsizes.lifted",
@@ -48,6 +48,7 @@ _EXPORTS: dict[str, str] = {
     **dict.fromkeys(["EnsembleResult", "RowOrbit", "batch_orbits", "batch_step", "finite_size_scan",
                      "random_ensemble", "random_states", "states_ensemble"], "recurrence.ensemble"),
     "prove_recurrent": "recurrence.allsizes.recurrent",
+    **dict.fromkeys(["ClaimError", "ModelError", "RecurrenceError"], "recurrence.errors"),
 }
 
 __all__ = [
@@ -66,6 +67,7 @@ __all__ = [
     "PatternForm",
     "Prediction",
     "Proof",
+    "RecurrenceError",
     "ResultStore",
     "Ring",
     "RingResult",
@@ -130,7 +132,7 @@ if TYPE_CHECKING:
     from recurrence.allsizes.lifted import Family
     from recurrence.allsizes.proof import Proof
     from recurrence.allsizes.recurrent import prove_recurrent
-    from recurrence.claims import CLAIMS, Claim, ClaimError, PatternForm, load_claims
+    from recurrence.claims import CLAIMS, Claim, PatternForm, load_claims
     from recurrence.conjecture import Conjecture, conjecture
     from recurrence.ensemble import (
         EnsembleResult,
@@ -142,7 +144,8 @@ if TYPE_CHECKING:
         random_states,
         states_ensemble,
     )
-    from recurrence.model import EMPTY, ModelError, Ring, State, StepResult, format_state, parse_state, step
+    from recurrence.errors import ClaimError, ModelError, RecurrenceError
+    from recurrence.model import EMPTY, Ring, State, StepResult, format_state, parse_state, step
     from recurrence.orbits import Orbit, analyze_orbit, brent, floyd, spacetime_diagram
     from recurrence.predictions import Prediction, predict
     from recurrence.records import Outcome, RingResult, Witness

@@ -21,7 +21,8 @@ import numpy as np
 import numpy.typing as npt
 
 from recurrence.batch import narrowest_int
-from recurrence.model import EMPTY, ModelError, Ring, State
+from recurrence.errors import ModelError
+from recurrence.model import EMPTY, Ring, State
 from recurrence.rules import check_reference_batch, geometry, rule_of
 
 __all__ = ["Batch", "Outcome", "Tables", "cell_dtype", "decode", "encode", "equal_rows", "orbits",

@@ -5,7 +5,8 @@ from __future__ import annotations
 import re
 from fractions import Fraction
 
-from recurrence.model import ModelError, _check_text, _show
+from recurrence.errors import ModelError
+from recurrence.validate import check_text, show
 
 __all__ = ["MAX_DIGITS", "exact", "parse_fraction"]
 
@@ -40,13 +41,13 @@ def parse_fraction(text: str, what: str = "value") -> Fraction:
     >>> parse_fraction("x", "density")
     Traceback (most recent call last):
     ...
-    recurrence.model.ModelError: density must be a fraction p/q, got 'x'
+    recurrence.errors.ModelError: density must be a fraction p/q, got 'x'
     >>> parse_fraction("1e-5000", "density")
     Traceback (most recent call last):
     ...
-    recurrence.model.ModelError: density '1e-5000' has more than 18 digits in its numerator or denominator
+    recurrence.errors.ModelError: density '1e-5000' has more than 18 digits in its numerator or denominator
     """
-    _check_text(what, text)
+    check_text(what, text)
     value = _read(text, what)
     if max(abs(value.numerator), value.denominator) >= 10**MAX_DIGITS:
         raise _too_long(text, what)
@@ -60,11 +61,11 @@ def _read(text: str, what: str) -> Fraction:
         if max(len(num), len(den or "")) > _LONG:
             raise _too_long(text, what)
         if den is not None and int(den) == 0:
-            raise ModelError(f"{what} must be a fraction p/q, got {_show(text.strip())} (denominator 0)")
+            raise ModelError(f"{what} must be a fraction p/q, got {show(text.strip())} (denominator 0)")
         return Fraction(int(sign + num), int(den or "1"))
     m = _DECIMAL.fullmatch(text)
     if m is None or not (m.group(2) or m.group(3)):
-        raise ModelError(f"{what} must be a fraction p/q, got {_show(text.strip())}")
+        raise ModelError(f"{what} must be a fraction p/q, got {show(text.strip())}")
     sign, whole, frac, exp = m.group(1), m.group(2), m.group(3) or "", m.group(4) or "0"
     digits = (whole + frac).lstrip("0")
     if not digits:
@@ -78,5 +79,5 @@ def _read(text: str, what: str) -> Fraction:
 
 
 def _too_long(text: str, what: str) -> ModelError:
-    return ModelError(f"{what} {_show(text.strip())} has more than {MAX_DIGITS} digits "
+    return ModelError(f"{what} {show(text.strip())} has more than {MAX_DIGITS} digits "
                       f"in its numerator or denominator")

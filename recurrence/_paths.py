@@ -15,7 +15,8 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from recurrence.model import ModelError, ModelTypeError, _show
+from recurrence.errors import ModelError, ModelTypeError
+from recurrence.validate import show
 
 __all__ = ["check_name", "check_output"]
 
@@ -35,19 +36,19 @@ def check_name(path: object, what: str, verb: str = "use") -> Path:
     >>> check_name("x" * 300, "--report")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    recurrence.model.ModelError: cannot use --report 'xxxxxxxxxxxxxxxxxxxx'... (300 characters): a part of a file name
+    recurrence.errors.ModelError: cannot use --report 'xxxxxxxxxxxxxxxxxxxx'... (300 characters): a part of a file name
     has at most 255 characters, this one 300
     >>> check_name(5, "store")
     Traceback (most recent call last):
     ...
-    recurrence.model.ModelTypeError: store must be a file name (a str or a path), got 5
+    recurrence.errors.ModelTypeError: store must be a file name (a str or a path), got 5
     """
     name = what or "the output"
     if not isinstance(path, str | os.PathLike):
-        raise ModelTypeError(f"{name} must be a file name (a str or a path), got {_show(path)}")
+        raise ModelTypeError(f"{name} must be a file name (a str or a path), got {show(path)}")
     text = os.fspath(path)
     if not isinstance(text, str):
-        raise ModelTypeError(f"{name} must be a file name (a str or a path), got {_show(path)}")
+        raise ModelTypeError(f"{name} must be a file name (a str or a path), got {show(path)}")
     if not text.strip() or "\0" in text:
         raise ModelError(f"{name} needs a file name, got {text!r}")
     name_max, path_max = _limits(text)
@@ -70,7 +71,7 @@ def check_output(path: object, what: str, verb: str = "write") -> Path:
     >>> check_output(os.path.join(d, "missing", "out.csv"), "--csv")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    recurrence.model.ModelError: cannot write --csv .../missing/out.csv: its directory does not exist
+    recurrence.errors.ModelError: cannot write --csv .../missing/out.csv: its directory does not exist
     """
     target = check_name(path, what, verb)
     parent = target.parent

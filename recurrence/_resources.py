@@ -31,13 +31,13 @@ def memory_limit(max_memory: int | None) -> int:
     >>> memory_limit("3G")
     Traceback (most recent call last):
     ...
-    recurrence.model.ModelTypeError: max_memory must be an integer, got '3G'
+    recurrence.errors.ModelTypeError: max_memory must be an integer, got '3G'
     """
-    from recurrence.model import _check_int
+    from recurrence.validate import check_int
 
     if max_memory is None:
         return available_memory() * 4 // 5
-    return _check_int("max_memory", max_memory, 1)
+    return check_int("max_memory", max_memory, 1)
 
 
 def check_jobs(jobs: object, name: str = "jobs") -> int:
@@ -48,13 +48,14 @@ def check_jobs(jobs: object, name: str = "jobs") -> int:
     >>> check_jobs(10**6)  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    recurrence.model.ModelError: jobs must be at most ..., got 1000000 (this process may use ... processors)
+    recurrence.errors.ModelError: jobs must be at most ..., got 1000000 (this process may use ... processors)
     """
-    from recurrence.model import ModelError, ModelTypeError, _check_int
+    from recurrence.errors import ModelError, ModelTypeError
+    from recurrence.validate import check_int
 
     cpus = usable_cpus()
     try:
-        return _check_int(name, jobs, 1, cpus)
+        return check_int(name, jobs, 1, cpus)
     except ModelTypeError:
         raise
     except ModelError as exc:

@@ -15,7 +15,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from recurrence.model import EMPTY, ModelError, Ring, State
+from recurrence.errors import ModelError
+from recurrence.model import EMPTY, Ring, State
 from recurrence.rules import check_reference_batch, geometry, rule_of
 
 __all__ = [
@@ -58,7 +59,7 @@ def narrowest_int(largest: int, what: str) -> type[np.signedinteger[Any]]:
     >>> narrowest_int(2**70, "t_wait")
     Traceback (most recent call last):
     ...
-    recurrence.model.ModelError: t_wait = 1180591620717411303424 is above the array engines' limit 2^62
+    recurrence.errors.ModelError: t_wait = 1180591620717411303424 is above the array engines' limit 2^62
     """
     if largest > WAIT_LIMIT:
         raise ModelError(f"{what} = {largest} is above the array engines' limit 2^62")

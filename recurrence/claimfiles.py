@@ -69,7 +69,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from recurrence.model import ModelError
+from recurrence.errors import ClaimFileError
 
 __all__ = ["MAX_BYTES", "MAX_FILES", "PREFIX", "ClaimFileError", "Snapshot", "portable_name", "snapshot_files",
            "snapshot_of"]
@@ -89,10 +89,6 @@ _SKIPPED = frozenset({"__pycache__", "recurrence"})
 _count = itertools.count()
 _SNAPSHOTS: dict[str, Snapshot] = {}
 """Every snapshot loaded in this process, by module name (their modules stay for pickling by reference)."""
-
-
-class ClaimFileError(ModelError):
-    """A claims file's folder that cannot be read, or holds too much to read up front."""
 
 
 @dataclass(frozen=True)

@@ -51,22 +51,20 @@ import numpy as np
 import numpy.typing as npt
 
 from recurrence.batch import booth_mask
-from recurrence.model import ModelError, ModelTypeError, Ring, _show
+from recurrence.errors import ClaimError, ModelError, ModelTypeError
+from recurrence.model import Ring
 from recurrence.patterns import LEMMA2_KEY_STEP, check_pattern, parse_pattern
 from recurrence.records import Witness
 from recurrence.sector import Sector
 from recurrence.statespace import explore
 from recurrence.theorem import critical_densities, mean_speed, regime, regimes, transition_limits
+from recurrence.validate import show
 
 __all__ = ["CLAIMS", "CLAIM_NAMES", "Claim", "ClaimError", "PatternForm", "claim", "load_claims", "loaded_sources",
            "resolve_claims"]
 
 BoolArray = npt.NDArray[np.bool_]
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
-
-
-class ClaimError(ModelError):
-    """A claim that cannot be loaded or run: a broken claims file, or a check that raised."""
 
 
 @dataclass(frozen=True)
@@ -83,7 +81,7 @@ class PatternForm:
     >>> PatternForm(("1x",))
     Traceback (most recent call last):
     ...
-    recurrence.claims.ClaimError: pattern form: cannot read the pattern at character 2: 'x'
+    recurrence.errors.ClaimError: pattern form: cannot read the pattern at character 2: 'x'
     """
 
     patterns: tuple[str, ...]
@@ -161,7 +159,7 @@ class Claim:
     >>> Claim("two words", "", "", applies=c.applies, check=c.check)
     Traceback (most recent call last):
     ...
-    recurrence.claims.ClaimError: a claim's name must be an identifier (letters, digits, _), got 'two words'
+    recurrence.errors.ClaimError: a claim's name must be an identifier (letters, digits, _), got 'two words'
     """
 
     name: str
@@ -568,8 +566,9 @@ def load_claims(path: str | Path) -> tuple[Claim, ...]:
     ['never']
     """
     if not isinstance(path, str | os.PathLike):
-        raise ModelTypeError(f"path must be the file name of a claims file (a str or a path), got {_show(path)}")
-    from recurrence.claimfiles import ClaimFileError, Snapshot
+        raise ModelTypeError(f"path must be the file name of a claims file (a str or a path), got {show(path)}")
+    from recurrence.claimfiles import Snapshot
+    from recurrence.errors import ClaimFileError
 
     file = Path(path)
     if file.suffix != ".py":
@@ -636,7 +635,7 @@ def resolve_claims(names: Iterable[str] | None = None, extra: Iterable[Claim] = 
     >>> resolve_claims(["prop1", "prop1x"])
     Traceback (most recent call last):
     ...
-    recurrence.claims.ClaimError: unknown claim 'prop1x'; the claims are theorem1, ..., prop4_flux
+    recurrence.errors.ClaimError: unknown claim 'prop1x'; the claims are theorem1, ..., prop4_flux
     """
     pool = dict(CLAIMS)
     extra = tuple(extra)

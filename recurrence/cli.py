@@ -25,17 +25,8 @@ from recurrence import __version__, costs, predictions
 from recurrence._exact import exact, parse_fraction
 from recurrence._paths import check_name, check_output
 from recurrence._resources import check_jobs, usable_cpus
-from recurrence.model import (
-    MAX_SITES,
-    MAX_T_WAIT,
-    MAX_VMAX,
-    ModelError,
-    Ring,
-    State,
-    _check_int,
-    format_state,
-    parse_state,
-)
+from recurrence.errors import ModelError, RecurrenceError
+from recurrence.model import MAX_SITES, MAX_T_WAIT, MAX_VMAX, Ring, State, format_state, parse_state
 from recurrence.records import ring_to_json
 from recurrence.store import ResultStore, default_store_path, store_files
 from recurrence.theorem import (
@@ -46,6 +37,7 @@ from recurrence.theorem import (
     ring_theorem_speed,
     theorem_case,
 )
+from recurrence.validate import check_int
 
 if TYPE_CHECKING:  # the engines are imported by the commands that run them: --version and --help stay quick
     from recurrence.claims import Claim
@@ -136,7 +128,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if sys.stdout is not None:
             sys.stdout.flush()  # here, not at exit, so that a full disk is reported like any error
         return code
-    except (ModelError, UsageError) as exc:
+    except (RecurrenceError, UsageError) as exc:
         _error(f"{command}: error: {exc}")
         return 2
     except BrokenPipeError:  # a write that bypassed the guarded output: stop quietly, no verdict to keep
@@ -290,7 +282,7 @@ def _read_int(text: str, name: str, minimum: int | None, maximum: int) -> int:
             bound = f"at least {minimum}" if minimum is not None else "an integer of at most 40 digits"
         raise argparse.ArgumentTypeError(f"{name} must be {bound}, got {t[:20]}... ({len(t)} characters)")
     try:
-        return _check_int(name, int(t), minimum, maximum)
+        return check_int(name, int(t), minimum, maximum)
     except ModelError as exc:
         raise argparse.ArgumentTypeError(str(exc)) from None
 
@@ -361,7 +353,7 @@ def _density(text: str, what: str) -> Fraction:
     >>> _density("0.0", "booth density")
     Traceback (most recent call last):
     ...
-    recurrence.model.ModelError: booth density must be in (0, 1], got 0
+    recurrence.errors.ModelError: booth density must be in (0, 1], got 0
     """
     value = parse_fraction(text, what)
     if not 0 < value <= 1:
@@ -1396,7 +1388,7 @@ def _run_pattern(args: argparse.Namespace) -> int:
             rows.append((n, check_pattern(e, pattern)))
             if not args.json:
                 _print_pattern_row(ring, args.diagram, *rows[-1])
-    except ModelError as exc:  # show what was finished before stopping
+    except RecurrenceError as exc:  # show what was finished before stopping
         if args.json:
             print_json({"ring": ring_to_json(ring), "pattern": pattern.text,
                         "results": [_pattern_json(ring, n, r) for n, r in rows],

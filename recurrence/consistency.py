@@ -34,8 +34,9 @@ from __future__ import annotations
 from collections.abc import Iterable
 from typing import TYPE_CHECKING
 
+from recurrence.errors import StepLimitError
 from recurrence.model import Ring, format_state, step
-from recurrence.orbits import StepLimitError, analyze_orbit
+from recurrence.orbits import analyze_orbit
 from recurrence.records import RingResult, Witness
 
 if TYPE_CHECKING:

@@ -20,7 +20,7 @@ True
 >>> check_time(e, max_time=60)
 Traceback (most recent call last):
 ...
-recurrence.costs.TimeLimitError: 4 rows of 500,000 cars for up to 2,000 steps: at most about 3 min 20 s at
+recurrence.errors.TimeLimitError: 4 rows of 500,000 cars for up to 2,000 steps: at most about 3 min 20 s at
 20,000,000 car-steps a second; the limit is 1 min (raise it with --max-time)
 """
 
@@ -32,7 +32,8 @@ from dataclasses import dataclass
 from fractions import Fraction
 from typing import TYPE_CHECKING
 
-from recurrence.model import ModelError, _check_int
+from recurrence.errors import TimeLimitError
+from recurrence.validate import check_int
 
 if TYPE_CHECKING:
     from recurrence.model import Ring
@@ -96,10 +97,6 @@ SITE_STEPS_PER_SECOND = 500_000
 ``orbit``.  Measured: 1.7–3.0·10^6 a second on ``N = 1000`` with 334 cars."""
 
 
-class TimeLimitError(ModelError):
-    """A run estimated to take longer than the time limit; refused before it starts."""
-
-
 @dataclass(frozen=True)
 class Estimate:
     """The time a run is estimated to take.
@@ -140,11 +137,11 @@ def time_limit(max_time: int | None) -> int:
     >>> time_limit(0)
     Traceback (most recent call last):
     ...
-    recurrence.model.ModelError: max_time must be at least 1, got 0
+    recurrence.errors.ModelError: max_time must be at least 1, got 0
     """
     if max_time is None:
         return DEFAULT_MAX_TIME
-    return _check_int("max_time", max_time, 1, MAX_TIME)
+    return check_int("max_time", max_time, 1, MAX_TIME)
 
 
 def check_time(estimate: Estimate, max_time: int | None = None) -> Estimate:

@@ -41,25 +41,14 @@ from recurrence._exact import exact
 from recurrence._progress import Progress
 from recurrence._resources import memory_limit
 from recurrence.costs import CAR_STEPS_PER_SECOND  # the engine's stated speed, one definition for every estimate
+from recurrence.errors import ModelError, ModelTypeError, StepLimitError
 from recurrence.indexing import format_bytes, format_count
-from recurrence.model import (
-    ModelError,
-    ModelTypeError,
-    Ring,
-    State,
-    StepResult,
-    _check_fraction,
-    _check_int,
-    _check_ring,
-    _check_state,
-    _show,
-    format_state,
-    parse_state,
-)
-from recurrence.orbits import StepLimitError, period_lower_bound
+from recurrence.model import Ring, State, StepResult, check_ring, check_state, format_state, parse_state
+from recurrence.orbits import period_lower_bound
 from recurrence.records import record_dict, ring_to_json
 from recurrence.sampler import Weighting, check, random_arrays
 from recurrence.theorem import ring_theorem_speed
+from recurrence.validate import check_fraction, check_int, show
 
 __all__ = [
     "EnsembleResult",
@@ -491,15 +480,15 @@ def _run(
 
 def _validate(ring: Ring, states: Sequence[State]) -> None:
     """Every state checked as :func:`~recurrence.model.format_state` checks one, its index named."""
-    _check_ring(ring)
+    check_ring(ring)
     given: object = states
     if isinstance(given, str | bytes) or not isinstance(given, Sequence):
-        raise ModelTypeError(f"states must be a sequence of State, got {_show(given)}")
+        raise ModelTypeError(f"states must be a sequence of State, got {show(given)}")
     for i, s in enumerate(states):
         if not isinstance(s, State):
-            raise ModelTypeError(f"state {i} is not a State: {_show(s)}")
+            raise ModelTypeError(f"state {i} is not a State: {show(s)}")
         try:
-            _check_state(ring, s)
+            check_state(ring, s)
         except ModelError as exc:
             raise ModelError(f"state {i}: {exc}") from None
 
@@ -558,7 +547,7 @@ def default_max_steps(cars: int, samples: int) -> int:
     >>> default_max_steps(5_000_000, 16)
     Traceback (most recent call last):
     ...
-    recurrence.model.ModelError: 16 rows of 5,000,000 cars take about 4 s a step: the default budget (200 s)
+    recurrence.errors.ModelError: 16 rows of 5,000,000 cars take about 4 s a step: the default budget (200 s)
     allows only 50 steps, too few for such orbits to close; use fewer samples or a smaller ring, or give
     --max-steps (about 66 min per 1,000 steps)
     """
@@ -655,7 +644,7 @@ def _random_batch(
 ) -> engine.Batch:
     """The states of :func:`recurrence.sampler.random_arrays`, after checking the arguments and the memory."""
     check(ring, cars, samples, weighting)
-    _check_int("seed", seed, minimum=0)
+    check_int("seed", seed, minimum=0)
     _check_memory(ring, cars * samples, ring.sites * samples, max_memory)
     return engine.Batch(*random_arrays(ring, cars, samples, seed, weighting=weighting, dtype=engine.cell_dtype(ring)))
 
@@ -812,11 +801,11 @@ def finite_size_scan(
 def _scan_rings(
     sizes: Iterable[int], spacing: int, vmax: int, t_wait: int, density: Fraction, rule: str
 ) -> list[tuple[Ring, int]]:
-    rho = _check_fraction("density", density)
+    rho = check_fraction("density", density)
     if not 0 <= rho <= 1:
         raise ModelError(f"density must be in [0, 1], got {rho}")
     if isinstance(sizes, str | bytes) or not isinstance(sizes, Iterable):
-        raise ModelTypeError(f"sizes must be an iterable of ring sizes, got {_show(sizes)}")
+        raise ModelTypeError(f"sizes must be an iterable of ring sizes, got {show(sizes)}")
     if isinstance(spacing, bool) or not isinstance(spacing, int) or spacing < 1:
         raise ModelError(f"the booth spacing must be a positive integer, got {spacing!r}")
     out = []
@@ -961,7 +950,7 @@ def parse_states(ring: Ring, text: str, *, source: str = "line") -> tuple[State,
     >>> parse_states(ring, "1100101[1]00\\n1100101[1]000", source="in.txt")
     Traceback (most recent call last):
     ...
-    recurrence.model.ModelError: in.txt, line 2: the state has 11 sites but the ring has 10
+    recurrence.errors.ModelError: in.txt, line 2: the state has 11 sites but the ring has 10
     """
     states = []
     for i, line in enumerate(text.splitlines(), 1):

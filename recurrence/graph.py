@@ -23,7 +23,7 @@ import numpy as np
 import numpy.typing as npt
 
 from recurrence._progress import Progress
-from recurrence.model import ModelError
+from recurrence.errors import ModelError
 
 __all__ = ["RECURRENT", "GraphAnalysis", "analyze_functional_graph", "label_permutation"]
 

@@ -38,7 +38,8 @@ import numpy as np
 import numpy.typing as npt
 
 from recurrence.batch import SiteArrays, WaitArray, wait_dtype
-from recurrence.model import EMPTY, ModelError, Ring, State, _check_ring
+from recurrence.errors import ModelError
+from recurrence.model import EMPTY, Ring, State, check_ring
 
 __all__ = [
     "SIZE_BITS_LIMIT",
@@ -63,7 +64,7 @@ TABLE_LIMIT = 100_000_000
 
 
 def _check_cars(ring: Ring, cars: int) -> None:
-    _check_ring(ring)
+    check_ring(ring)
     if isinstance(cars, bool) or not isinstance(cars, int):
         raise ModelError(f"the number of cars must be an integer, got {cars!r}")
     if not 0 <= cars <= ring.sites:
@@ -354,7 +355,7 @@ class StateIndex:
     _table: tuple[tuple[int, ...], ...] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        _check_ring(self.ring)
+        check_ring(self.ring)
         _check_cars(self.ring, self.cars)
         entries = table_entries(self.ring, self.cars)
         if entries > TABLE_LIMIT:

@@ -19,6 +19,9 @@ from dataclasses import dataclass
 from fractions import Fraction
 from functools import cached_property
 
+from recurrence.errors import ModelError, ModelTypeError
+from recurrence.validate import check_int, check_text, show
+
 __all__ = [
     "EMPTY",
     "MAX_SITES",
@@ -29,6 +32,9 @@ __all__ = [
     "Ring",
     "State",
     "StepResult",
+    "check_ring",
+    "check_rule",
+    "check_state",
     "format_state",
     "parse_state",
     "step",
@@ -48,13 +54,6 @@ MAX_T_WAIT = 2**62
 """The largest ``t_wait`` accepted: every wait fits the 64-bit integers of the array engines, which pick
 the narrowest type that holds ``0 … t_wait`` (``recurrence.batch.wait_dtype``)."""
 
-
-class ModelError(ValueError):
-    """A ring or a state that the model does not allow; the message names the problem."""
-
-
-class ModelTypeError(ModelError, TypeError):
-    """An argument of the wrong type: a :class:`TypeError` that is also a :class:`ModelError`."""
 
 
 @dataclass(frozen=True, init=False)
@@ -109,17 +108,17 @@ class Ring:
 
     def __init__(self, sites: int, booths: Iterable[int], vmax: int, t_wait: int | Sequence[int],
                  rule: str = "tollbooth") -> None:
-        _check_int("sites", sites, minimum=1, maximum=MAX_SITES)
-        _check_int("vmax", vmax, minimum=1, maximum=MAX_VMAX)
+        check_int("sites", sites, minimum=1, maximum=MAX_SITES)
+        check_int("vmax", vmax, minimum=1, maximum=MAX_VMAX)
         given: object = booths
         if isinstance(given, str | bytes | Mapping) or not isinstance(given, Iterable):
-            raise ModelTypeError(f"booths must be a sequence of site indices, got {_show(given)}"
+            raise ModelTypeError(f"booths must be a sequence of site indices, got {show(given)}"
                                  + (" (a mapping: give the sites as booths and their waits as t_wait)"
                                     if isinstance(given, Mapping) else ""))
         listed = tuple(given)
         for b in listed:
             if isinstance(b, bool) or not isinstance(b, int):
-                raise ModelTypeError(f"booth site {_show(b)} is not an integer")
+                raise ModelTypeError(f"booth site {show(b)} is not an integer")
             if not 0 <= b < sites:
                 raise ModelError(f"booth site {b} is out of range 0..{sites - 1}")
         if len(set(listed)) != len(listed):
@@ -129,7 +128,7 @@ class Ring:
         order = sorted(range(len(listed)), key=listed.__getitem__)
         for name, value in (("sites", sites), ("booths", tuple(listed[i] for i in order)), ("vmax", vmax),
                             ("t_wait", max(waits, default=t_wait if isinstance(t_wait, int) else 0)),
-                            ("waits", tuple(waits[i] for i in order)), ("rule", _check_rule(rule))):
+                            ("waits", tuple(waits[i] for i in order)), ("rule", check_rule(rule))):
             object.__setattr__(self, name, value)
 
     @classmethod
@@ -149,12 +148,12 @@ class Ring:
         >>> Ring.uniform(10, 3, vmax=1, t_wait=0)
         Traceback (most recent call last):
         ...
-        recurrence.model.ModelError: booth count 3 does not divide the 10 sites
+        recurrence.errors.ModelError: booth count 3 does not divide the 10 sites
         >>> Ring.uniform(10, 0, vmax=1, t_wait=0).booths
         ()
         """
-        _check_int("sites", sites, minimum=1, maximum=MAX_SITES)
-        _check_int("booth count", booth_count, minimum=0)
+        check_int("sites", sites, minimum=1, maximum=MAX_SITES)
+        check_int("booth count", booth_count, minimum=0)
         if booth_count == 0:
             return cls(sites, (), vmax, t_wait, rule)
         if sites % booth_count:
@@ -254,113 +253,53 @@ def _waits(t_wait: object, booths: int) -> tuple[int, ...]:
     >>> _waits([1], 2)
     Traceback (most recent call last):
     ...
-    recurrence.model.ModelError: t_wait gives 1 waits for 2 booths (give one, or one per booth)
+    recurrence.errors.ModelError: t_wait gives 1 waits for 2 booths (give one, or one per booth)
     """
     if isinstance(t_wait, str | bytes) or not isinstance(t_wait, int | Sequence):
-        raise ModelTypeError(f"t_wait must be an integer or one integer per booth, got {_show(t_wait)}")
+        raise ModelTypeError(f"t_wait must be an integer or one integer per booth, got {show(t_wait)}")
     if not isinstance(t_wait, Sequence):
-        return (_check_int("t_wait", t_wait, minimum=0, maximum=MAX_T_WAIT),) * booths
+        return (check_int("t_wait", t_wait, minimum=0, maximum=MAX_T_WAIT),) * booths
     if len(t_wait) != booths:
         raise ModelError(f"t_wait gives {len(t_wait)} waits for {booths} booths (give one, or one per booth)")
-    return tuple(_check_int("t_wait", w, minimum=0, maximum=MAX_T_WAIT) for w in t_wait)
+    return tuple(check_int("t_wait", w, minimum=0, maximum=MAX_T_WAIT) for w in t_wait)
 
 
-def _check_rule(rule: object) -> str:
+def check_rule(rule: object) -> str:
     """``rule`` if it names a rule of :data:`recurrence.rules.RULES`.
 
-    >>> _check_rule("nagel")
+    >>> check_rule("nagel")
     Traceback (most recent call last):
     ...
-    recurrence.model.ModelError: unknown rule 'nagel' (known: fi, tollbooth)
+    recurrence.errors.ModelError: unknown rule 'nagel' (known: fi, tollbooth)
     """
     from recurrence.rules import RULES
 
     if not isinstance(rule, str) or rule not in RULES:
-        raise ModelError(f"unknown rule {_show(rule)} (known: {', '.join(sorted(RULES))})")
+        raise ModelError(f"unknown rule {show(rule)} (known: {', '.join(sorted(RULES))})")
     return rule
 
 
-def _show(value: object) -> str:
-    """``repr(value)``, short for an integer too long to print whole."""
-    if isinstance(value, int) and value.bit_length() > 128:
-        return f"{'-' if value < 0 else ''}an integer of about {int(value.bit_length() * 0.30103)} digits"
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
 
 
-def _check_int(name: str, value: object, minimum: int | None, maximum: int | None = None) -> int:
-    """``value`` if it is an ``int`` (not a bool) within ``minimum … maximum`` (``None``: no bound).
-
-    >>> _check_int("sites", 4, minimum=1)
-    4
-    >>> _check_int("sites", 4.0, minimum=1)
-    Traceback (most recent call last):
-    ...
-    recurrence.model.ModelTypeError: sites must be an integer, got 4.0
-    """
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise ModelTypeError(f"{name} must be an integer, got {_show(value)}")
-    if minimum is not None and value < minimum:
-        raise ModelError(f"{name} must be at least {minimum}, got {_show(value)}")
-    if maximum is not None and value > maximum:
-        raise ModelError(f"{name} must be at most {maximum}, got {_show(value)}")
-    return value
 
 
-def _check_fraction(name: str, value: object) -> Fraction:
-    """``value`` as a ``Fraction`` if it is an ``int`` or a ``Fraction``; a float or a str is refused.
-
-    >>> _check_fraction("density", 1), _check_fraction("density", Fraction(1, 2))
-    (Fraction(1, 1), Fraction(1, 2))
-    >>> _check_fraction("density", 0.5)
-    Traceback (most recent call last):
-    ...
-    recurrence.model.ModelTypeError: density must be a Fraction or an int (exact), got 0.5
-    """
-    if isinstance(value, bool) or not isinstance(value, int | Fraction):
-        raise ModelTypeError(f"{name} must be a Fraction or an int (exact), got {_show(value)}")
-    return Fraction(value)
 
 
-def _check_ring(ring: object, name: str = "ring") -> Ring:
+def check_ring(ring: object, name: str = "ring") -> Ring:
     """``ring`` if it is a :class:`Ring`.
 
-    >>> _check_ring("12")
+    >>> check_ring("12")
     Traceback (most recent call last):
     ...
-    recurrence.model.ModelTypeError: ring must be a Ring, got '12'
+    recurrence.errors.ModelTypeError: ring must be a Ring, got '12'
     """
     if not isinstance(ring, Ring):
-        raise ModelTypeError(f"{name} must be a Ring, got {_show(ring)}")
+        raise ModelTypeError(f"{name} must be a Ring, got {show(ring)}")
     return ring
 
 
-def _check_bool(name: str, value: object) -> bool:
-    """``value`` if it is ``True`` or ``False`` (a truthy ``"no"`` or ``1`` is refused, not obeyed).
-
-    >>> _check_bool("symmetry", False)
-    False
-    >>> _check_bool("symmetry", "no")
-    Traceback (most recent call last):
-    ...
-    recurrence.model.ModelTypeError: symmetry must be True or False, got 'no'
-    """
-    if not isinstance(value, bool):
-        raise ModelTypeError(f"{name} must be True or False, got {_show(value)}")
-    return value
 
 
-def _check_text(name: str, text: object) -> str:
-    """``text`` if it is a ``str``.
-
-    >>> _check_text("pattern", b"[1]01")
-    Traceback (most recent call last):
-    ...
-    recurrence.model.ModelTypeError: pattern must be a str, got b'[1]01'
-    """
-    if not isinstance(text, str):
-        raise ModelTypeError(f"{name} must be a str, got {_show(text)}")
-    return text
 
 
 _WAIT_DIGITS = len(str(MAX_T_WAIT))
@@ -406,9 +345,9 @@ class State:
     def __post_init__(self) -> None:
         cells: object = self.cells
         if not isinstance(cells, tuple):
-            raise ModelTypeError(f"cells must be a tuple of ints, got {_show(cells)}")
+            raise ModelTypeError(f"cells must be a tuple of ints, got {show(cells)}")
         if not all(type(c) is int for c in cells):
-            raise ModelTypeError(f"cells must hold ints, got {_show(next(c for c in cells if type(c) is not int))}")
+            raise ModelTypeError(f"cells must hold ints, got {show(next(c for c in cells if type(c) is not int))}")
         if cells and min(cells) < EMPTY:
             raise ModelError(f"a cell is {EMPTY} (empty) or a wait >= 0, got {min(cells)}")
 
@@ -431,22 +370,22 @@ class State:
         >>> State.from_cars(4, [0, 0])
         Traceback (most recent call last):
         ...
-        recurrence.model.ModelError: car site 0 is given more than once
+        recurrence.errors.ModelError: car site 0 is given more than once
         """
-        _check_int("sites", sites, minimum=1, maximum=MAX_SITES)
+        check_int("sites", sites, minimum=1, maximum=MAX_SITES)
         if isinstance(cars, str | bytes) or not isinstance(cars, Iterable):
-            raise ModelTypeError(f"cars must be an iterable of site indices, got {_show(cars)}")
+            raise ModelTypeError(f"cars must be an iterable of site indices, got {show(cars)}")
         if waits is not None and not isinstance(waits, Mapping):
-            raise ModelTypeError(f"waits must be a mapping from site to wait, got {_show(waits)}")
+            raise ModelTypeError(f"waits must be a mapping from site to wait, got {show(waits)}")
         cells = [EMPTY] * sites
         for x in cars:
-            if cells[_check_int("car site", x, minimum=0, maximum=sites - 1)] != EMPTY:
+            if cells[check_int("car site", x, minimum=0, maximum=sites - 1)] != EMPTY:
                 raise ModelError(f"car site {x} is given more than once")
             cells[x] = 0
         for x, c in (waits or {}).items():
-            if cells[_check_int("wait site", x, minimum=0, maximum=sites - 1)] == EMPTY:
+            if cells[check_int("wait site", x, minimum=0, maximum=sites - 1)] == EMPTY:
                 raise ModelError(f"waits gives site {x} a wait but cars puts no car there")
-            cells[x] = _check_int(f"the wait at site {x}", c, minimum=0)
+            cells[x] = check_int(f"the wait at site {x}", c, minimum=0)
         return cls(tuple(cells))
 
     @property
@@ -490,11 +429,11 @@ def parse_state(ring: Ring, text: str) -> State:
     >>> parse_state(ring, "1100101100")
     Traceback (most recent call last):
     ...
-    recurrence.model.ModelError: site 7 is a booth and must be written in brackets ([0], [1] or [1:c])
+    recurrence.errors.ModelError: site 7 is a booth and must be written in brackets ([0], [1] or [1:c])
     """
-    _check_ring(ring)
+    check_ring(ring)
     cells: list[int] = []
-    pos, text = 0, _check_text("text", text).strip()
+    pos, text = 0, check_text("text", text).strip()
     while pos < len(text):
         m = _TOKEN.match(text, pos)
         if m is None:
@@ -521,12 +460,12 @@ def _token_cell(ring: Ring, x: int, m: re.Match[str]) -> int:
         return EMPTY if bracket == "0" else 0
     c = _decimal(wait)
     if bracket == "0":
-        raise ModelError(f"site {x} is empty but carries a wait ({_show(m.group(0).strip())[1:-1]})")
+        raise ModelError(f"site {x} is empty but carries a wait ({show(m.group(0).strip())[1:-1]})")
     if c == 0:
         raise ModelError(f"site {x}: a ready car is written [1], not [1:0]")
     if c is None or c > ring.wait_at(x):
         own = "" if ring.equal_waits else " of its booth"
-        raise ModelError(f"site {x}: wait {c if c is not None else _show(wait)} is larger than "
+        raise ModelError(f"site {x}: wait {c if c is not None else show(wait)} is larger than "
                          f"t_wait = {ring.wait_at(x)}{own}")
     return c
 
@@ -550,7 +489,7 @@ def format_state(ring: Ring, state: State, *, align: bool = False) -> str:
     >>> format_state(ring, s, align=True)
     '[0]  01110[1:1]00101'
     """
-    _check_state(ring, state)
+    check_state(ring, state)
     width = len(f"[1:{ring.t_wait}]") if ring.t_wait > 0 else 3
     out = []
     for x, c in enumerate(state.cells):
@@ -562,18 +501,18 @@ def format_state(ring: Ring, state: State, *, align: bool = False) -> str:
     return "".join(out)
 
 
-def _check_state(ring: object, state: object) -> None:
+def check_state(ring: object, state: object) -> None:
     """Refuse a ``state`` that is not a :class:`State` of ``ring`` (the one check of a state, for any size).
 
-    >>> _check_state(Ring(4, (0,), 1, 1), State((2, -1, -1, -1)))
+    >>> check_state(Ring(4, (0,), 1, 1), State((2, -1, -1, -1)))
     Traceback (most recent call last):
     ...
-    recurrence.model.ModelError: site 0: wait 2 is not allowed (at most 1 there)
+    recurrence.errors.ModelError: site 0: wait 2 is not allowed (at most 1 there)
     """
-    ring = _check_ring(ring)
+    ring = check_ring(ring)
     if not isinstance(state, State):
         hint = " (parse text with parse_state)" if isinstance(state, str) else ""
-        raise ModelTypeError(f"state must be a State, got {_show(state)}{hint}")
+        raise ModelTypeError(f"state must be a State, got {show(state)}{hint}")
     if len(state.cells) != ring.sites:
         raise ModelError(f"the state has {len(state.cells)} sites but the ring has {ring.sites}")
     cells = state.cells  # every cell is at least EMPTY: only a wait can exceed its site's limit
@@ -630,7 +569,7 @@ def step(ring: Ring, state: State) -> StepResult:
     """
     from recurrence.rules import reference_move, rule_of
 
-    _check_state(ring, state)
+    check_state(ring, state)
     cars = state.cars
     speeds = rule_of(ring).speeds(ring, state, cars)
     return StepResult(reference_move(ring, state, cars, speeds), speeds)

@@ -21,9 +21,11 @@ from typing import Any, Literal, TypeVar
 
 from recurrence._progress import Progress
 from recurrence._resources import memory_limit
+from recurrence.errors import ModelError, ModelTypeError, StepLimitError
 from recurrence.indexing import format_bytes
-from recurrence.model import ModelError, ModelTypeError, Ring, State, _check_int, _show, format_state, step
+from recurrence.model import Ring, State, format_state, step
 from recurrence.records import record_dict
+from recurrence.validate import check_int, show
 
 __all__ = [
     "Orbit",
@@ -40,22 +42,6 @@ __all__ = [
 
 SETUP_BUDGET = 2 * 10**9
 """Most iterations the reference step may spend tabulating booth distances for a bounded run (minutes)."""
-
-
-class StepLimitError(ModelError):
-    """An orbit not closed within the step limit, or one that cannot close within it.
-
-    Attributes
-    ----------
-    steps : int
-        Applications of ``T`` done before stopping (``0`` when refused up front).
-    at_least : int
-        A proven lower bound on ``μ + λ`` (the transient plus the period).
-    """
-
-    def __init__(self, message: str, steps: int, at_least: int) -> None:
-        super().__init__(message)
-        self.steps, self.at_least = steps, at_least
 
 
 def _limit_reached(steps: int, at_least: int) -> StepLimitError:
@@ -144,7 +130,7 @@ def floyd(
     >>> floyd(0, lambda x: x + 1, max_steps=30)
     Traceback (most recent call last):
     ...
-    recurrence.orbits.StepLimitError: no cycle found within the step limit of 30 steps of T; the transient
+    recurrence.errors.StepLimitError: no cycle found within the step limit of 30 steps of T; the transient
     plus the period is at least 11 (raise it with --max-steps)
     """
     _check_callable(f)
@@ -187,7 +173,7 @@ def brent(
     >>> brent(0, lambda x: x + 1, max_steps=30)
     Traceback (most recent call last):
     ...
-    recurrence.orbits.StepLimitError: no cycle found within the step limit of 30 steps of T; the transient
+    recurrence.errors.StepLimitError: no cycle found within the step limit of 30 steps of T; the transient
     plus the period is at least 11 (raise it with --max-steps)
     """
     _check_callable(f)
@@ -217,12 +203,12 @@ def brent(
 
 def _check_max_steps(max_steps: object) -> None:
     if max_steps is not None:
-        _check_int("max_steps", max_steps, 1)
+        check_int("max_steps", max_steps, 1)
 
 
 def _check_callable(f: object) -> None:
     if not callable(f):
-        raise ModelTypeError(f"f must be a callable step function, got {_show(f)}")
+        raise ModelTypeError(f"f must be a callable step function, got {show(f)}")
 
 
 _METHODS: dict[str, Callable[..., tuple[int, int]]] = {
@@ -344,7 +330,7 @@ def analyze_orbit(
     StepLimitError
         If the orbit does not close within ``max_steps`` (with the steps done
         and a lower bound on ``μ + λ``), or cannot.
-    recurrence.statespace.MemoryLimitError
+    recurrence.errors.MemoryLimitError
         If the cycle is too long to keep (with ``μ`` and ``λ``).
 
     Examples
@@ -360,7 +346,7 @@ def analyze_orbit(
     >>> analyze_orbit(ring, parse_state(ring, "[1]00"), max_steps=10**6)
     Traceback (most recent call last):
     ...
-    recurrence.orbits.StepLimitError: every cycle of this ring with n = 1 has period at least t_wait + 1 =
+    recurrence.errors.StepLimitError: every cycle of this ring with n = 1 has period at least t_wait + 1 =
     1,000,000,001, more than the step limit of 1,000,000 steps (raise it with --max-steps)
     """
     if not isinstance(method, str) or method not in _METHODS:
@@ -406,7 +392,7 @@ def _widest_gap(ring: Ring) -> int:
 
 
 def _check_cycle_memory(ring: Ring, mu: int, lam: int, max_memory: int | None) -> None:
-    from recurrence.statespace import MemoryLimitError
+    from recurrence.errors import MemoryLimitError
 
     need = orbit_memory(ring, lam)
     limit = memory_limit(max_memory)
@@ -444,8 +430,8 @@ def spacetime_diagram(orbit: Orbit, *, extra_periods: int = 0) -> str:
      7  1010101[0]10      5
     """
     if not isinstance(orbit, Orbit):
-        raise ModelTypeError(f"orbit must be an Orbit (from analyze_orbit), got {_show(orbit)}")
-    _check_int("extra_periods", extra_periods, minimum=0)
+        raise ModelTypeError(f"orbit must be an Orbit (from analyze_orbit), got {show(orbit)}")
+    check_int("extra_periods", extra_periods, minimum=0)
     states, moves, x = [], [], orbit.initial
     for _ in range(orbit.transient + orbit.period * (1 + extra_periods)):
         r = step(orbit.ring, x)

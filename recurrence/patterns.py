@@ -42,21 +42,13 @@ import numpy as np
 import numpy.typing as npt
 
 from recurrence.batch import WaitArray, booth_mask
+from recurrence.errors import ModelError, ModelTypeError
 from recurrence.graph import RECURRENT
-from recurrence.model import (
-    MAX_T_WAIT,
-    ModelError,
-    ModelTypeError,
-    Ring,
-    State,
-    _check_ring,
-    _check_text,
-    _decimal,
-    _show,
-)
+from recurrence.model import MAX_T_WAIT, Ring, State, _decimal, check_ring
 from recurrence.quotient import QuotientExploration
 from recurrence.records import record_dict
 from recurrence.statespace import CHUNK, Exploration
+from recurrence.validate import check_text, show
 
 __all__ = ["Pattern", "PatternResult", "SiteTest", "check_pattern", "match_states", "parse_pattern"]
 
@@ -127,13 +119,13 @@ def parse_pattern(text: str, ring: Ring | None = None) -> Pattern:
     >>> parse_pattern("1x")
     Traceback (most recent call last):
     ...
-    recurrence.model.ModelError: cannot read the pattern at character 2: 'x'
+    recurrence.errors.ModelError: cannot read the pattern at character 2: 'x'
     >>> parse_pattern("[1:3]", Ring.uniform(4, 1, vmax=2, t_wait=2))
     Traceback (most recent call last):
     ...
-    recurrence.model.ModelError: pattern '[1:3]' asks for wait 3 at position 1, but t_wait = 2: it can never match
+    recurrence.errors.ModelError: pattern '[1:3]' asks for wait 3 at position 1, but t_wait = 2: it can never match
     """
-    tests, pos, body = [], 0, _check_text("pattern", text).strip()
+    tests, pos, body = [], 0, check_text("pattern", text).strip()
     while pos < len(body):
         m = _TOKEN.match(body, pos)
         if m is None:
@@ -144,7 +136,7 @@ def parse_pattern(text: str, ring: Ring | None = None) -> Pattern:
         raise ModelError("the pattern is empty")
     pattern = Pattern(body, tuple(tests))
     if ring is not None:
-        _check_waits(pattern, _check_ring(ring))
+        _check_waits(pattern, check_ring(ring))
     return pattern
 
 
@@ -277,9 +269,9 @@ def check_pattern(exploration: Exploration | QuotientExploration, pattern: Patte
     (1, 1, 0)
     """
     if not isinstance(exploration, Exploration | QuotientExploration):
-        raise ModelTypeError(f"exploration must be an Exploration (from statespace.explore), got {_show(exploration)}")
+        raise ModelTypeError(f"exploration must be an Exploration (from statespace.explore), got {show(exploration)}")
     if not isinstance(pattern, Pattern | str):
-        raise ModelTypeError(f"pattern must be a Pattern or a str, got {_show(pattern)}")
+        raise ModelTypeError(f"pattern must be a Pattern or a str, got {show(pattern)}")
     pat = parse_pattern(pattern) if isinstance(pattern, str) else pattern
     _check_waits(pat, exploration.ring)
     if isinstance(exploration, QuotientExploration):

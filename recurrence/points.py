@@ -27,8 +27,9 @@ from typing import TYPE_CHECKING, Literal
 
 from recurrence._progress import Progress
 from recurrence._resources import memory_limit
+from recurrence.errors import ModelError
 from recurrence.indexing import format_bytes, format_count
-from recurrence.model import ModelError, Ring
+from recurrence.model import Ring
 from recurrence.orbits import Orbit
 from recurrence.predictions import formula_speed
 
@@ -429,7 +430,7 @@ def plan_ring_points(
 
     Raises
     ------
-    recurrence.statespace.MemoryLimitError
+    recurrence.errors.MemoryLimitError
         If the largest exhaustive sector would not fit (:func:`recurrence.statespace.check_sectors`).
     ModelError
         If the largest sampled car count would not fit in memory or in the default step budget.

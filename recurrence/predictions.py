@@ -27,7 +27,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from fractions import Fraction
 
-from recurrence.model import Ring, _check_int, _check_ring
+from recurrence.model import Ring, check_ring
+from recurrence.validate import check_int
 
 __all__ = ["Prediction", "describe", "fi_mean_speed", "formula_speed", "no_prediction", "predict", "predicted_speed",
            "to_json"]
@@ -77,7 +78,7 @@ def no_prediction(ring: Ring, cars: int) -> str | None:
     >>> no_prediction(Ring(12, (0, 6), 3, 2, rule="fi"), 4)
     "no known result for rule 'fi' with booths"
     """
-    _check_int("cars", cars, minimum=0, maximum=_check_ring(ring).sites)
+    check_int("cars", cars, minimum=0, maximum=check_ring(ring).sites)
     if cars == 0:
         return "no car"
     if ring.rule == "fi":
@@ -133,7 +134,7 @@ def formula_speed(ring: Ring, cars: int) -> Fraction | None:
     >>> formula_speed(Ring(15, (0, 4), 3, 0), 4) is None
     True
     """
-    _check_int("cars", cars, minimum=0, maximum=_check_ring(ring).sites)
+    check_int("cars", cars, minimum=0, maximum=check_ring(ring).sites)
     if cars == 0:
         return None
     if not _theorem_parameters(ring) or ring.booth_density.numerator != 1:

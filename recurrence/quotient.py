@@ -45,9 +45,10 @@ from recurrence._progress import Progress
 from recurrence._resources import check_jobs
 from recurrence._workers import chunk_pool
 from recurrence.batch import batch_step
+from recurrence.errors import ModelError
 from recurrence.graph import RECURRENT, GraphAnalysis, analyze_functional_graph, label_permutation
 from recurrence.indexing import StateIndex
-from recurrence.model import ModelError, Ring, State
+from recurrence.model import Ring, State
 from recurrence.statespace import (
     CHUNK,
     Attractor,

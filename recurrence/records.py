@@ -24,16 +24,13 @@ from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Any, Literal, cast
 
-from recurrence.model import ModelError, Ring, State, format_state, parse_state
+from recurrence.errors import RecordError
+from recurrence.model import Ring, State, format_state, parse_state
 
 __all__ = ["Outcome", "RecordError", "RingResult", "Witness", "record_dict", "ring_from_json", "ring_to_json"]
 
 Status = Literal["ok", "failed", "skipped"]
 STATUSES: tuple[Status, ...] = ("ok", "failed", "skipped")
-
-
-class RecordError(ModelError):
-    """A record whose JSON is not of the expected shape; the message names the field."""
 
 
 def ring_to_json(ring: Ring) -> dict[str, Any]:
@@ -59,7 +56,7 @@ def ring_from_json(data: object) -> Ring:
     >>> ring_from_json({"sites": 10})
     Traceback (most recent call last):
     ...
-    recurrence.records.RecordError: a ring record needs 'sites', 'booth_sites', 'vmax' and 't_wait'
+    recurrence.errors.RecordError: a ring record needs 'sites', 'booth_sites', 'vmax' and 't_wait'
     """
     d = _mapping(data, "a ring record")
     try:

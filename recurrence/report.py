@@ -17,7 +17,8 @@ from pathlib import Path
 from typing import Any
 
 from recurrence._text import printable
-from recurrence.model import ModelError, Ring
+from recurrence.errors import ModelError
+from recurrence.model import Ring
 from recurrence.records import Witness
 from recurrence.sweep import DIAGRAM_SITES, GROUPS, Grid, Tally, Verdict, Verdicts, witness_diagram
 
@@ -103,7 +104,7 @@ def check_witness_folder(directory: str | os.PathLike[str]) -> None:
     >>> check_witness_folder("/dev/null")
     Traceback (most recent call last):
     ...
-    recurrence.model.ModelError: cannot write witness files into /dev/null: it is not a directory ...
+    recurrence.errors.ModelError: cannot write witness files into /dev/null: it is not a directory ...
     """
     folder = Path(directory)
     try:

@@ -41,7 +41,8 @@ from dataclasses import dataclass
 from functools import lru_cache
 from typing import TYPE_CHECKING, Any
 
-from recurrence.model import EMPTY, ModelError, Ring, State
+from recurrence.errors import ModelError
+from recurrence.model import EMPTY, Ring, State
 
 if TYPE_CHECKING:
     import numpy as np

@@ -51,14 +51,14 @@ import numpy.typing as npt
 
 from recurrence import _ensemble_engine as engine
 from recurrence._resources import memory_limit
-from recurrence.claims import Claim, ClaimError, resolve_claims
+from recurrence.claims import Claim, resolve_claims
 from recurrence.ensemble import estimate_memory as engine_memory
 from recurrence.ensemble import random_states
+from recurrence.errors import ClaimError, MemoryLimitError, ModelError, ModelTypeError
 from recurrence.fingerprint import SAMPLED_ROOTS, claim_fingerprint, closure_digest
-from recurrence.model import ModelError, ModelTypeError, Ring, _check_fraction, _show
+from recurrence.model import Ring
 from recurrence.records import Outcome, RingResult
 from recurrence.sector import SecondImages, Sector, StateSpaceNeeded
-from recurrence.statespace import MemoryLimitError
 from recurrence.store import ResultStore
 from recurrence.sweep import (
     RingCheck,
@@ -77,6 +77,7 @@ from recurrence.sweep import (
     tally,
 )
 from recurrence.theorem import regime, regimes
+from recurrence.validate import check_fraction, show
 
 __all__ = [
     "BYTES_PER_CELL",
@@ -137,7 +138,7 @@ class SampledGrid:
     >>> SampledGrid(sites=(100,), spacing=(5,), densities=(Fraction(1, 3),))
     Traceback (most recent call last):
     ...
-    recurrence.model.ModelError: density 1/3 gives 100/3 cars on 100 sites, not a whole number
+    recurrence.errors.ModelError: density 1/3 gives 100/3 cars on 100 sites, not a whole number
     """
 
     sites: tuple[int, ...] = (100, 1000)
@@ -166,8 +167,8 @@ class SampledGrid:
         if self.densities is not None:
             given: object = self.densities
             if isinstance(given, str | bytes) or not isinstance(given, Iterable):
-                raise ModelTypeError(f"densities must be a sequence of Fraction, got {_show(given)}")
-            object.__setattr__(self, "densities", tuple(_check_fraction("density", d) for d in given))
+                raise ModelTypeError(f"densities must be a sequence of Fraction, got {show(given)}")
+            object.__setattr__(self, "densities", tuple(check_fraction("density", d) for d in given))
             self._check_densities()
 
     def _check_densities(self) -> None:
@@ -660,7 +661,7 @@ def verify_sampled(
     """
     grid = SampledGrid() if grid is None else grid
     if not isinstance(grid, SampledGrid):
-        raise ModelTypeError(f"grid must be a SampledGrid (recurrence.verify takes a Grid), got {_show(grid)}")
+        raise ModelTypeError(f"grid must be a SampledGrid (recurrence.verify takes a Grid), got {show(grid)}")
     check_run_arguments(store=store, jobs=jobs, max_memory=max_memory, from_store=from_store, progress=progress,
                         scheduler=scheduler)
     chosen = claims_of_run(claims)

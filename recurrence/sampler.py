@@ -31,9 +31,11 @@ from typing import Any, Literal
 import numpy as np
 import numpy.typing as npt
 
+from recurrence.errors import ModelError
 from recurrence.indexing import draw_booth_cars, state_space_log2
-from recurrence.model import EMPTY, ModelError, Ring, State, _check_int, _check_ring
+from recurrence.model import EMPTY, Ring, State, check_ring
 from recurrence.rules import geometry
+from recurrence.validate import check_int
 
 __all__ = ["WEIGHTINGS", "Weighting", "generator", "random_arrays", "random_state", "random_states"]
 
@@ -60,14 +62,14 @@ def generator(seed: int | np.random.Generator) -> np.random.Generator:
     >>> generator(-1)
     Traceback (most recent call last):
     ...
-    recurrence.model.ModelError: seed must be at least 0, got -1
+    recurrence.errors.ModelError: seed must be at least 0, got -1
     """
     if isinstance(seed, np.random.Generator):
         return seed
     if not isinstance(seed, int) or isinstance(seed, bool):
         raise ModelError(f"the seed must be an integer or a numpy Generator, got {type(seed).__name__} "
                          f"(one sampler draws every random state: give its seed)")
-    _check_int("seed", seed, minimum=0)
+    check_int("seed", seed, minimum=0)
     return np.random.default_rng(seed)
 
 
@@ -182,9 +184,9 @@ def check(ring: Ring, cars: int, samples: int, weighting: str) -> None:
     >>> check(Ring.uniform(10, 1, vmax=2, t_wait=0), 11, 1, "state")
     Traceback (most recent call last):
     ...
-    recurrence.model.ModelError: cars must be between 0 and the 10 sites, got 11
+    recurrence.errors.ModelError: cars must be between 0 and the 10 sites, got 11
     """
-    _check_ring(ring)
+    check_ring(ring)
     for name, value in (("cars", cars), ("samples", samples)):
         if isinstance(value, bool) or not isinstance(value, int):
             raise ModelError(f"{name} must be an integer, got {value!r}")

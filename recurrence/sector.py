@@ -28,7 +28,8 @@ import numpy as np
 import numpy.typing as npt
 
 from recurrence.batch import batch_speeds, booth_caps, booth_mask
-from recurrence.model import EMPTY, ModelError, Ring, State
+from recurrence.errors import ModelError
+from recurrence.model import EMPTY, Ring, State
 from recurrence.quotient import QuotientExploration
 from recurrence.records import Witness
 from recurrence.statespace import Attractor, Exploration

@@ -24,6 +24,7 @@ from recurrence._progress import Progress
 from recurrence._resources import available_memory, check_jobs, memory_limit
 from recurrence._workers import chunk_pool
 from recurrence.batch import batch_step
+from recurrence.errors import MemoryLimitError, ModelError
 from recurrence.graph import RECURRENT, GraphAnalysis, analyze_functional_graph
 from recurrence.indexing import (
     SIZE_BITS_LIMIT,
@@ -36,9 +37,10 @@ from recurrence.indexing import (
     state_space_size,
     table_entries,
 )
-from recurrence.model import ModelError, Ring, State, _check_bool, _check_int, format_state
+from recurrence.model import Ring, State, format_state
 from recurrence.records import record_dict
 from recurrence.symmetry import Rotations, class_count, cycle_classes
+from recurrence.validate import check_bool, check_int
 
 if TYPE_CHECKING:
     from recurrence.quotient import QuotientExploration
@@ -65,10 +67,6 @@ CHUNK = 1 << 17
 
 GRAPH_LIMIT = 2_000_000
 """Largest state space :func:`state_graph` builds (networkx needs about 500 bytes per edge)."""
-
-
-class MemoryLimitError(ModelError):
-    """A run whose memory estimate exceeds the limit; refused before allocating anything."""
 
 
 @dataclass(frozen=True)
@@ -318,7 +316,7 @@ def check_sectors(
     >>> check_sectors(ring, range(1, 25), max_memory=300 * 2**20, symmetry=False)
     Traceback (most recent call last):
     ...
-    recurrence.statespace.MemoryLimitError: the largest sector S(24, 12) has 6,054,958 states and needs
+    recurrence.errors.MemoryLimitError: the largest sector S(24, 12) has 6,054,958 states and needs
     about 0.32 GiB of memory; the limit is 0.29 GiB (raise it with --max-memory)
     >>> check_sectors(ring, range(1, 25), max_memory=300 * 2**20)  # the quotient fits, the whole space not
     """
@@ -368,7 +366,7 @@ def _sector_name(ring: Ring, cars: int, cases: Sequence[tuple[Ring, int]]) -> st
 
 def _check_memory(ring: Ring, cars: int, max_memory: int | None, symmetry: bool = True) -> None:
     if max_memory is not None:
-        _check_int("max_memory", max_memory, 1)
+        check_int("max_memory", max_memory, 1)
     check_sectors(ring, [cars], max_memory, symmetry=symmetry)
 
 
@@ -385,7 +383,6 @@ def moves_dtype(ring: Ring, cars: int) -> type[np.unsignedinteger[Any]]:
     """
     most = _most_moves(ring, cars)
     return next(t for t in (np.uint8, np.uint16, np.uint32, np.uint64) if most <= np.iinfo(t).max)
-
 
 
 def _cycle_sums(cycle_moves: npt.NDArray[np.integer[Any]], starts: npt.NDArray[np.int64], most: int) -> list[int]:
@@ -498,7 +495,7 @@ def explore(
     True
     """
     check_jobs(jobs)
-    _check_bool("symmetry", symmetry)
+    check_bool("symmetry", symmetry)
     _check_memory(ring, cars, max_memory, symmetry)
     if symmetry and Rotations.of(ring) is not None:
         from recurrence.quotient import explore_quotient

@@ -28,8 +28,10 @@ from typing import Any
 
 from recurrence._paths import check_name
 from recurrence.consistency import record_limit, result_problem
-from recurrence.model import ModelError, ModelTypeError, Ring, _check_bool, _show
-from recurrence.records import RecordError, RingResult
+from recurrence.errors import ModelError, ModelTypeError, RecordError, StoreError
+from recurrence.model import Ring
+from recurrence.records import RingResult
+from recurrence.validate import check_bool, show
 
 __all__ = ["ResultStore", "StoreError", "default_store_path", "ring_key", "store_files"]
 
@@ -63,10 +65,6 @@ def ring_key(ring: Ring) -> tuple[int, str, int, int]:
     if ring.rule != "tollbooth":
         booths += f";rule={ring.rule}"
     return ring.sites, booths, ring.vmax, ring.t_wait
-
-
-class StoreError(ModelError):
-    """A results store that cannot be opened, read or written; the message says which and why."""
 
 
 def _meta(db: sqlite3.Connection) -> dict[str, str]:
@@ -138,8 +136,8 @@ class ResultStore:
 
     def __init__(self, path: str | os.PathLike[str], *, readonly: bool = False) -> None:
         if not isinstance(path, str | os.PathLike):
-            raise ModelTypeError(f"path must be a file name (a str or a path) or ':memory:', got {_show(path)}")
-        _check_bool("readonly", readonly)
+            raise ModelTypeError(f"path must be a file name (a str or a path) or ':memory:', got {show(path)}")
+        check_bool("readonly", readonly)
         if str(path) == "":
             raise StoreError("the results store needs a file name, got an empty one")
         if str(path) != ":memory:":

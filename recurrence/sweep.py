@@ -40,17 +40,19 @@ from typing import TYPE_CHECKING, Any, Literal
 from recurrence._progress import Progress
 from recurrence._resources import check_jobs, memory_limit
 from recurrence._workers import end_workers, ring_pool
-from recurrence.claims import Claim, ClaimError, resolve_claims
+from recurrence.claims import Claim, resolve_claims
 from recurrence.consistency import recurrent_witnesses, witness_problem
 from recurrence.costs import announce, check_time, time_limit, verify_estimate
+from recurrence.errors import ClaimError, MemoryLimitError, ModelError, ModelTypeError, RecurrenceError
 from recurrence.fingerprint import claim_fingerprint
-from recurrence.model import ModelError, ModelTypeError, Ring, _check_bool, _show
+from recurrence.model import Ring
 from recurrence.orbits import analyze_orbit, spacetime_diagram
 from recurrence.records import Outcome, RingResult, Witness, ring_from_json, ring_to_json
 from recurrence.sector import Sector
-from recurrence.statespace import MemoryLimitError, explore, largest_sector, state_space_size
+from recurrence.statespace import explore, largest_sector, state_space_size
 from recurrence.store import ResultStore
 from recurrence.theorem import regime, regimes
+from recurrence.validate import check_bool, show
 
 if TYPE_CHECKING:
     from recurrence.sampled import SampledGrid
@@ -266,11 +268,11 @@ def _claims(claims: Iterable[Claim | str] | None) -> tuple[Claim, ...]:
     if claims is None:
         return resolve_claims()
     if not isinstance(claims, str | Claim | Iterable):
-        raise ModelTypeError(f"claims must be Claim objects or claim names, got {_show(claims)}")
+        raise ModelTypeError(f"claims must be Claim objects or claim names, got {show(claims)}")
     claims = [claims] if isinstance(claims, (str, Claim)) else list(claims)
     wrong = [c for c in claims if not isinstance(c, (str, Claim))]
     if wrong:
-        raise ModelTypeError(f"claims must be Claim objects or claim names, got {_show(wrong[0])}")
+        raise ModelTypeError(f"claims must be Claim objects or claim names, got {show(wrong[0])}")
     out = tuple(c if isinstance(c, Claim) else resolve_claims([c])[0] for c in claims)
     if not out:
         raise ClaimError("no claim to check (claims=None checks every built-in claim)")
@@ -594,7 +596,7 @@ def verify(
     ------
     MemoryLimitError
         If a sector of the grid would not fit (nothing is computed).
-    recurrence.costs.TimeLimitError
+    recurrence.errors.TimeLimitError
         If the sweep is estimated to take longer than ``max_time`` (nothing is computed).
     ClaimError
         If a claim's code raised; the other results are kept in the store.
@@ -602,10 +604,10 @@ def verify(
     grid = Grid() if grid is None else grid
     if not isinstance(grid, Grid):
         raise ModelTypeError(f"grid must be a Grid (recurrence.sampled.verify_sampled takes a SampledGrid), "
-                             f"got {_show(grid)}")
+                             f"got {show(grid)}")
     check_run_arguments(store=store, jobs=jobs, max_memory=max_memory, from_store=from_store, progress=progress,
                         scheduler=scheduler)
-    _check_bool("symmetry", symmetry)
+    check_bool("symmetry", symmetry)
     time_limit(max_time)
     chosen = claims_of_run(claims)
     run = functools.partial(_verify, grid, chosen, jobs=jobs, scheduler=scheduler, max_memory=max_memory,
@@ -627,18 +629,18 @@ def check_run_arguments(*, store: object, jobs: object, max_memory: object, from
     >>> check_run_arguments(store=5, jobs=1, max_memory=None, from_store=False)
     Traceback (most recent call last):
     ...
-    recurrence.model.ModelTypeError: store must be a ResultStore, a file name or None, got 5
+    recurrence.errors.ModelTypeError: store must be a ResultStore, a file name or None, got 5
     """
     if store is not None and not isinstance(store, ResultStore | str | os.PathLike):
-        raise ModelTypeError(f"store must be a ResultStore, a file name or None, got {_show(store)}")
+        raise ModelTypeError(f"store must be a ResultStore, a file name or None, got {show(store)}")
     check_jobs(jobs)
     if max_memory is not None:
         memory_limit(max_memory)  # type: ignore[arg-type]  # checks it
-    _check_bool("from_store", from_store)
+    check_bool("from_store", from_store)
     if progress is not None:
-        _check_bool("progress", progress)
+        check_bool("progress", progress)
     if scheduler is not None and not isinstance(scheduler, str):
-        raise ModelTypeError(f"scheduler must be the address of a Dask scheduler (a str), got {_show(scheduler)}")
+        raise ModelTypeError(f"scheduler must be the address of a Dask scheduler (a str), got {show(scheduler)}")
 
 
 def _verify(grid: Grid, claims: tuple[Claim, ...], store: ResultStore, *, jobs: int, scheduler: str | None,
@@ -718,7 +720,7 @@ def _recheck_failures(have: Mapping[tuple[str, Ring], RingResult], claims: Seque
             ring, stored = results[i].ring, results[i].outcomes[j].witness
             try:
                 small = state_space_size(ring, cars) <= RECHECK_STATES
-            except ModelError:  # too large to count
+            except RecurrenceError:  # too large to count
                 small = False
             if small and not _derived_again(c, ring, cars, stored):
                 raise store.damaged(c.name, ring, f"it says n = {cars} fails with a witness the claim's check "

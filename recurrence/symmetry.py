@@ -42,7 +42,7 @@ import numpy.typing as npt
 
 from recurrence.batch import WaitArray, wait_dtype
 from recurrence.indexing import StateIndex, state_space_size
-from recurrence.model import EMPTY, Ring, State, _check_ring
+from recurrence.model import EMPTY, Ring, State, check_ring
 
 __all__ = [
     "BLOCK_LIMIT",
@@ -81,7 +81,7 @@ def rotation_step(ring: Ring) -> int:
     >>> rotation_step(Ring(12, (0, 1, 6, 7), 3, (1, 2, 1, 2))), rotation_step(Ring(12, (0, 6), 3, (1, 2)))
     (6, 12)
     """
-    _check_ring(ring)
+    check_ring(ring)
     n, booths = ring.sites, ring.booth_set
     for r in range(1, n):
         if n % r == 0 and all((b + r) % n in booths and ring.wait_at((b + r) % n) == ring.wait_at(b)

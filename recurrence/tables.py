@@ -31,9 +31,10 @@ from recurrence._exact import exact
 from recurrence._progress import Progress
 from recurrence._resources import memory_limit
 from recurrence.costs import announce, check_time, explore_estimate, time_limit
-from recurrence.model import ModelError, Ring, format_state
+from recurrence.errors import MemoryLimitError, ModelError
+from recurrence.model import Ring, format_state
 from recurrence.predictions import predicted_speed
-from recurrence.statespace import MemoryLimitError, explore, largest_sector, state_space_size
+from recurrence.statespace import explore, largest_sector, state_space_size
 
 __all__ = ["COLUMNS", "Scan", "ScanRow", "scan"]
 
@@ -215,7 +216,7 @@ def scan(
     ------
     MemoryLimitError
         If a sector would not fit (nothing is computed).
-    recurrence.costs.TimeLimitError
+    recurrence.errors.TimeLimitError
         If the scan is estimated to take longer than ``max_time`` (nothing is computed).
     ModelError
         If a car count is above the sites of every ring.

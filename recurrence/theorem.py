@@ -21,7 +21,9 @@ from fractions import Fraction
 from functools import cache
 from typing import TYPE_CHECKING, Any, Literal
 
-from recurrence.model import ModelError, Ring, _check_fraction, _check_int, _check_ring
+from recurrence.errors import ModelError
+from recurrence.model import Ring, check_ring
+from recurrence.validate import check_fraction, check_int
 
 if TYPE_CHECKING:
     import sympy
@@ -82,7 +84,7 @@ def _parameters(vmax: int, t_wait: int, booth_density: Fraction) -> tuple[int, i
         raise ModelError(f"vmax must be an integer of at least 1, got {vmax!r}")
     if isinstance(t_wait, bool) or not isinstance(t_wait, int) or t_wait < 0:
         raise ModelError(f"t_wait must be a non-negative integer, got {t_wait!r}")
-    d = _check_fraction("booth density", booth_density)
+    d = check_fraction("booth density", booth_density)
     if not 0 < d <= 1:
         raise ModelError(f"booth density must be in (0, 1], got {d}")
     if d.numerator != 1:
@@ -181,7 +183,7 @@ def regime(density: Fraction, vmax: int, t_wait: int, booth_density: Fraction) -
 
 
 def _density(density: Fraction) -> Fraction:
-    rho = _check_fraction("density", density)
+    rho = check_fraction("density", density)
     if not 0 < rho <= 1:
         raise ModelError(f"density must be in (0, 1], got {rho}")
     return rho
@@ -224,7 +226,7 @@ def ring_theorem_speed(ring: Ring, cars: int) -> Fraction | None:
     >>> ring_theorem_speed(Ring(12, (0, 5), vmax=3, t_wait=2), 4) is None
     True
     """
-    _check_int("cars", cars, minimum=0, maximum=_check_ring(ring).sites)
+    check_int("cars", cars, minimum=0, maximum=check_ring(ring).sites)
     if not ring.is_uniform or cars == 0 or ring.rule != "tollbooth" or not ring.equal_waits:
         return None
     return mean_speed(Fraction(cars, ring.sites), ring.vmax, ring.t_wait, ring.booth_density)

@@ -12,7 +12,6 @@ import pytest
 
 from recurrence.allsizes.certificate import (
     Certificate,
-    CertificateError,
     Density,
     brute_force_check,
     key_text,
@@ -20,6 +19,7 @@ from recurrence.allsizes.certificate import (
     parse_key,
     read_certificate,
 )
+from recurrence.errors import CertificateError
 from recurrence.model import EMPTY
 
 # Rule 184 (rule fi, V_max = 1, no booths): the number of windows 1100 falls by at least one a step while
@@ -137,7 +137,8 @@ def test_brute_force_refuses_too_many_states() -> None:
     (lambda p: os.mkfifo(p), "it is not a regular file"),
 ])
 def test_a_certificate_file_that_cannot_be_read_sanely_is_one_line(tmp_path: Path, make: Any, words: str) -> None:
-    from recurrence.allsizes.certificate import CertificateError, read_certificate
+    from recurrence.allsizes.certificate import read_certificate
+    from recurrence.errors import CertificateError
 
     path = tmp_path / "c.json"
     make(path)

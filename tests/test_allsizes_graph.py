@@ -11,7 +11,7 @@ import pytest
 
 from recurrence.allsizes.graph import build_graph, completable, de_bruijn
 from recurrence.allsizes.lifted import CHECK_WIDTH, Family, consistent, symbols
-from recurrence.allsizes.proof import ResourceError
+from recurrence.errors import ResourceError
 from recurrence.model import EMPTY
 
 FAMILIES = [Family(s, v, t, rule) for s in (1, 2, 3, 4, None) for v in (1, 2, 3) for t in (0, 1, 2)

@@ -11,8 +11,8 @@ import pytest
 
 from recurrence.allsizes.image import check_patterns, image_occurrences, prove_image
 from recurrence.allsizes.lifted import Family
-from recurrence.allsizes.proof import ResourceError
-from recurrence.model import EMPTY, ModelError, Ring, State, step
+from recurrence.errors import ModelError, ResourceError
+from recurrence.model import EMPTY, Ring, State, step
 from recurrence.patterns import check_pattern, parse_pattern
 from recurrence.quotient import QuotientExploration
 from recurrence.statespace import Exploration, explore

@@ -12,8 +12,8 @@ import pytest
 
 from recurrence.allsizes.certificate import Certificate, Count, Density, potential
 from recurrence.allsizes.lifted import Family, lift
-from recurrence.allsizes.proof import ResourceError
 from recurrence.allsizes.windows import MAX_EDGES, all_keys, build_window_graph, edge_estimate, edge_weights
+from recurrence.errors import ResourceError
 from recurrence.model import EMPTY, Ring, State, step
 from recurrence.patterns import parse_pattern
 

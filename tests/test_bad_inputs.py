@@ -24,8 +24,9 @@ import pytest
 from recurrence import _resources, cli
 from recurrence.cli import main
 from recurrence.ensemble import batch_orbits, batch_step, finite_size_scan, random_ensemble, states_ensemble
+from recurrence.errors import ModelError
 from recurrence.indexing import StateIndex
-from recurrence.model import ModelError, Ring, State, format_state, parse_state, step
+from recurrence.model import Ring, State, format_state, parse_state, step
 from recurrence.orbits import analyze_orbit, brent, floyd, spacetime_diagram
 from recurrence.patterns import check_pattern, parse_pattern
 from recurrence.statespace import analyze_state_space, explore, state_graph, successor_table

@@ -9,8 +9,9 @@ from pathlib import Path
 
 import pytest
 
-from recurrence.claims import ClaimError, load_claims
+from recurrence.claims import load_claims
 from recurrence.cli import main
+from recurrence.errors import ClaimError
 from recurrence.fingerprint import claim_fingerprint
 from recurrence.sweep import Grid, verify
 

@@ -8,9 +8,10 @@ from fractions import Fraction
 import pytest
 
 from recurrence.batch import booth_caps
-from recurrence.claims import CLAIMS, Claim, ClaimError, claim
+from recurrence.claims import CLAIMS, Claim, claim
+from recurrence.errors import ClaimError, ModelError
 from recurrence.indexing import StateIndex
-from recurrence.model import ModelError, Ring, State, parse_state, step
+from recurrence.model import Ring, State, parse_state, step
 from recurrence.orbits import analyze_orbit
 from recurrence.patterns import parse_pattern
 from recurrence.records import Witness
@@ -236,7 +237,7 @@ def test_claims_needing_the_whole_space_refuse_bare_cycles() -> None:
 
 
 def test_unknown_claim() -> None:
-    with pytest.raises(ModelError, match="unknown claim 'lemma9'"):
+    with pytest.raises(ClaimError, match="unknown claim 'lemma9'"):
         claim("lemma9")
 
 

@@ -14,8 +14,9 @@ from recurrence.conjecture.data import DataPoint, Family, check_work, family_poi
 from recurrence.conjecture.fit import Mobius
 from recurrence.conjecture.heldout import judge, probe_densities
 from recurrence.conjecture.known import known_pieces
-from recurrence.model import ModelError, Ring
-from recurrence.statespace import MemoryLimitError, explore
+from recurrence.errors import MemoryLimitError, ModelError
+from recurrence.model import Ring
+from recurrence.statespace import explore
 
 
 def pieces(c: recurrence.Conjecture, branch: int = 0) -> list[tuple[str, str]]:

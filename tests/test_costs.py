@@ -11,7 +11,8 @@ import pytest
 
 from recurrence import costs
 from recurrence.cli import main
-from recurrence.model import EMPTY, ModelError, Ring, State
+from recurrence.errors import ModelError, TimeLimitError
+from recurrence.model import EMPTY, Ring, State
 from recurrence.sweep import Grid, verify
 from recurrence.symmetry import Rotations
 from recurrence.tables import scan
@@ -81,7 +82,7 @@ def test_the_limit_refuses_above_and_admits_at_it() -> None:
     e = costs.Estimate(Fraction(costs.DEFAULT_MAX_TIME), "a run", "1 a second")
     assert costs.check_time(e) is e
     later = costs.Estimate(Fraction(costs.DEFAULT_MAX_TIME + 1, 1), "a run", "1 a second")
-    with pytest.raises(costs.TimeLimitError, match=r"a run: about 30 min 1 s at 1 a second; the limit is 30 min "
+    with pytest.raises(TimeLimitError, match=r"a run: about 30 min 1 s at 1 a second; the limit is 30 min "
                                                   r"\(raise it with --max-time\)"):
         costs.check_time(later)
     assert costs.check_time(later, max_time=costs.DEFAULT_MAX_TIME + 1) is later
@@ -130,7 +131,7 @@ def test_verify_of_16_sites_is_refused_up_front_with_its_estimate(
 
 
 def test_the_api_verify_refuses_above_max_time_before_computing() -> None:
-    with pytest.raises(costs.TimeLimitError, match="the limit is 1 s"):
+    with pytest.raises(TimeLimitError, match="the limit is 1 s"):
         verify(Grid(min_sites=12, max_sites=12, vmax=(3,), t_wait=(1,)), ["prop1"], max_time=1)
 
 
@@ -141,5 +142,5 @@ def test_the_default_grid_is_within_the_default_limit() -> None:
 
 
 def test_the_api_scan_refuses_above_max_time() -> None:
-    with pytest.raises(costs.TimeLimitError, match=r"S\(24, 12\) of 6,054,958 states"):
+    with pytest.raises(TimeLimitError, match=r"S\(24, 12\) of 6,054,958 states"):
         scan(Ring(24, (0, 7), 3, 1), [12], max_time=1)

@@ -30,7 +30,8 @@ from recurrence.ensemble import (
     random_states,
     states_ensemble,
 )
-from recurrence.model import EMPTY, ModelError, Ring, State, format_state, parse_state, step
+from recurrence.errors import ModelError, StepLimitError
+from recurrence.model import EMPTY, Ring, State, format_state, parse_state, step
 from recurrence.orbits import analyze_orbit
 from tests.strategies import ring_states, rings
 
@@ -484,9 +485,9 @@ def test_default_step_limit_and_its_refusal(capsys: pytest.CaptureFixture[str]) 
 
 def test_step_limit_below_the_period_bound_is_refused() -> None:
     ring = Ring.uniform(6, 1, vmax=2, t_wait=500)
-    with pytest.raises(ModelError, match=r"period at least t_wait \+ 1 = 501, more than the step limit of 100"):
+    with pytest.raises(StepLimitError, match=r"period at least t_wait \+ 1 = 501, more than the step limit of 100"):
         random_ensemble(ring, 2, 2, max_steps=100)
-    with pytest.raises(ModelError, match="period at least"):
+    with pytest.raises(StepLimitError, match="period at least"):
         batch_orbits(ring, random_states(ring, 2, 2), max_steps=100)
     rows = batch_orbits(ring, random_states(ring, 6, 2), max_steps=10**3)  # a full ring: period 1
     assert all(r.period == 1 for r in rows)

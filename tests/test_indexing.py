@@ -11,6 +11,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from recurrence.errors import ModelError
 from recurrence.indexing import (
     StateIndex,
     format_count,
@@ -18,7 +19,7 @@ from recurrence.indexing import (
     state_space_log2,
     state_space_size,
 )
-from recurrence.model import EMPTY, ModelError, Ring, State
+from recurrence.model import EMPTY, Ring, State
 from tests.strategies import rings
 
 

@@ -19,9 +19,10 @@ import pytest
 
 from recurrence import ensemble as ens
 from recurrence.batch import batch_step, speed_dtype, wait_dtype
+from recurrence.errors import ModelError
 from recurrence.graph import RECURRENT
 from recurrence.indexing import StateIndex
-from recurrence.model import EMPTY, MAX_VMAX, ModelError, Ring, State, format_state, parse_state, step
+from recurrence.model import EMPTY, MAX_VMAX, Ring, State, format_state, parse_state, step
 from recurrence.orbits import analyze_orbit
 from recurrence.patterns import check_pattern, parse_pattern
 from recurrence.statespace import analyze_state_space, explore

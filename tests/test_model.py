@@ -9,17 +9,8 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from recurrence.model import (
-    EMPTY,
-    MAX_SITES,
-    ModelError,
-    ModelTypeError,
-    Ring,
-    State,
-    format_state,
-    parse_state,
-    step,
-)
+from recurrence.errors import ModelError, ModelTypeError
+from recurrence.model import EMPTY, MAX_SITES, Ring, State, format_state, parse_state, step
 from tests.strategies import ring_states, rings
 
 PAPER = Ring(10, (7,), vmax=2, t_wait=0)

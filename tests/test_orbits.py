@@ -10,9 +10,9 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from recurrence.model import ModelError, Ring, State, parse_state, step
+from recurrence.errors import MemoryLimitError, ModelError, StepLimitError
+from recurrence.model import Ring, State, parse_state, step
 from recurrence.orbits import (
-    StepLimitError,
     analyze_orbit,
     brent,
     default_max_steps,
@@ -21,7 +21,6 @@ from recurrence.orbits import (
     reference_setup_cost,
     spacetime_diagram,
 )
-from recurrence.statespace import MemoryLimitError
 from tests.strategies import ring_states
 
 

@@ -10,9 +10,10 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from recurrence.cli import main
+from recurrence.errors import ModelError
 from recurrence.graph import RECURRENT
 from recurrence.indexing import StateIndex
-from recurrence.model import ModelError, Ring, step
+from recurrence.model import Ring, step
 from recurrence.orbits import analyze_orbit
 from recurrence.patterns import check_pattern, match_states, parse_pattern
 from recurrence.statespace import explore

@@ -23,7 +23,8 @@ from matplotlib.figure import Figure
 import recurrence
 from recurrence import plots
 from recurrence.cli import main
-from recurrence.model import ModelError, Ring, State, parse_state, step
+from recurrence.errors import ModelError
+from recurrence.model import Ring, State, parse_state, step
 from recurrence.orbits import analyze_orbit
 from recurrence.plots import RingPoint
 from recurrence.statespace import analyze_state_space

@@ -6,7 +6,8 @@ import itertools
 
 import pytest
 
-from recurrence.model import ModelError, Ring
+from recurrence.errors import ModelError
+from recurrence.model import Ring
 from recurrence.plots import style
 
 

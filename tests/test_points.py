@@ -12,7 +12,8 @@ import pytest
 
 from recurrence import points as pts
 from recurrence.cli import main
-from recurrence.model import ModelError, Ring, parse_state
+from recurrence.errors import MemoryLimitError, ModelError
+from recurrence.model import Ring, parse_state
 from recurrence.orbits import analyze_orbit
 from recurrence.points import RingPoint
 from recurrence.sampler import random_states
@@ -99,7 +100,7 @@ def test_plan_ring_points_splits_by_the_exact_size() -> None:
     exhaustive, sampled = pts.plan_ring_points(ring, max_states=50_000)
     assert exhaustive == [n for n in range(1, 21) if state_space_size(ring, n) <= 50_000]
     assert sampled == [n for n in range(1, 21) if n not in exhaustive] and sampled
-    with pytest.raises(ModelError, match="largest sector"):
+    with pytest.raises(MemoryLimitError, match="largest sector"):
         pts.plan_ring_points(ring, max_states=10**6, max_memory=2**20)
 
 

@@ -10,8 +10,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from recurrence.claims import CLAIMS
+from recurrence.errors import ModelError
 from recurrence.indexing import state_space_size
-from recurrence.model import ModelError, Ring
+from recurrence.model import Ring
 from recurrence.patterns import check_pattern
 from recurrence.quotient import QuotientExploration, explore_quotient
 from recurrence.rules import RULES

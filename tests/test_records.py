@@ -9,8 +9,9 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from recurrence.errors import RecordError
 from recurrence.model import Ring, State
-from recurrence.records import Outcome, RecordError, RingResult, Witness, ring_from_json, ring_to_json
+from recurrence.records import Outcome, RingResult, Witness, ring_from_json, ring_to_json
 from tests.strategies import ring_states
 
 

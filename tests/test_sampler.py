@@ -13,8 +13,9 @@ import pytest
 
 from recurrence import sampler
 from recurrence.ensemble import random_ensemble
+from recurrence.errors import ModelError
 from recurrence.indexing import draw_booth_cars
-from recurrence.model import EMPTY, ModelError, Ring, State
+from recurrence.model import EMPTY, Ring, State
 
 RINGS = [
     Ring.uniform(10, 1, vmax=3, t_wait=0),

@@ -8,8 +8,9 @@ from typing import Any
 import numpy as np
 import pytest
 
+from recurrence.errors import ModelError
 from recurrence.indexing import StateIndex
-from recurrence.model import ModelError, Ring, parse_state, step
+from recurrence.model import Ring, parse_state, step
 from recurrence.orbits import analyze_orbit
 from recurrence.sector import Sector
 from recurrence.statespace import explore

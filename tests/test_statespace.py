@@ -10,17 +10,11 @@ import networkx as nx
 import pytest
 
 from recurrence.cli import main
+from recurrence.errors import MemoryLimitError
 from recurrence.indexing import StateIndex, state_space_size
 from recurrence.model import Ring, format_state, parse_state
 from recurrence.orbits import analyze_orbit
-from recurrence.statespace import (
-    MemoryLimitError,
-    analyze_state_space,
-    check_sectors,
-    estimate_memory,
-    explore,
-    state_graph,
-)
+from recurrence.statespace import analyze_state_space, check_sectors, estimate_memory, explore, state_graph
 from tests.small_rings import ring_id, small_rings
 
 
@@ -182,7 +176,7 @@ def test_explore_refuses_bad_arguments_before_forking(
 ) -> None:
     import multiprocessing as mp
 
-    from recurrence.model import ModelError
+    from recurrence.errors import ModelError
     from recurrence.statespace import explore
 
     monkeypatch.setattr(mp, "get_context", lambda *a: pytest.fail("a worker pool was started"))

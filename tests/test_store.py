@@ -13,9 +13,10 @@ import numpy as np
 import pytest
 
 from recurrence.cli import main
+from recurrence.errors import StoreError
 from recurrence.model import Ring
 from recurrence.records import Outcome, RingResult
-from recurrence.store import ResultStore, StoreError
+from recurrence.store import ResultStore
 from recurrence.sweep import Grid, verify
 
 RING = Ring.uniform(4, 1, vmax=2, t_wait=0)
@@ -268,12 +269,12 @@ def test_result_store_refuses_bad_arguments_naming_them(
     path: object, kwargs: dict[str, object], kind: type[Exception], message: str, tmp_path: Path,
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:
-    from recurrence.model import ModelError
+    from recurrence.errors import RecurrenceError
 
     monkeypatch.chdir(tmp_path)
     with pytest.raises(kind) as info:
         ResultStore(path, **kwargs)  # type: ignore[arg-type]
-    assert isinstance(info.value, ModelError) and message in str(info.value)
+    assert isinstance(info.value, RecurrenceError) and message in str(info.value)
     assert not any(tmp_path.iterdir())
 
 

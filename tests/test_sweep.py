@@ -116,7 +116,7 @@ def test_killed_sweep_resumes(tmp_path: Path) -> None:
 
 
 def test_up_front_memory_refusal_computes_nothing(tmp_path: Path) -> None:
-    from recurrence.statespace import MemoryLimitError
+    from recurrence.errors import MemoryLimitError
 
     path = tmp_path / "m.sqlite"
     with pytest.raises(MemoryLimitError, match=r"largest sector S\(6, 5\)"):
@@ -477,7 +477,7 @@ def test_verify_refuses_bad_arguments_naming_them(
     kwargs: dict[str, Any], kind: type[Exception], message: str, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     import recurrence.sweep as sweep
-    from recurrence.model import ModelError
+    from recurrence.errors import ModelError
 
     monkeypatch.setattr(sweep, "ring_pool", _no_workers)
     args = {"grid": Grid(max_sites=3), "claims": ["prop1"], "store": ":memory:", **kwargs}
@@ -559,7 +559,7 @@ def _cars_elsewhere(sector: Sector) -> Witness | None:
 @pytest.mark.parametrize(("check", "message"), [(_elsewhere, "a witness that is on N = 100"),
                                                 (_cars_elsewhere, "a witness that is for n = ")])
 def test_a_witness_off_its_case_is_a_broken_claim_not_a_result(tmp_path: Path, check: Any, message: str) -> None:
-    from recurrence.claims import ClaimError
+    from recurrence.errors import ClaimError
 
     c = Claim("off_case", "", "", applies=lambda ring, cars: ring.sites > 1, check=check)
     with pytest.raises(ClaimError, match=f"claim off_case .* check returned {message}"):
@@ -568,7 +568,7 @@ def test_a_witness_off_its_case_is_a_broken_claim_not_a_result(tmp_path: Path, c
 
 @pytest.mark.parametrize(("what", "word"), [("vmax", "V_max"), ("t_wait", "t_wait")])
 def test_a_grid_without_values_says_so(what: str, word: str) -> None:
-    from recurrence.model import ModelError
+    from recurrence.errors import ModelError
 
     with pytest.raises(ModelError, match=f"the grid needs at least one {word}, got none"):
         Grid(max_sites=3, **{what: ()})

@@ -12,10 +12,10 @@ from pathlib import Path
 import pytest
 
 from recurrence.cli import main
+from recurrence.errors import MemoryLimitError
 from recurrence.indexing import StateIndex
 from recurrence.model import Ring
 from recurrence.orbits import analyze_orbit
-from recurrence.statespace import MemoryLimitError
 from recurrence.tables import COLUMNS, scan
 from recurrence.theorem import ring_theorem_speed
 

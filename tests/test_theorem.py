@@ -9,7 +9,8 @@ from fractions import Fraction
 import pytest
 import sympy
 
-from recurrence.model import ModelError, Ring, State
+from recurrence.errors import ModelError
+from recurrence.model import Ring, State
 from recurrence.orbits import analyze_orbit
 from recurrence.theorem import (
     RHO,

@@ -34,10 +34,12 @@ from itertools import product
 from pathlib import Path
 from typing import Any, Literal
 
-from recurrence.model import EMPTY, ModelError, Ring, State, _show, step
+from recurrence.errors import CertificateError, ModelError
+from recurrence.model import EMPTY, Ring, State, step
 from recurrence.patterns import Pattern, parse_pattern
 from recurrence.records import Witness
 from recurrence.rules import RULES
+from recurrence.validate import show
 
 __all__ = [
     "FORMAT",
@@ -75,10 +77,6 @@ Key = tuple[int, tuple[int, ...]]
 """A window of the potential: the phase of its first site and the cells of its ``m`` sites."""
 
 
-class CertificateError(ModelError):
-    """A certificate that cannot be read: the message names the first problem."""
-
-
 @dataclass(frozen=True)
 class Density:
     """A density restriction ``ρ ≤ ρ*`` (``op = "<="``) or ``ρ ≥ ρ*`` (``op = ">="``), ``0 < ρ* ≤ 1``.
@@ -113,12 +111,12 @@ def parse_density(text: str) -> Density:
     >>> parse_density("<=3/2")
     Traceback (most recent call last):
     ...
-    recurrence.allsizes.certificate.CertificateError: density '<=3/2' must be <=p/q or >=p/q with 0 < p/q <= 1
+    recurrence.errors.CertificateError: density '<=3/2' must be <=p/q or >=p/q with 0 < p/q <= 1
     """
     m = re.fullmatch(r"\s*(<=|>=)\s*(\S+)\s*", text) if isinstance(text, str) else None
     rho = _fraction(m.group(2)) if m is not None else None
     if m is None or rho is None or not 0 < rho <= 1:
-        raise CertificateError(f"density {_show(text)} must be <=p/q or >=p/q with 0 < p/q <= 1")
+        raise CertificateError(f"density {show(text)} must be <=p/q or >=p/q with 0 < p/q <= 1")
     return Density(m.group(1), rho)  # type: ignore[arg-type]
 
 
@@ -161,28 +159,28 @@ def parse_key(spacing: int | None, t_wait: int, window: int, text: str) -> Key:
     >>> parse_key(3, 1, 3, "0|000")
     Traceback (most recent call last):
     ...
-    recurrence.allsizes.certificate.CertificateError: phi key '0|000': site 1 is a booth and must be bracketed
+    recurrence.errors.CertificateError: phi key '0|000': site 1 is a booth and must be bracketed
     """
     head, sep, body = text.partition("|")
     if not sep or re.fullmatch(r"0|[1-9][0-9]{0,5}", head) is None or int(head) >= _period(spacing):
-        raise CertificateError(f"phi key {_show(text)} must start with a phase 0..{_period(spacing) - 1} and '|'")
+        raise CertificateError(f"phi key {show(text)} must start with a phase 0..{_period(spacing) - 1} and '|'")
     r, pos = int(head), 0
     cells: list[int] = []
     while pos < len(body) and len(cells) <= window:
         m = _SITE.match(body, pos)
         if m is None:
-            raise CertificateError(f"phi key {_show(text)}: cannot read the site token at {body[pos:pos + 6]!r}")
+            raise CertificateError(f"phi key {show(text)}: cannot read the site token at {body[pos:pos + 6]!r}")
         token, booth = m.group(0), _is_booth(spacing, r + len(cells))
         if token.startswith("[") != booth:
             what = "is a booth and must be bracketed" if booth else "is not a booth and must not be bracketed"
-            raise CertificateError(f"phi key {_show(text)}: site {len(cells) + 1} {what}")
+            raise CertificateError(f"phi key {show(text)}: site {len(cells) + 1} {what}")
         wait = int(m.group(1)) if m.group(1) else 0
         if wait > t_wait:
-            raise CertificateError(f"phi key {_show(text)}: wait {wait} is larger than t_wait = {t_wait}")
+            raise CertificateError(f"phi key {show(text)}: wait {wait} is larger than t_wait = {t_wait}")
         cells.append(EMPTY if token in ("0", "[0]") else wait)
         pos = m.end()
     if len(cells) != window or pos != len(body):
-        raise CertificateError(f"phi key {_show(text)} must have exactly {window} site tokens")
+        raise CertificateError(f"phi key {show(text)} must have exactly {window} site tokens")
     return r, tuple(cells)
 
 
@@ -234,7 +232,7 @@ class Certificate:
             if value == 0 or len(key[1]) != self.window:
                 raise CertificateError(f"phi term {key!r} must be non-zero and read {self.window} sites")
         if self.count not in _COUNTS:
-            raise CertificateError(f"count must be 'all' or 'runs', got {_show(self.count)}")
+            raise CertificateError(f"count must be 'all' or 'runs', got {show(self.count)}")
         if self.mu < 0 or (self.density is None and self.mu != 0):
             raise CertificateError(f"mu = {self.mu} must be >= 0, and 0 without a density restriction")
         object.__setattr__(self, "phi", tuple(sorted(self.phi)))
@@ -288,15 +286,15 @@ class Certificate:
             raise CertificateError(f"the certificate's keys are wrong (missing: {missing or 'none'}, "
                                    f"unexpected: {extra or 'none'})")
         if data["format"] != FORMAT:
-            raise CertificateError(f"the certificate's format must be {FORMAT!r}, got {_show(data['format'])}")
+            raise CertificateError(f"the certificate's format must be {FORMAT!r}, got {show(data['format'])}")
         spacing, vmax, t_wait, window = (_int(data, k, low) for k, low in
                                          (("spacing", 1), ("vmax", 1), ("t_wait", 0), ("window", 1)))
         if vmax is None or t_wait is None or window is None:
             raise CertificateError("the certificate's vmax, t_wait and window must be integers")
         if data["count"] not in _COUNTS:
-            raise CertificateError(f"the certificate's count must be 'all' or 'runs', got {_show(data['count'])}")
+            raise CertificateError(f"the certificate's count must be 'all' or 'runs', got {show(data['count'])}")
         if data["rule"] not in RULES:
-            raise CertificateError(f"the certificate's rule {_show(data['rule'])} is not one of {sorted(RULES)}")
+            raise CertificateError(f"the certificate's rule {show(data['rule'])} is not one of {sorted(RULES)}")
         return cls(spacing, vmax, t_wait, data["rule"], _patterns(data["patterns"]),
                    None if data["density"] is None else parse_density(data["density"]), window,
                    _value(data["mu"], "mu"), _phi(data["phi"], spacing, t_wait, window), count=data["count"])
@@ -307,7 +305,7 @@ def _unique(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for key, value in pairs:
         if key in out:
-            raise CertificateError(f"the certificate names the key {_show(key)} twice")
+            raise CertificateError(f"the certificate names the key {show(key)} twice")
         out[key] = value
     return out
 
@@ -317,14 +315,14 @@ def _int(data: dict[str, Any], key: str, low: int) -> int | None:
     if value is None and key == "spacing":
         return None
     if isinstance(value, bool) or not isinstance(value, int) or not low <= value < 10**MAX_WINDOW_DIGITS:
-        raise CertificateError(f"the certificate's {key} must be an integer from {low} to 999999, got {_show(value)}")
+        raise CertificateError(f"the certificate's {key} must be an integer from {low} to 999999, got {show(value)}")
     return value
 
 
 def _value(text: object, what: str) -> Fraction:
     value = _fraction(text)
     if value is None:
-        raise CertificateError(f"the certificate's {what} must be a fraction string \"p/q\", got {_show(text)}")
+        raise CertificateError(f"the certificate's {what} must be a fraction string \"p/q\", got {show(text)}")
     return value
 
 
@@ -335,7 +333,7 @@ def _patterns(value: object) -> tuple[str, ...]:
         try:
             parse_pattern(p)
         except ModelError as exc:
-            raise CertificateError(f"the certificate's pattern {_show(p)}: {exc}") from None
+            raise CertificateError(f"the certificate's pattern {show(p)}: {exc}") from None
     return tuple(value)
 
 
@@ -365,7 +363,7 @@ def read_certificate(path: str | Path) -> Certificate:
     >>> read_certificate(p)
     Traceback (most recent call last):
     ...
-    recurrence.allsizes.certificate.CertificateError: the certificate is not valid JSON (Expecting ',' delimiter)
+    recurrence.errors.CertificateError: the certificate is not valid JSON (Expecting ',' delimiter)
     """
     try:
         file = Path(path)
@@ -469,13 +467,13 @@ def brute_force_check(cert: Certificate, max_sites: int = 12) -> BruteForceCheck
     for ring in rings:
         for x in _states(ring):
             states += 1
-            failure = _check_state(cert, patterns, ring, x)
+            failure = check_state(cert, patterns, ring, x)
             if failure is not None:
                 return BruteForceCheck(len(rings), states, failure)
     return BruteForceCheck(len(rings), states, None)
 
 
-def _check_state(cert: Certificate, patterns: tuple[Pattern, ...], ring: Ring, x: State) -> Witness | None:
+def check_state(cert: Certificate, patterns: tuple[Pattern, ...], ring: Ring, x: State) -> Witness | None:
     n, sites = x.n_cars, ring.sites
     admitted = cert.density is None or cert.density.admits(n, sites)
     bound = Fraction(0) if cert.density is None else cert.mu * cert.density.slack(n, sites)

@@ -249,7 +249,7 @@ def run_all_sizes(args: argparse.Namespace, claims: Any) -> int:
 def _writable(path: str) -> Path:
     """``path`` if its directory exists and it is not a directory (checked before any work)."""
     from recurrence._paths import check_output
-    from recurrence.model import ModelError
+    from recurrence.errors import ModelError
 
     target = Path(path)
     if target.is_dir() or not target.parent.is_dir():

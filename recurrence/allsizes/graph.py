@@ -23,7 +23,8 @@ from functools import cached_property, lru_cache
 from typing import TYPE_CHECKING, Any
 
 from recurrence.allsizes.lifted import Family, Symbol, consistent, image_cell, symbols
-from recurrence.allsizes.proof import GraphSize, ResourceError
+from recurrence.allsizes.proof import GraphSize
+from recurrence.errors import ResourceError
 from recurrence.model import EMPTY
 
 if TYPE_CHECKING:

@@ -28,9 +28,11 @@ from recurrence.allsizes.graph import MAX_NODES, LiftedGraph, build_graph
 from recurrence.allsizes.lengths import shortest_walk, walk_lengths
 from recurrence.allsizes.lifted import Family
 from recurrence.allsizes.proof import BlockSet, GraphSize, Progression, Proof
-from recurrence.model import EMPTY, ModelError, Ring, State, _check_int, format_state, step
+from recurrence.errors import ModelError
+from recurrence.model import EMPTY, Ring, State, format_state, step
 from recurrence.patterns import Pattern, SiteTest, parse_pattern
 from recurrence.records import Witness
+from recurrence.validate import check_int
 
 __all__ = ["MAX_STEPS", "ImageAnswer", "check_patterns", "image_graph", "image_occurrences", "in_blocks",
            "marked_nodes", "nonfull_nodes", "prove_image"]
@@ -55,7 +57,7 @@ def check_patterns(family: Family, patterns: Sequence[str]) -> tuple[Pattern, ..
     >>> check_patterns(Family(2, 2, 1), ["[1][1]"])
     Traceback (most recent call last):
     ...
-    recurrence.model.ModelError: pattern '[1][1]': booth tokens 1 and 2 are not whole blocks apart (spacing 2)
+    recurrence.errors.ModelError: pattern '[1][1]': booth tokens 1 and 2 are not whole blocks apart (spacing 2)
     """
     if isinstance(patterns, str) or not patterns:
         raise ModelError("give at least one pattern (a sequence of pattern texts)")
@@ -166,7 +168,7 @@ def image_occurrences(family: Family, patterns: Sequence[str], steps: int, *,
     ------
     ModelError
         For bad patterns (:func:`check_patterns`) or ``steps`` out of ``1 … MAX_STEPS``;
-        :class:`~recurrence.allsizes.proof.ResourceError` up front for a graph above ``max_nodes``.
+        :class:`~recurrence.errors.ResourceError` up front for a graph above ``max_nodes``.
 
     Examples
     --------
@@ -174,7 +176,7 @@ def image_occurrences(family: Family, patterns: Sequence[str], steps: int, *,
     >>> a.occurs_for.describe(), a.partial.describe(), a.full.describe()
     ('every K ≥ 1', 'K ∈ {K ≥ 3}', 'every K ≥ 1')
     """
-    _check_int("steps", steps, minimum=1, maximum=MAX_STEPS)
+    check_int("steps", steps, minimum=1, maximum=MAX_STEPS)
     pats = check_patterns(family, patterns)
     g = image_graph(family, steps, pats, max_nodes=max_nodes)
     required = nonfull_nodes(g)

@@ -26,7 +26,8 @@ from collections.abc import Collection, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from recurrence.allsizes.proof import BlockSet, Progression, ResourceError
+from recurrence.allsizes.proof import BlockSet, Progression
+from recurrence.errors import ResourceError
 
 __all__ = ["MAX_CELLS", "Lengths", "components", "naive_walk_lengths", "period", "shortest_walk", "walk_lengths"]
 

@@ -24,7 +24,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from recurrence.model import EMPTY, ModelError, Ring, State, _check_int, _check_rule, _check_state
+from recurrence.errors import ModelError
+from recurrence.model import EMPTY, Ring, State, check_rule, check_state
+from recurrence.validate import check_int
 
 __all__ = [
     "CHECK_WIDTH",
@@ -72,10 +74,10 @@ class Family:
 
     def __post_init__(self) -> None:
         if self.spacing is not None:
-            _check_int("spacing", self.spacing, minimum=1, maximum=MAX_FAMILY)
-        _check_int("vmax", self.vmax, minimum=1, maximum=MAX_FAMILY)
-        _check_int("t_wait", self.t_wait, minimum=0, maximum=MAX_FAMILY)
-        _check_rule(self.rule)
+            check_int("spacing", self.spacing, minimum=1, maximum=MAX_FAMILY)
+        check_int("vmax", self.vmax, minimum=1, maximum=MAX_FAMILY)
+        check_int("t_wait", self.t_wait, minimum=0, maximum=MAX_FAMILY)
+        check_rule(self.rule)
 
     @property
     def period(self) -> int:
@@ -84,7 +86,7 @@ class Family:
 
     def ring(self, blocks: int) -> Ring:
         """The ring of ``blocks`` blocks (``N = blocks · period``)."""
-        _check_int("blocks", blocks, minimum=1)
+        check_int("blocks", blocks, minimum=1)
         if self.spacing is None:
             return Ring(blocks, (), self.vmax, self.t_wait, self.rule)
         return Ring.uniform(blocks * self.spacing, blocks, self.vmax, self.t_wait, self.rule)
@@ -227,7 +229,7 @@ def lift(ring: Ring, state: State) -> tuple[Symbol, ...]:
     """
     from recurrence.rules import rule_of
 
-    _check_state(ring, state)
+    check_state(ring, state)
     cars = state.cars
     speed = dict(zip(cars, rule_of(ring).speeds(ring, state, cars), strict=True))
     return tuple((c, speed.get(x, 0)) for x, c in enumerate(state.cells))

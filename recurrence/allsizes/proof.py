@@ -16,17 +16,13 @@ from dataclasses import dataclass, field
 from typing import Any, Literal
 
 from recurrence.allsizes.lifted import Family
-from recurrence.model import ModelError
+from recurrence.errors import ModelError, ResourceError
 from recurrence.records import Witness
 
 __all__ = ["BlockSet", "GraphSize", "Progression", "Proof", "ResourceError"]
 
 MAX_MODULUS = 10**6
 """The largest common modulus a :class:`BlockSet` is brought to its canonical form with."""
-
-
-class ResourceError(ModelError):
-    """Work refused up front because it would not fit; the message gives the estimate."""
 
 
 @dataclass(frozen=True)

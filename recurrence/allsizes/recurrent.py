@@ -20,11 +20,11 @@ from typing import Any
 
 import numpy as np
 
-from recurrence.allsizes.certificate import Certificate, CertificateError, Count, Density, parse_density
+from recurrence.allsizes.certificate import Certificate, Count, Density, parse_density
 from recurrence.allsizes.cycles import find_positive_cycle
 from recurrence.allsizes.lifted import Family, Symbol, is_true_lift_walk
 from recurrence.allsizes.lp import round_solution, solve_lp
-from recurrence.allsizes.proof import BlockSet, GraphSize, Proof, ResourceError
+from recurrence.allsizes.proof import BlockSet, GraphSize, Proof
 from recurrence.allsizes.windows import (
     WindowGraph,
     build_window_graph,
@@ -33,9 +33,11 @@ from recurrence.allsizes.windows import (
     edge_weights,
     window_width,
 )
-from recurrence.model import EMPTY, ModelError, State, _show, format_state
+from recurrence.errors import CertificateError, ModelError, ResourceError
+from recurrence.model import EMPTY, State, format_state
 from recurrence.patterns import Pattern
 from recurrence.records import Witness
+from recurrence.validate import show
 
 __all__ = ["MAX_WINDOW", "CertificateCheck", "check_certificate", "everywhere_cycle", "family_of", "prove_recurrent"]
 
@@ -199,7 +201,7 @@ def _can_match(family: Family, p: Pattern, r: int) -> bool:
 
 def _check_window(family: Family, patterns: Sequence[Pattern], max_window: object) -> int:
     if isinstance(max_window, bool) or not isinstance(max_window, int) or not 1 <= max_window <= MAX_WINDOW:
-        raise ModelError(f"the window must be an integer from 1 to {MAX_WINDOW}, got {_show(max_window)}")
+        raise ModelError(f"the window must be an integer from 1 to {MAX_WINDOW}, got {show(max_window)}")
     width = window_width(family, max_window, patterns)
     from recurrence.allsizes.windows import MAX_EDGES
 
@@ -249,7 +251,7 @@ def prove_recurrent(family: Family, patterns: Sequence[str], *, density: str | D
     texts = tuple(p.text for p in parsed)
     dens = parse_density(density) if isinstance(density, str) else density
     if dens is not None and not isinstance(dens, Density):
-        raise CertificateError(f"density must be a string such as '<=1/2', got {_show(density)}")
+        raise CertificateError(f"density must be a string such as '<=1/2', got {show(density)}")
     _check_window(family, parsed, max_window)
     infeasible, unrounded, size, count = [], [], GraphSize(0, 0), None
     for m in range(1, max_window + 1):

@@ -23,7 +23,8 @@ from typing import Any, Literal
 from recurrence.allsizes.lifted import Family
 from recurrence.allsizes.proof import Proof
 from recurrence.claims import Claim
-from recurrence.model import ModelError, State, format_state
+from recurrence.errors import ModelError, ResourceError
+from recurrence.model import State, format_state
 from recurrence.records import Witness
 
 __all__ = ["AllSizesCell", "all_sizes_table", "families"]
@@ -130,7 +131,7 @@ def _prove(family: Family, form: Any, max_window: int) -> Proof | str:
         if form.steps is not None:
             return prove_image(family, list(form.patterns), form.steps)
         return prove_recurrent(family, list(form.patterns), density=form.density, max_window=max_window)
-    except ModelError as exc:  # refused up front: too large
+    except (ModelError, ResourceError) as exc:  # a pattern the family cannot hold, or refused up front: too large
         return str(exc)
 
 

@@ -36,7 +36,7 @@ from recurrence.allsizes.lifted import (
     image_cell,
     symbols,
 )
-from recurrence.allsizes.proof import ResourceError
+from recurrence.errors import ResourceError
 from recurrence.model import EMPTY
 from recurrence.patterns import Pattern, SiteTest, parse_pattern
 

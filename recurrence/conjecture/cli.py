@@ -11,7 +11,8 @@ import argparse
 import os
 from typing import Any
 
-from recurrence.model import MAX_SITES, ModelError
+from recurrence.errors import ModelError
+from recurrence.model import MAX_SITES
 
 __all__ = ["add_subparser", "run"]
 

@@ -27,7 +27,7 @@ from recurrence.conjecture.heldout import (
 )
 from recurrence.conjecture.known import compare
 from recurrence.conjecture.record import Branch, Conjecture, Exception_, Piece
-from recurrence.model import _check_int
+from recurrence.validate import check_int
 
 __all__ = ["MAX_PIECES", "build_branch", "conjecture"]
 
@@ -70,7 +70,7 @@ def conjecture(
     waits = (t_wait,) if isinstance(t_wait, int) else tuple(t_wait)
     family = Family(spacing, vmax, waits if spacing else (), rule)
     default = max_sites is None
-    top = default_max_sites(family) if max_sites is None else _check_int("max_sites", max_sites, minimum=1)
+    top = default_max_sites(family) if max_sites is None else check_int("max_sites", max_sites, minimum=1)
     sizes = family.sizes(top)
     data = family_points(family, top, max_memory=max_memory, progress=progress)
     multistable = any(p.multistable for p in data)
@@ -78,8 +78,8 @@ def conjecture(
     branches = [build_branch(family, name, data) for name in names]
     if not held_out:
         return Conjecture(family, sizes, default, data, tuple(branches))
-    _check_int("samples", samples, minimum=1)
-    _check_int("held_out_rings", held_out_rings, minimum=0)
+    check_int("samples", samples, minimum=1)
+    check_int("held_out_rings", held_out_rings, minimum=0)
     big = max(family.unit, round(large_sites / family.unit) * family.unit)
     extra = tuple(sizes[-1] + family.unit * k for k in range(1, held_out_rings + 1)) if sizes else ()
     locate: dict[str, Locate] = {b.branch: b.locate for b in branches}

@@ -27,10 +27,12 @@ from typing import Any
 
 from recurrence._progress import Progress
 from recurrence._resources import memory_limit
+from recurrence.errors import MemoryLimitError, ModelError
 from recurrence.indexing import format_bytes, format_count, state_space_size
-from recurrence.model import MAX_SITES, ModelError, Ring, _check_int, _check_rule
-from recurrence.statespace import MemoryLimitError, explore, largest_sector
+from recurrence.model import MAX_SITES, Ring, check_rule
+from recurrence.statespace import explore, largest_sector
 from recurrence.symmetry import Rotations, class_count
+from recurrence.validate import check_int
 
 __all__ = ["CLASSES_PER_SECOND", "DEFAULT_CLASSES", "MAX_SECONDS", "DataPoint", "Family", "check_work",
            "default_max_sites", "family_points", "work"]
@@ -62,13 +64,13 @@ class Family:
     rule: str = "tollbooth"
 
     def __post_init__(self) -> None:
-        _check_int("spacing", self.spacing, minimum=0, maximum=MAX_SITES)
-        _check_int("vmax", self.vmax, minimum=1)
-        _check_rule(self.rule)
+        check_int("spacing", self.spacing, minimum=0, maximum=MAX_SITES)
+        check_int("vmax", self.vmax, minimum=1)
+        check_rule(self.rule)
         if not isinstance(self.waits, tuple):
             raise ModelError(f"waits must be a tuple of integers, got {self.waits!r}")
         for w in self.waits:
-            _check_int("t_wait", w, minimum=0)
+            check_int("t_wait", w, minimum=0)
         if self.spacing == 0 and len(set(self.waits)) > 1:
             raise ModelError("a family without booths has no per-booth waits to repeat")
         if self.spacing > 0 and not self.waits:
@@ -193,7 +195,7 @@ def check_work(family: Family, sizes: tuple[int, ...], max_memory: int | None) -
     >>> check_work(Family(spacing=3, vmax=2, waits=(1,)), (3, 6, 60), None)
     Traceback (most recent call last):
     ...
-    recurrence.statespace.MemoryLimitError: the largest ring, 60 sites, is beyond what the exhaustive engine can do: ...
+    recurrence.errors.MemoryLimitError: the largest ring, 60 sites, is beyond what the exhaustive engine can do: ...
     """
     if not sizes:
         raise ModelError("the family has no ring of at most --max-sites sites")

@@ -11,7 +11,8 @@ from matplotlib.legend_handler import HandlerTuple
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
-from recurrence.model import ModelError, Ring
+from recurrence.errors import ModelError
+from recurrence.model import Ring
 from recurrence.plots.layout import LegendEntry
 from recurrence.plots.style import Style
 

@@ -13,8 +13,9 @@ from matplotlib.axes import Axes
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 
+from recurrence.errors import ModelError
 from recurrence.indexing import format_log2, state_space_log2
-from recurrence.model import ModelError, Ring
+from recurrence.model import Ring
 from recurrence.plots._common import AUTO, figure_of, fitted, ring_tex, speed_tex, text_width, title_of
 from recurrence.plots.layout import legend_columns, radial_layout, shelf_pack
 from recurrence.plots.style import style_for

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from recurrence.model import ModelError
+from recurrence.errors import ModelError
 from recurrence.plots._common import (
     AUTO,
     figure_of,

@@ -21,7 +21,8 @@ from typing import Any, Literal
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from recurrence.model import ModelError, Ring
+from recurrence.errors import ModelError
+from recurrence.model import Ring
 from recurrence.plots._common import (
     AUTO,
     CIRCLE_AREA,

@@ -12,7 +12,8 @@ from matplotlib.axes import Axes
 from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.figure import Figure
 
-from recurrence.model import ModelError, step
+from recurrence.errors import ModelError
+from recurrence.model import step
 from recurrence.orbits import Orbit
 from recurrence.plots._common import (
     AUTO,

@@ -23,7 +23,8 @@ import re
 from dataclasses import dataclass
 from fractions import Fraction
 
-from recurrence.model import ModelError, Ring
+from recurrence.errors import ModelError
+from recurrence.model import Ring
 
 __all__ = [
     "BOOTH_SHADE",
@@ -128,7 +129,7 @@ def figure_width(text: str) -> float:
     >>> figure_width("7")
     Traceback (most recent call last):
     ...
-    recurrence.model.ModelError: a width needs a unit: 7in, 17.8cm, 178mm or 504pt, or one-column or two-column; got '7'
+    recurrence.errors.ModelError: a width needs a unit: 7in, 17.8cm, 178mm or 504pt, or one-column or ...; got '7'
     """
     if text in PRESETS:
         return PRESETS[text]
