@@ -16,6 +16,9 @@ from __future__ import annotations
 import os
 import posixpath
 
+from recurrence.errors import ModelError, ModelTypeError
+from recurrence.validate import check_int
+
 __all__ = ["available_memory", "check_jobs", "memory_limit", "usable_cpus"]
 
 _FALLBACK = 8 * 2**30
@@ -33,8 +36,6 @@ def memory_limit(max_memory: int | None) -> int:
     ...
     recurrence.errors.ModelTypeError: max_memory must be an integer, got '3G'
     """
-    from recurrence.validate import check_int
-
     if max_memory is None:
         return available_memory() * 4 // 5
     return check_int("max_memory", max_memory, 1)
@@ -50,9 +51,6 @@ def check_jobs(jobs: object, name: str = "jobs") -> int:
     ...
     recurrence.errors.ModelError: jobs must be at most ..., got 1000000 (this process may use ... processors)
     """
-    from recurrence.errors import ModelError, ModelTypeError
-    from recurrence.validate import check_int
-
     cpus = usable_cpus()
     try:
         return check_int(name, jobs, 1, cpus)

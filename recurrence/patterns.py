@@ -27,9 +27,11 @@ recurrent state matches.
 
 On a ring mapped to itself by a rotation, a pattern occurs in a state iff it
 occurs in each rotation of it (the window is anchored at every site and the
-rotation keeps the booths), so an exploration on rotation classes checks the
-representatives only, counting each with its class size; its witness and start
-state are those of the whole space.
+rotation keeps the booths), so :func:`check_pattern` checks an exploration's
+representatives only (:meth:`~recurrence.exploration.explored.Explored.representatives`:
+every state, or each rotation class's smallest), counting each with the number
+of states it stands for; its witness and start state are those of the whole
+space whichever engine explored it.
 """
 
 from __future__ import annotations
@@ -43,11 +45,10 @@ import numpy.typing as npt
 
 from recurrence.batch import WaitArray, booth_mask
 from recurrence.errors import ModelError, ModelTypeError
+from recurrence.exploration import Explored
 from recurrence.graph import RECURRENT
-from recurrence.model import MAX_T_WAIT, Ring, State, _decimal, check_ring
-from recurrence.quotient import QuotientExploration
+from recurrence.model import MAX_T_WAIT, Ring, State, check_ring
 from recurrence.records import record_dict
-from recurrence.statespace import CHUNK, Exploration
 from recurrence.validate import check_text, show
 
 __all__ = ["Pattern", "PatternResult", "SiteTest", "check_pattern", "match_states", "parse_pattern"]
@@ -165,7 +166,8 @@ def _site_test(m: re.Match[str]) -> SiteTest:
         return SiteTest(True, True, waiting=True)
     if wait == "*":
         return SiteTest(True, True)
-    c = _decimal(wait)
+    significant = wait.lstrip("0") or "0"  # read only as many digits as the largest wait has
+    c = int(significant) if len(significant) <= len(str(MAX_T_WAIT)) else None
     if c is None or c > MAX_T_WAIT:
         raise ModelError(f"pattern wait {wait[:20]} is larger than any t_wait (at most {MAX_T_WAIT})")
     return SiteTest(True, True, wait=c)
@@ -244,7 +246,7 @@ class PatternResult:
     def to_json(self) -> dict[str, Any]:
         """:meth:`to_dict` ready for JSON (the same values: a pattern result holds no fraction).
 
-        >>> from recurrence.statespace import explore
+        >>> from recurrence.exploration import explore
         >>> d = check_pattern(explore(Ring.uniform(6, 1, vmax=2, t_wait=1), 2), "[1]01").to_json()
         >>> d["pattern"], d["absent_from"], d["witness"], d["ring"], d["cars"]
         ('[1]01', 1, '[1]01000', {'sites': 6, 'booth_sites': [0], 'vmax': 2, 't_wait': 1, 'rule': 'tollbooth'}, 2)
@@ -252,7 +254,7 @@ class PatternResult:
         return self.to_dict(exact=True)
 
 
-def check_pattern(exploration: Exploration | QuotientExploration, pattern: Pattern | str) -> PatternResult:
+def check_pattern(exploration: Explored, pattern: Pattern | str) -> PatternResult:
     """The smallest ``k`` with ``pattern`` absent from ``T^k(S)``, with a witness orbit.
 
     Raises
@@ -263,79 +265,32 @@ def check_pattern(exploration: Exploration | QuotientExploration, pattern: Patte
 
     Examples
     --------
-    >>> from recurrence.statespace import explore
+    >>> from recurrence.exploration import explore
     >>> r = check_pattern(explore(Ring.uniform(6, 1, vmax=2, t_wait=1), 2), "[1]01")
     >>> r.absent_from, r.matching, r.height  # one state matches, and it has no preimage
     (1, 1, 0)
     """
-    if not isinstance(exploration, Exploration | QuotientExploration):
-        raise ModelTypeError(f"exploration must be an Exploration (from statespace.explore), got {show(exploration)}")
+    if not isinstance(exploration, Explored):
+        raise ModelTypeError("exploration must be an Exploration of a sector (an Explored, from "
+                             f"recurrence.exploration.explore), got {show(exploration)}")
     if not isinstance(pattern, Pattern | str):
         raise ModelTypeError(f"pattern must be a Pattern or a str, got {show(pattern)}")
     pat = parse_pattern(pattern) if isinstance(pattern, str) else pattern
-    _check_waits(pat, exploration.ring)
-    if isinstance(exploration, QuotientExploration):
-        return _check_on_classes(exploration, pat)
+    ring, cars = exploration.ring, exploration.cars
+    _check_waits(pat, ring)
     best, best_h, matching = -1, -1, 0
-    height = exploration.graph.height
-    for start in range(0, exploration.graph.size, CHUNK):
-        ids = np.arange(start, min(exploration.graph.size, start + CHUNK), dtype=np.int64)
-        hit = match_states(exploration.ring, pat, *exploration.index.unrank_batch(ids))
-        matching += int(hit.sum())
+    for part in exploration.representatives():
+        hit = match_states(ring, pat, part.occupied, part.wait)
+        matching += int(part.weights[hit].sum(dtype=np.int64))
         if hit.any():
-            h = height[ids[hit]].astype(np.int64)
+            h = part.heights[hit].astype(np.int64)
             j = int(np.argmax(h))
             if int(h[j]) > best_h:
-                best, best_h = int(ids[hit][j]), int(h[j])
+                best, best_h = int(part.keys[hit][j]), int(h[j])
     if best < 0:
-        return PatternResult(pat.text, 0, 0, None, None, None, exploration.ring, exploration.cars)
+        return PatternResult(pat.text, 0, 0, None, None, None, ring, cars)
+    w = exploration.representative(best)
     if best_h == RECURRENT:
-        w = exploration.state(best)
-        return PatternResult(pat.text, matching, None, w, w, None, exploration.ring, exploration.cars)
-    chain_start = _preimage_chain(exploration, best, best_h)
-    return PatternResult(pat.text, matching, best_h + 1, exploration.state(best),
-                         exploration.state(chain_start), best_h, exploration.ring, exploration.cars)
-
-
-def _check_on_classes(q: QuotientExploration, pat: Pattern) -> PatternResult:
-    """:func:`check_pattern` on rotation classes: the smallest matching representative of greatest height
-    is the smallest matching state of greatest height of the whole space."""
-    best, best_h, matching = -1, -1, 0
-    height = q.class_graph.height
-    for start in range(0, q.classes, CHUNK):
-        hit = match_states(q.ring, pat, *q.group.arrays(q.words[start:start + CHUNK]))
-        ids = np.flatnonzero(hit) + start
-        matching += int(q.sizes[ids].sum(dtype=np.int64))
-        if ids.size:
-            h = height[ids].astype(np.int64)
-            j = int(np.argmax(h))
-            if int(h[j]) > best_h:
-                best, best_h = int(ids[j]), int(h[j])
-    if best < 0:
-        return PatternResult(pat.text, 0, 0, None, None, None, q.ring, q.cars)
-    w = q.class_state(best)
-    if best_h == RECURRENT:
-        return PatternResult(pat.text, matching, None, w, w, None, q.ring, q.cars)
-    return PatternResult(pat.text, matching, best_h + 1, w, q.preimage_chain(best, best_h), best_h,
-                         q.ring, q.cars)
-
-
-def _preimage_chain(exploration: Exploration, target: int, h: int) -> int:
-    """A state ``h`` steps before ``target`` (which has height ``h``), by walking down the heights.
-
-    Every state of height ``k ≥ 1`` has a preimage of height ``k − 1``; one
-    vectorized pass picks the smallest such preimage of every state, so the
-    walk costs ``O(|S| + h)`` however long it is.
-    """
-    if h == 0:
-        return target
-    succ: Any = exploration.successor
-    height = exploration.graph.height.astype(np.int64)
-    size = succ.shape[0]
-    below = np.flatnonzero((height < RECURRENT) & (height[succ] == height + 1))
-    down = np.full(size, size, dtype=np.int64)
-    np.minimum.at(down, succ[below], below)
-    x = target
-    for _ in range(h):
-        x = int(down[x])
-    return x
+        return PatternResult(pat.text, matching, None, w, w, None, ring, cars)
+    return PatternResult(pat.text, matching, best_h + 1, w, exploration.preimage_start(best, best_h), best_h,
+                         ring, cars)

@@ -1,4 +1,4 @@
-"""Tests of recurrence.quotient: every answer of the engine on rotation classes equals the whole space's."""
+"""Tests of recurrence.exploration.quotient: every answer of the engine on rotation classes equals the whole space's."""
 
 from __future__ import annotations
 
@@ -11,13 +11,11 @@ from hypothesis import strategies as st
 
 from recurrence.claims import CLAIMS
 from recurrence.errors import ModelError
+from recurrence.exploration import Exploration, QuotientExploration, Sector, estimate_memory, explore, explore_quotient
 from recurrence.indexing import state_space_size
 from recurrence.model import Ring
 from recurrence.patterns import check_pattern
-from recurrence.quotient import QuotientExploration, explore_quotient
 from recurrence.rules import RULES
-from recurrence.sector import Sector
-from recurrence.statespace import Exploration, estimate_memory, explore
 from recurrence.symmetry import Rotations, class_count
 from tests.small_rings import ring_id, small_rings
 

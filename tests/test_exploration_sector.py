@@ -1,4 +1,4 @@
-"""Tests of recurrence.sector: the recurrent states as objects and arrays, read-only, against orbits."""
+"""Tests of recurrence.exploration.sector: the recurrent states as objects and arrays, read-only, against orbits."""
 
 from __future__ import annotations
 
@@ -9,11 +9,10 @@ import numpy as np
 import pytest
 
 from recurrence.errors import ModelError
+from recurrence.exploration import Sector, explore
 from recurrence.indexing import StateIndex
 from recurrence.model import Ring, parse_state, step
 from recurrence.orbits import analyze_orbit
-from recurrence.sector import Sector
-from recurrence.statespace import explore
 
 RINGS = [Ring.uniform(6, 2, vmax=2, t_wait=1), Ring.uniform(5, 1, vmax=3, t_wait=0), Ring(6, (0, 1), 2, 2)]
 

@@ -1,4 +1,4 @@
-"""Tests of recurrence.statespace: the attractor table against single-state orbits, networkx export."""
+"""Tests of recurrence.exploration.whole: the attractor table against single-state orbits, networkx export."""
 
 from __future__ import annotations
 
@@ -11,10 +11,10 @@ import pytest
 
 from recurrence.cli import main
 from recurrence.errors import MemoryLimitError
+from recurrence.exploration import analyze_state_space, check_sectors, estimate_memory, explore, state_graph
 from recurrence.indexing import StateIndex, state_space_size
 from recurrence.model import Ring, format_state, parse_state
 from recurrence.orbits import analyze_orbit
-from recurrence.statespace import analyze_state_space, check_sectors, estimate_memory, explore, state_graph
 from tests.small_rings import ring_id, small_rings
 
 
@@ -118,12 +118,12 @@ def test_states_cli_errors(capsys: pytest.CaptureFixture[str], extra: list[str],
 
 
 def test_parallel_successor_table_equals_serial(monkeypatch: pytest.MonkeyPatch) -> None:
-    import recurrence.statespace as statespace
+    import recurrence.exploration.whole as whole
 
-    monkeypatch.setattr(statespace, "CHUNK", 997)  # many uneven chunks, so the pool is used
+    monkeypatch.setattr(whole, "CHUNK", 997)  # many uneven chunks, so the pool is used
     ring = Ring.uniform(12, 3, vmax=2, t_wait=2)
-    serial = statespace.successor_table(ring, 6)
-    parallel = statespace.successor_table(ring, 6, jobs=2)
+    serial = whole.successor_table(ring, 6)
+    parallel = whole.successor_table(ring, 6, jobs=2)
     assert (serial[0] == parallel[0]).all() and (serial[1] == parallel[1]).all()
     assert serial[0].size > 6 * 997
 
@@ -177,7 +177,7 @@ def test_explore_refuses_bad_arguments_before_forking(
     import multiprocessing as mp
 
     from recurrence.errors import ModelError
-    from recurrence.statespace import explore
+    from recurrence.exploration import explore
 
     monkeypatch.setattr(mp, "get_context", lambda *a: pytest.fail("a worker pool was started"))
     with pytest.raises(kind, match=message) as info:

@@ -11,12 +11,12 @@ from hypothesis import strategies as st
 
 from recurrence.cli import main
 from recurrence.errors import ModelError
+from recurrence.exploration import explore
 from recurrence.graph import RECURRENT
 from recurrence.indexing import StateIndex
 from recurrence.model import Ring, step
 from recurrence.orbits import analyze_orbit
 from recurrence.patterns import check_pattern, match_states, parse_pattern
-from recurrence.statespace import explore
 from tests.strategies import rings
 
 TOKENS = ["0", "1", "*", "~0", "~1", "~*", "[0]", "[1]", "[1:1]", "[1:2]", "[1:+]", "[1:*]", "[*]"]
@@ -107,7 +107,7 @@ def test_pattern_cli_refuses_the_whole_run_up_front(capsys: pytest.CaptureFixtur
                                                      monkeypatch: pytest.MonkeyPatch, options: list[str],
                                                      need: str) -> None:
     """The largest sector is refused before any sector is explored, on the whole space or on rotation classes."""
-    import recurrence.statespace as statespace  # the command imports its engine when it runs
+    import recurrence.exploration as statespace  # the command imports its engine when it runs
 
     explored: list[int] = []
     monkeypatch.setattr(statespace, "explore", lambda ring, n, **kw: explored.append(n))
@@ -121,7 +121,7 @@ def test_pattern_cli_refuses_the_whole_run_up_front(capsys: pytest.CaptureFixtur
 
 def test_pattern_cli_shows_the_sectors_finished_before_an_error(capsys: pytest.CaptureFixture[str],
                                                                 monkeypatch: pytest.MonkeyPatch) -> None:
-    import recurrence.statespace as statespace  # the command imports its engine when it runs
+    import recurrence.exploration as statespace  # the command imports its engine when it runs
 
     def failing(ring: Ring, n: int, **kw: object) -> object:
         if n == 3:

@@ -1,30 +1,24 @@
-"""The state-space engine on rotation classes: ``T`` on the quotient of ``S(N, n)`` by the ring's rotations.
+"""The rotation-quotient engine: ``T`` on the rotation classes of ``S(N, n)``, answering as the whole space.
 
-On a ring mapped to itself by the rotation by ``r`` sites (:mod:`recurrence.symmetry`),
-``T`` commutes with the ``m = N / r`` rotations by multiples of ``r``, so it maps
-rotation classes to rotation classes.  :func:`explore_quotient` steps only the
-representative of each class (its smallest state), canonicalizes the successor
-and records the rotation ``o(c)`` with ``T(rep c) = rot^o(c)(rep T(c))``; the
-functional graph of the classes is analysed with each class weighted by its
-size ``|c|`` (:func:`~recurrence.graph.analyze_functional_graph`).  Every
-answer is that of the whole space:
+On a ring mapped to itself by a rotation, :func:`explore_quotient` steps only the
+representative of each rotation class (:mod:`recurrence.exploration.classes`)
+and analyses the functional graph of the classes with each class weighted by
+its size ``|c|`` (:func:`~recurrence.graph.analyze_functional_graph`).  Every
+answer of the :class:`QuotientExploration` it returns is that of the whole space
+(the :class:`~recurrence.exploration.explored.Explored` protocol):
 
 - heights, transient lengths and attractors are constant on a class; counts of
   states are weighted sums over classes, and a state of class ``c`` has
   ``sum |c'| / |c|`` preimages over the classes ``c'`` with ``T(c') = c``
   (``|c|`` divides ``|c'|``: what fixes ``x`` fixes ``T(x)``);
 - the recurrent states are few: each recurrent class is expanded into its
-  rotations, their successors follow from the recorded rotations without
-  stepping (``T(rot^i x) = rot^i T(x)``), and the cycles are labelled exactly as
-  the full engine labels them.  A quotient cycle of ``p`` classes of size ``q``
-  with ``T^p(rep) = rot^j(rep)`` carries ``gcd(j, q)`` cycles of period
-  ``p q / gcd(j, q)``, rotations of each other, each with the same ``⟨V⟩`` and
-  a ``1/gcd(j, q)`` share of the classes' basin.
+  rotations, and the cycles are labelled exactly as the whole-space engine
+  labels them (:func:`~recurrence.exploration.classes.expand_recurrent`).
 
 Examples
 --------
 >>> from recurrence.model import Ring
->>> from recurrence.statespace import explore
+>>> from recurrence.exploration import explore
 >>> q = explore_quotient(Ring.uniform(12, 2, vmax=3, t_wait=2), 6)
 >>> q.classes, q.summary() == explore(Ring.uniform(12, 2, vmax=3, t_wait=2), 6, symmetry=False).summary()
 (1826, True)
@@ -32,7 +26,6 @@ Examples
 
 from __future__ import annotations
 
-import multiprocessing as mp
 from collections.abc import Iterator
 from dataclasses import dataclass
 from functools import cached_property
@@ -43,63 +36,32 @@ import numpy.typing as npt
 
 from recurrence._progress import Progress
 from recurrence._resources import check_jobs
-from recurrence._workers import chunk_pool
-from recurrence.batch import batch_step
 from recurrence.errors import ModelError
-from recurrence.graph import RECURRENT, GraphAnalysis, analyze_functional_graph, label_permutation
+from recurrence.exploration.classes import (
+    Recurrent,
+    class_successors,
+    expand_recurrent,
+    representatives,
+    rotated,
+)
+from recurrence.exploration.explored import Representatives
+from recurrence.exploration.steps import CHUNK
+from recurrence.exploration.summary import Attractor, StateSpace, attractor_table, state_space_summary
+from recurrence.graph import RECURRENT, GraphAnalysis, analyze_functional_graph
 from recurrence.indexing import StateIndex
 from recurrence.model import Ring, State
-from recurrence.statespace import (
-    CHUNK,
-    Attractor,
-    StateSpace,
-    attractor_table,
-    moves_dtype,
-    state_space_summary,
-)
-from recurrence.symmetry import Rotations, class_count
+from recurrence.symmetry import Rotations
 
-__all__ = ["QuotientExploration", "Recurrent", "class_dtype", "explore_quotient"]
+__all__ = ["QuotientExploration", "explore_quotient"]
 
 U64 = npt.NDArray[np.uint64]
 IntArray = npt.NDArray[np.integer[Any]]
 
 
-def class_dtype(blocks: int) -> type[np.unsignedinteger[Any]]:
-    """The integer type of class sizes and rotations for a group of ``blocks`` rotations.
-
-    >>> class_dtype(12), class_dtype(300)
-    (<class 'numpy.uint8'>, <class 'numpy.uint16'>)
-    """
-    return next(t for t in (np.uint8, np.uint16, np.uint32, np.uint64) if blocks <= np.iinfo(t).max)
-
-
-@dataclass(frozen=True, eq=False)
-class Recurrent:
-    """The recurrent states of the whole space, expanded from the recurrent classes.
-
-    ``cycle_states`` are full ranks cycle after cycle in orbit order, numbered and
-    started exactly as :class:`~recurrence.graph.GraphAnalysis` numbers them;
-    ``basin_sizes`` per cycle; ``group`` per cycle: the quotient cycle it lies over.
-    """
-
-    cycle_states: npt.NDArray[np.int64]
-    cycle_starts: npt.NDArray[np.int64]
-    basin_sizes: tuple[int, ...]
-    group: npt.NDArray[np.int64]
-    moves: IntArray
-
-    @property
-    def periods(self) -> tuple[int, ...]:
-        ends = [*self.cycle_starts[1:].tolist(), int(self.cycle_states.size)]
-        return tuple(e - s for s, e in zip(self.cycle_starts.tolist(), ends, strict=True))
-
-
 @dataclass(frozen=True, eq=False)
 class QuotientExploration:
-    """``T`` on the rotation classes of ``S(N, n)``, answering as :class:`~recurrence.statespace.Exploration`
-    does for the whole space (``state``, ``recurrent_indices``, ``in_image``, ``attractors``, ``summary``,
-    ``cycle_states``, ``cycle_starts``, ``periods``).
+    """``T`` on the rotation classes of ``S(N, n)``, answering every question of the
+    :class:`~recurrence.exploration.explored.Explored` protocol as the whole space does.
 
     Attributes
     ----------
@@ -116,7 +78,7 @@ class QuotientExploration:
         The weighted analysis of the classes: counts of states, heights and cycles of classes.
 
     These three are indexed by class, not by state; they are named apart from
-    :class:`~recurrence.statespace.Exploration`'s ``successor``, ``moves`` and
+    :class:`~recurrence.exploration.whole.Exploration`'s ``successor``, ``moves`` and
     ``graph`` (indexed by state) so that code written for the whole space fails
     loudly here instead of reading a class where it expects a state.  Per-state
     answers: ``state``, ``heights``, ``attractor_of``, ``transients``, ``in_image``.
@@ -195,7 +157,7 @@ class QuotientExploration:
             nxt = succ[c]
             a = np.where(moving, (a + self.rotation[c].astype(np.int64)) % self.sizes[nxt].astype(np.int64), a)
             c, steps = np.where(moving, nxt, c), steps + moving
-        return self.index.rank_batch(*self.group.arrays(_rotated(self.group, self.words[c], a))), steps
+        return self.index.rank_batch(*self.group.arrays(rotated(self.group, self.words[c], a))), steps
 
     def attractor_of(self, indices: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
         """The number of the attractor of the whole space each state given by (full) index ends on."""
@@ -225,7 +187,7 @@ class QuotientExploration:
                                rec.periods, rec.basin_sizes, rec.moves)
 
     def summary(self) -> StateSpace:
-        """The :class:`~recurrence.statespace.StateSpace` table of the whole space."""
+        """The :class:`~recurrence.exploration.summary.StateSpace` table of the whole space."""
         first: dict[int, int] = {}  # the cycles over one quotient cycle are the rotations of each other
         rotation_of = tuple(first.setdefault(g, i) for i, g in enumerate(self.recurrent.group.tolist()))
         return state_space_summary(self.ring, self.cars, self.class_graph, self.attractors(), rotation_of)
@@ -259,10 +221,34 @@ class QuotientExploration:
         return self.class_state(c, a)
 
 
+    def representatives(self) -> Iterator[Representatives]:
+        """The representative of each class, in chunks of increasing rank, each standing for its class."""
+        height = self.class_graph.height
+        for start in range(0, self.classes, CHUNK):
+            keys = np.arange(start, min(self.classes, start + CHUNK), dtype=np.int64)
+            occ, wait = self.group.arrays(self.words[start:start + CHUNK])
+            yield Representatives(keys, occ, wait, self.sizes[keys].astype(np.int64), height[keys])
+
+    def representative(self, key: int) -> State:
+        """The representative of class ``key``."""
+        return self.class_state(key)
+
+    def preimage_start(self, key: int, h: int) -> State:
+        """The state ``h`` steps before the representative of class ``key`` (:meth:`preimage_chain`)."""
+        return self.preimage_chain(key, h)
+
+    def freeze(self) -> None:
+        """Make the class tables, the index's, the class graph's and the recurrent states' arrays read-only."""
+        for part in (self, self.index, self.class_graph, self.recurrent):
+            for value in vars(part).values():
+                if isinstance(value, np.ndarray):
+                    value.flags.writeable = False
+
 def explore_quotient(
     ring: Ring, cars: int, *, progress: bool | None = False, jobs: int = 1
 ) -> QuotientExploration:
-    """Explore ``S(N, n)`` on its rotation classes (see the module docstring); the caller checks memory.
+    """Explore ``S(N, n)`` on its rotation classes (see the module docstring); the caller checks memory
+    (:func:`recurrence.exploration.explore` does).
 
     Raises
     ------
@@ -281,116 +267,11 @@ def explore_quotient(
         raise ModelError(f"the ring of {ring.sites} sites with booths {list(ring.booths)} has no rotation "
                          "symmetry the quotient engine can use")
     index = StateIndex(ring, cars)
-    words, sizes = _representatives(group, cars)
-    succ, rotation, moves = _successors(group, words, sizes, ring, cars, progress, jobs)
+    words, sizes = representatives(group, cars)
+    succ, rotation, moves = class_successors(group, words, sizes, cars, progress, jobs)
     del words
     with Progress(succ.size, "basins", progress) as bar:
         graph = analyze_functional_graph(succ, bar, weights=sizes)
-    words, _ = _representatives(group, cars)
-    recurrent = _expand(group, index, words, sizes, succ, rotation, moves, graph)
+    words, _ = representatives(group, cars)
+    recurrent = expand_recurrent(group, index, words, sizes, succ, rotation, moves, graph)
     return QuotientExploration(ring, cars, index, group, words, sizes, rotation, succ, moves, graph, recurrent)
-
-
-def _representatives(group: Rotations, cars: int) -> tuple[U64, IntArray]:
-    """Every representative and class size, filled into arrays of the exact class count."""
-    total = class_count(group.ring, cars)
-    words = np.empty(total, dtype=np.uint64)
-    sizes = np.empty(total, dtype=class_dtype(group.blocks))
-    filled = 0
-    for w, q in group.representatives(cars, CHUNK):
-        words[filled:filled + w.size] = w
-        sizes[filled:filled + w.size] = q
-        filled += w.size
-    assert filled == total, "the representatives are the classes Burnside's lemma counts"
-    return words, sizes
-
-
-_WORKER: tuple[Rotations, U64, IntArray] | None = None
-
-
-def _chunk(start: int) -> tuple[int, npt.NDArray[np.int64], npt.NDArray[np.int64], npt.NDArray[np.int64]]:
-    assert _WORKER is not None
-    group, words, sizes = _WORKER
-    chunk = words[start:start + CHUNK]
-    occ, wait = group.arrays(chunk)
-    new_occ, new_wait, mv = batch_step(group.ring, occ, wait)
-    canon, offset = group.canonical(group.words(new_occ, new_wait))
-    c = _locate(words, canon)
-    m = group.blocks
-    return start, c, (m - offset) % m % sizes[c].astype(np.int64), mv
-
-
-def _locate(words: U64, canon: U64) -> npt.NDArray[np.int64]:
-    """The position of each representative among ``words`` (sorted): searched in increasing order, so that
-    consecutive searches walk nearby entries (three times faster than in random order on 10^7 words)."""
-    order = np.argsort(canon)
-    out = np.empty(canon.size, dtype=np.int64)
-    out[order] = np.searchsorted(words, canon[order])
-    return out
-
-
-def _successors(
-    group: Rotations, words: U64, sizes: IntArray, ring: Ring, cars: int, progress: bool | None, jobs: int
-) -> tuple[IntArray, IntArray, IntArray]:
-    size = int(words.size)
-    succ = np.empty(size, dtype=np.int32 if size < 2**31 else np.int64)
-    rotation = np.empty(size, dtype=sizes.dtype)
-    moves = np.empty(size, dtype=moves_dtype(ring, cars))
-    with Progress(size, f"T on the classes of S({ring.sites},{cars})", progress) as bar:
-        for start, c, o, mv in _chunks(group, words, sizes, range(0, size, CHUNK), jobs):
-            succ[start:start + c.size] = c
-            rotation[start:start + c.size] = o
-            moves[start:start + c.size] = mv
-            bar.advance(c.size)
-    return succ, rotation, moves  # type: ignore[return-value]
-
-
-def _chunks(
-    group: Rotations, words: U64, sizes: IntArray, starts: range, jobs: int
-) -> Iterator[tuple[int, npt.NDArray[np.int64], npt.NDArray[np.int64], npt.NDArray[np.int64]]]:
-    global _WORKER
-    _WORKER = (group, words, sizes)  # inherited by forked workers
-    try:
-        if jobs <= 1 or len(starts) < 4 or "fork" not in mp.get_all_start_methods():
-            yield from map(_chunk, starts)
-            return
-        with chunk_pool(jobs) as pool:
-            yield from pool.imap_unordered(_chunk, starts)
-    finally:
-        _WORKER = None
-
-
-def _rotated(group: Rotations, words: U64, turns: npt.NDArray[np.int64]) -> U64:
-    """Each word rotated by its own number of blocks."""
-    out = np.empty(words.size, dtype=np.uint64)
-    for i in np.unique(turns).tolist():
-        at = turns == i
-        out[at] = group.rotate(words[at], i)
-    return out
-
-
-def _expand(
-    group: Rotations, index: StateIndex, words: U64, sizes: IntArray, succ: IntArray, rotation: IntArray,
-    moves: IntArray, graph: GraphAnalysis,
-) -> Recurrent:
-    """Every recurrent state of the whole space, its successor and cycle, from the recurrent classes."""
-    classes = np.sort(graph.cycle_states)
-    q = sizes[classes].astype(np.int64)
-    base = np.concatenate(([0], np.cumsum(q)[:-1])).astype(np.int64)
-    owner = np.repeat(np.arange(classes.size), q)
-    turn = np.arange(owner.size) - base[owner]
-    ranks = index.rank_batch(*group.arrays(_rotated(group, words[classes[owner]], turn)))
-    # T(rot^i rep c) = rot^(i + o(c)) rep T(c): position of the successor among the expanded states
-    nxt = np.searchsorted(classes, succ[classes[owner]])
-    to = base[nxt] + (turn + rotation[classes[owner]].astype(np.int64)) % q[nxt]
-    by_rank = np.argsort(ranks)
-    where = np.empty_like(by_rank)
-    where[by_rank] = np.arange(by_rank.size)
-    ordered, starts, cycle_of = label_permutation(where[to[by_rank]])
-    position = by_rank[ordered]  # expanded position of each recurrent state, cycle by cycle
-    over = graph.attractor[classes[owner[position[starts]]]].astype(np.int64)
-    lying = np.bincount(over, minlength=graph.cycle_count)
-    basins = tuple(graph.basin_sizes[g] // int(lying[g]) for g in over.tolist())
-    del cycle_of
-    return Recurrent(ranks[position].astype(np.int64), starts, basins, over,
-                     moves[classes[owner[position]]])

@@ -29,10 +29,10 @@ import numpy.typing as npt
 
 from recurrence.batch import batch_speeds, booth_caps, booth_mask
 from recurrence.errors import ModelError
-from recurrence.model import EMPTY, Ring, State
-from recurrence.quotient import QuotientExploration
+from recurrence.exploration.explored import Explored
+from recurrence.exploration.summary import Attractor
+from recurrence.model import EMPTY, Ring, State, step
 from recurrence.records import Witness
-from recurrence.statespace import Attractor, Exploration
 
 __all__ = ["SecondImages", "Sector", "StateSpaceNeeded"]
 
@@ -83,8 +83,6 @@ class SecondImages:
     @classmethod
     def of(cls, ring: Ring, starts: list[State]) -> SecondImages:
         """``T²`` of each given state, by the reference step (small examples and tests)."""
-        from recurrence.model import step
-
         images = [step(ring, step(ring, s).state).state for s in starts]
         return cls(*_site_major(ring, images), *_site_major(ring, starts))
 
@@ -126,14 +124,14 @@ class Sector:
     occupied, wait : ndarray, shape (N, R)
         Whether site ``x`` of recurrent state ``p`` holds a car, and its wait.
     cycle_starts, periods : ndarray of int64
-    exploration : Exploration, QuotientExploration or None
+    exploration : Explored or None
         The whole state space, when the sector was built from it (needed by
         claims about ``T^k(S)`` or basins); on a ring with a rotation symmetry
         it is explored on rotation classes, and answers as the whole space
-        through ``state``, ``heights``, ``attractor_of``, ``transients``,
-        ``in_image``, ``attractors`` and ``summary`` (its per-class arrays are
-        named ``class_successor``, ``class_moves`` and ``class_graph``, so that
-        code indexing the whole space's ``successor`` fails instead of misreading).
+        through the :class:`~recurrence.exploration.explored.Explored` protocol
+        (read it only through the protocol: the engine on classes names its
+        per-class arrays apart, so that code indexing the whole space's
+        ``successor`` fails instead of misreading).
     second_images : SecondImages or None
         States known to lie in ``T²(S)`` besides the recurrent ones (a sampled
         sector: the second images of its sampled initial states), for claims
@@ -156,7 +154,7 @@ class Sector:
     wait: npt.NDArray[np.integer[Any]]
     cycle_starts: IntArray
     periods: IntArray
-    exploration: Exploration | QuotientExploration | None = None
+    exploration: Explored | None = None
     second_images: SecondImages | None = None
 
     def __post_init__(self) -> None:
@@ -164,15 +162,11 @@ class Sector:
             _frozen(a)
 
     @classmethod
-    def from_exploration(cls, e: Exploration | QuotientExploration) -> Sector:
-        """The recurrent states of a whole exploration (:func:`recurrence.statespace.explore`), in the
+    def from_exploration(cls, e: Explored) -> Sector:
+        """The recurrent states of a whole exploration (:func:`recurrence.exploration.explore`), in the
         order of the whole space's cycles whether it was explored whole or on rotation classes."""
         occ, wait = e.index.unrank_batch(e.cycle_states)
-        parts = [e, e.index] + ([e.class_graph, e.recurrent] if isinstance(e, QuotientExploration) else [e.graph])
-        for part in parts:  # shared by every claim of the sector: none may change it
-            for value in vars(part).values():
-                if isinstance(value, np.ndarray):
-                    _frozen(value)
+        e.freeze()  # shared by every claim of the sector: none may change it
         return cls(e.ring, e.cars, occ, wait, np.array(e.cycle_starts, dtype=np.int64),
                    np.array(e.periods, dtype=np.int64), e)
 
@@ -214,7 +208,7 @@ class Sector:
             yield tuple(self.state(p) for p in range(start, start + period))
 
     @property
-    def explored(self) -> Exploration | QuotientExploration:
+    def explored(self) -> Explored:
         """The whole state space; an error for a sector built from given cycles."""
         if self.exploration is None:
             raise StateSpaceNeeded("this claim needs the whole state space, not just given cycles")
