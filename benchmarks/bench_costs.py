@@ -4,9 +4,9 @@ Each engine is timed once on a case of a few seconds and its speed printed besid
 package states; a constant is conservative when the measured speed is above it (the estimate then
 says more time than the run takes).
 
-1. the state-space engine on the whole space: states per second of :func:`recurrence.statespace.explore`
+1. the state-space engine on the whole space: states per second of :func:`recurrence.exploration.explore`
    with ``symmetry=False``;
-2. the same engine on rotation classes: classes per second of :func:`~recurrence.statespace.explore`;
+2. the same engine on rotation classes: classes per second of :func:`~recurrence.exploration.explore`;
 3. the claims of ``verify`` on top of the engine: states (or classes) per second of a small grid,
    and the cost of one (ring, car count) case on a grid of tiny rings;
 4. the batched orbit engine of ``ensemble``: car-steps (rows times cars times steps) per second;
@@ -25,8 +25,9 @@ from fractions import Fraction
 
 from recurrence import costs
 from recurrence.ensemble import random_ensemble
+from recurrence.exploration import explore
+from recurrence.indexing import state_space_size
 from recurrence.model import Ring, State, step
-from recurrence.statespace import explore, state_space_size
 from recurrence.sweep import Grid, verify
 from recurrence.symmetry import class_count
 

@@ -23,10 +23,10 @@ import networkx as nx
 import numpy as np
 
 from recurrence.batch import batch_step
+from recurrence.exploration import successor_table
 from recurrence.graph import analyze_functional_graph
 from recurrence.indexing import StateIndex
 from recurrence.model import Ring, step
-from recurrence.statespace import successor_table
 
 
 def _timed(f: Callable[[], Any]) -> tuple[float, Any]:

@@ -20,8 +20,8 @@ from typing import Any
 
 import numpy as np
 
+from recurrence.exploration import explore
 from recurrence.model import Ring
-from recurrence.statespace import explore
 from recurrence.symmetry import class_count
 
 CASES = [  # (N, K, V_max, t_wait, n): sectors of 4·10^6 - 1.5·10^7 states

@@ -8,7 +8,7 @@ The public API, re-exported lazily from the modules that define it (importing
 - :mod:`recurrence.predictions`: what a known result (Theorem 1, Fukui–Ishibashi) predicts for a ring;
 - :mod:`recurrence.orbits`: Floyd and Brent cycle detection, exact orbits, space-time diagrams;
 - :mod:`recurrence.theorem`: Theorem 1 of the paper, exactly and symbolically;
-- :mod:`recurrence.claims`, :mod:`recurrence.sector`, :mod:`recurrence.sweep`: claims as predicates on
+- :mod:`recurrence.claims`, :mod:`recurrence.exploration.sector`, :mod:`recurrence.sweep`: claims as predicates on
   recurrent states, checked over grids of rings with verdicts and witnesses (:func:`verify`);
 - :mod:`recurrence.sampled`: the same claims on the attractors reached from random states of large rings
   (:func:`verify_sampled`);
@@ -36,7 +36,7 @@ _EXPORTS: dict[str, str] = {
                      "ring_theorem_speed", "symbolic_mean_speed", "theorem_case"], "recurrence.theorem"),
     **dict.fromkeys(["Claim", "CLAIMS", "PatternForm", "load_claims"], "recurrence.claims"),
     **dict.fromkeys(["Outcome", "RingResult", "Witness"], "recurrence.records"),
-    "Sector": "recurrence.sector",
+    "Sector": "recurrence.exploration.sector",
     "Family": "recurrence.allsizes.lifted",
     "Proof": "recurrence.allsizes.proof",
     "prove_image": "recurrence.allsizes.image",
@@ -145,13 +145,13 @@ if TYPE_CHECKING:
         states_ensemble,
     )
     from recurrence.errors import ClaimError, ModelError, RecurrenceError
+    from recurrence.exploration import Sector
     from recurrence.model import EMPTY, Ring, State, StepResult, format_state, parse_state, step
     from recurrence.orbits import Orbit, analyze_orbit, brent, floyd, spacetime_diagram
     from recurrence.predictions import Prediction, predict
     from recurrence.records import Outcome, RingResult, Witness
     from recurrence.rules import RULES, Rule
     from recurrence.sampled import SampledGrid, verify_sampled
-    from recurrence.sector import Sector
     from recurrence.store import ResultStore
     from recurrence.sweep import Grid, Verdict, Verdicts, verify
     from recurrence.tables import Scan, ScanRow, scan

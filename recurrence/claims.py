@@ -2,7 +2,7 @@
 
 A :class:`Claim` carries the paper's sentence, how it was made precise, when it
 applies (a predicate on the ring and the car count) and a check: given the
-recurrent states of one sector (a :class:`~recurrence.sector.Sector`), it
+recurrent states of one sector (a :class:`~recurrence.exploration.Sector`), it
 returns ``None`` when the claim holds there and a
 :class:`~recurrence.records.Witness` otherwise.  The paper's claims
 (:data:`CLAIMS`) are instances of the same class as a user's, and a user's
@@ -26,8 +26,7 @@ A claim written as a plain loop over the recurrent states:
 ...     return None
 >>> full = Claim("no_jam", "a ring is never jammed", "no recurrent state has every site occupied",
 ...              applies=lambda ring, cars: True, check=no_jam)
->>> from recurrence.sector import Sector
->>> from recurrence.statespace import explore
+>>> from recurrence.exploration import Sector, explore
 >>> ring = Ring.uniform(4, 1, vmax=2, t_wait=0)
 >>> full.check(Sector.from_exploration(explore(ring, 3))) is None
 True
@@ -52,11 +51,10 @@ import numpy.typing as npt
 
 from recurrence.batch import booth_mask
 from recurrence.errors import ClaimError, ModelError, ModelTypeError
+from recurrence.exploration import Sector, explore
 from recurrence.model import Ring
 from recurrence.patterns import LEMMA2_KEY_STEP, check_pattern, parse_pattern
 from recurrence.records import Witness
-from recurrence.sector import Sector
-from recurrence.statespace import explore
 from recurrence.theorem import critical_densities, mean_speed, regime, regimes, transition_limits
 from recurrence.validate import show
 
@@ -134,7 +132,7 @@ class Claim:
         Whether the claim speaks of this ring and car count (its hypothesis).
     check : callable ``(sector) -> Witness | None``
         ``None`` when the claim holds on the sector's recurrent states, else a
-        witness (:meth:`recurrence.sector.Sector.witness`).  With
+        witness (:meth:`recurrence.exploration.Sector.witness`).  With
         ``level="ring"`` it is given the :class:`~recurrence.model.Ring` instead,
         and is asked once per ring (``applies(ring, 0)``).
     level : {"sector", "ring"}

@@ -41,8 +41,8 @@ from recurrence.validate import check_int
 
 if TYPE_CHECKING:  # the engines are imported by the commands that run them: --version and --help stay quick
     from recurrence.claims import Claim
+    from recurrence.exploration import StateSpace
     from recurrence.patterns import PatternResult
-    from recurrence.statespace import StateSpace
     from recurrence.sweep import Grid, Verdicts
 
 __all__ = [
@@ -699,7 +699,7 @@ def _add_states(sub: Any) -> None:
 
 
 def _run_states(args: argparse.Namespace) -> int:
-    from recurrence.statespace import analyze_state_space
+    from recurrence.exploration import analyze_state_space
     ring = ring_from_args(args)
     _check_explore_time(args, [(ring, args.cars)], not args.no_symmetry)
     ss = analyze_state_space(ring, args.cars, max_memory=args.max_memory,
@@ -876,7 +876,7 @@ def _plot_figure(args: argparse.Namespace) -> Any:
 
         return plots.spacetime(analyze_orbit(ring, parse_state(ring, args.state)), periods=args.periods, **look)
     if args.figure == "cascade":
-        from recurrence.statespace import analyze_state_space, check_sectors
+        from recurrence.exploration import analyze_state_space, check_sectors
 
         cars = list(args.cars if args.cars is not None else range(1, ring.sites))
         check_sectors(ring, cars, args.max_memory)  # the whole run, before any sector is built
@@ -1370,8 +1370,8 @@ def _add_pattern(sub: Any) -> None:
 
 
 def _run_pattern(args: argparse.Namespace) -> int:
+    from recurrence.exploration import check_sectors, explore
     from recurrence.patterns import check_pattern, parse_pattern
-    from recurrence.statespace import check_sectors, explore
 
     ring = ring_from_args(args)
     pattern = parse_pattern(args.pattern, ring)

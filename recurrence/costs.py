@@ -1,6 +1,6 @@
 """Up-front time estimates: a per-unit cost of each engine times the work asked for.
 
-Memory is refused up front from an estimate (:func:`recurrence.statespace.estimate_memory`); so is
+Memory is refused up front from an estimate (:func:`recurrence.exploration.estimate_memory`); so is
 time.  Each engine's speed is a constant below, measured once with ``benchmarks/bench_costs.py``
 on a two-core machine and stated conservatively (a fraction of the measured speed, so that an
 estimate says more time than the run takes there).  An estimate is the work (states, rotation
@@ -199,14 +199,14 @@ def sector_units(ring: Ring, cars: int, symmetry: bool = True) -> int:
 
 
 def _on_classes(ring: Ring, symmetry: bool) -> bool:
-    """Whether :func:`recurrence.statespace.explore` works on the rotation classes of ``ring``."""
+    """Whether :func:`recurrence.exploration.explore` works on the rotation classes of ``ring``."""
     from recurrence.symmetry import Rotations
 
     return symmetry and Rotations.of(ring) is not None
 
 
 def explore_estimate(cases: Sequence[tuple[Ring, int]], symmetry: bool = True) -> Estimate:
-    """The time :func:`recurrence.statespace.explore` takes on every sector of ``cases``, one after the
+    """The time :func:`recurrence.exploration.explore` takes on every sector of ``cases``, one after the
     other: :data:`STATES_PER_SECOND` on the whole space, :data:`CLASSES_PER_SECOND` on rotation classes.
 
     >>> from recurrence.model import Ring

@@ -102,7 +102,7 @@ def engine_modules() -> tuple[str, ...]:
     """The modules whose source every fingerprint covers, sorted: the import closure of :data:`ROOTS`
     (:func:`import_closure`) but :data:`WALKED`.
 
-    >>> {"recurrence.model", "recurrence.rules", "recurrence.statespace", "recurrence.sweep"} <= set(engine_modules())
+    >>> {"recurrence.model", "recurrence.rules", "recurrence.exploration", "recurrence.sweep"} <= set(engine_modules())
     True
     """
     return tuple(m for m in import_closure(ROOTS) if m not in WALKED)

@@ -109,7 +109,7 @@ def analyze_functional_graph(
 
     With ``weights``, node ``s`` stands for ``weights[s]`` states of a larger map that
     commutes with a group of symmetries (the rotation classes of
-    :mod:`recurrence.quotient`): the image cascade, the basins and the transient
+    :mod:`recurrence.exploration.quotient`): the image cascade, the basins and the transient
     histogram then count states, and a state of node ``s`` has in-degree
     ``sum(weights[p] for p with successor[p] == s) / weights[s]``.
     Heights, cycles and attractors stay per node.

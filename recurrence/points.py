@@ -35,7 +35,7 @@ from recurrence.predictions import formula_speed
 
 if TYPE_CHECKING:
     from recurrence.ensemble import EnsembleResult
-    from recurrence.statespace import StateSpace
+    from recurrence.exploration import StateSpace
 
 __all__ = [
     "KINDS",
@@ -206,8 +206,8 @@ def state_space_points(space: StateSpace) -> list[RingPoint]:
 
     Parameters
     ----------
-    space : recurrence.statespace.StateSpace
-        The result of :func:`recurrence.statespace.analyze_state_space`.
+    space : recurrence.exploration.StateSpace
+        The result of :func:`recurrence.exploration.analyze_state_space`.
 
     Returns
     -------
@@ -218,7 +218,7 @@ def state_space_points(space: StateSpace) -> list[RingPoint]:
 
     Examples
     --------
-    >>> from recurrence.statespace import analyze_state_space
+    >>> from recurrence.exploration import analyze_state_space
     >>> space = analyze_state_space(Ring.uniform(10, 1, vmax=3, t_wait=0), 4)
     >>> [(p.kind, p.mean_speed) for p in state_space_points(space)]
     [('attractor', Fraction(5, 4)), ('ensemble', Fraction(5, 4))]
@@ -387,7 +387,7 @@ def ring_points(
     max_states : int
         A car count whose state space ``|S(N, n)|`` is at most this is analysed
         exhaustively (every attractor and the ensemble mean,
-        :func:`recurrence.statespace.analyze_state_space`); a larger one is
+        :func:`recurrence.exploration.analyze_state_space`); a larger one is
         sampled (:func:`sampled_points` with ``samples`` states).
     samples, seed : int
         Sampling of the large car counts (:func:`sampled_points`).
@@ -407,7 +407,7 @@ def ring_points(
     >>> sorted({p.kind for p in ring_points(ring, [2, 5])})
     ['attractor', 'ensemble']
     """
-    from recurrence.statespace import analyze_state_space
+    from recurrence.exploration import analyze_state_space
 
     exhaustive, sampled = plan_ring_points(ring, cars, max_states=max_states, samples=samples,
                                            max_memory=max_memory)
@@ -431,7 +431,7 @@ def plan_ring_points(
     Raises
     ------
     recurrence.errors.MemoryLimitError
-        If the largest exhaustive sector would not fit (:func:`recurrence.statespace.check_sectors`).
+        If the largest exhaustive sector would not fit (:func:`recurrence.exploration.check_sectors`).
     ModelError
         If the largest sampled car count would not fit in memory or in the default step budget.
 
@@ -440,8 +440,8 @@ def plan_ring_points(
     >>> plan_ring_points(Ring.uniform(20, 2, vmax=3, t_wait=0), max_states=10_000)
     ([1, 2, 3, 4, 16, 17, 18, 19, 20], [5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15])
     """
+    from recurrence.exploration import check_sectors
     from recurrence.indexing import state_space_exceeds
-    from recurrence.statespace import check_sectors
 
     counts = list(range(1, ring.sites + 1)) if cars is None else list(cars)
     exhaustive = [n for n in counts if not state_space_exceeds(ring, n, max_states)]
@@ -591,7 +591,7 @@ def run_tasks(tasks: Iterable[Task], *, samples: int, seed: int, max_memory: int
     >>> run_tasks(tasks, samples=3, seed=0) == diagram_points(3, 0, Fraction(1, 10), sites=[10])
     True
     """
-    from recurrence.statespace import analyze_state_space
+    from recurrence.exploration import analyze_state_space
 
     points: list[RingPoint] = []
     for t in tasks:

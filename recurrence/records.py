@@ -10,7 +10,7 @@ Every record has ``to_json()`` and ``from_json()``; a ring is always spelled
 per booth otherwise.  A ring written before rules were named (no ``"rule"``) is
 read as the paper's rule.
 :func:`record_dict` is the one encoder of the analysis results
-(:class:`~recurrence.statespace.StateSpace`, :class:`~recurrence.orbits.Orbit`,
+(:class:`~recurrence.exploration.StateSpace`, :class:`~recurrence.orbits.Orbit`,
 :class:`~recurrence.patterns.PatternResult`, :class:`~recurrence.ensemble.EnsembleResult`):
 their ``to_dict()`` and ``to_json()`` call it.
 """

@@ -55,10 +55,10 @@ from recurrence.claims import Claim, resolve_claims
 from recurrence.ensemble import estimate_memory as engine_memory
 from recurrence.ensemble import random_states
 from recurrence.errors import ClaimError, MemoryLimitError, ModelError, ModelTypeError
+from recurrence.exploration import SecondImages, Sector, StateSpaceNeeded
 from recurrence.fingerprint import SAMPLED_ROOTS, claim_fingerprint, closure_digest
 from recurrence.model import Ring
 from recurrence.records import Outcome, RingResult
-from recurrence.sector import SecondImages, Sector, StateSpaceNeeded
 from recurrence.store import ResultStore
 from recurrence.sweep import (
     RingCheck,
@@ -95,7 +95,7 @@ __all__ = [
 
 BYTES_PER_CELL = 96
 """Bytes per site and state the claims' site-major arrays take at most (the state, speeds, blockers,
-clusters and their temporaries, int64 where the :class:`~recurrence.sector.Sector` makes them so)."""
+clusters and their temporaries, int64 where the :class:`~recurrence.exploration.Sector` makes them so)."""
 
 CHUNK_BYTES = 256 * 2**20
 """The memory one chunk of cycle states may take for its claims' arrays (at least one whole cycle)."""
@@ -257,7 +257,7 @@ def sampled_sectors(
     ``"state"``) of ``seed``; their orbits are found by the batched engine,
     each row is stepped to its cycle, and two rows are the same attractor
     when one's cycle passes through the other's first cycle state (states
-    compared exactly).  Each yielded :class:`~recurrence.sector.Sector` holds
+    compared exactly).  Each yielded :class:`~recurrence.exploration.Sector` holds
     whole cycles, at most ``chunk_bytes // (N * BYTES_PER_CELL)`` states unless
     one cycle alone is longer (``chunk_bytes`` defaults to :func:`chunk_budget`);
     the first also carries the second images ``T²(x0)`` of the sampled states (``second_images``), the others none.

@@ -44,12 +44,12 @@ from recurrence.claims import Claim, resolve_claims
 from recurrence.consistency import recurrent_witnesses, witness_problem
 from recurrence.costs import announce, check_time, time_limit, verify_estimate
 from recurrence.errors import ClaimError, MemoryLimitError, ModelError, ModelTypeError, RecurrenceError
+from recurrence.exploration import Sector, explore, largest_sector
 from recurrence.fingerprint import claim_fingerprint
+from recurrence.indexing import state_space_size
 from recurrence.model import Ring
 from recurrence.orbits import analyze_orbit, spacetime_diagram
 from recurrence.records import Outcome, RingResult, Witness, ring_from_json, ring_to_json
-from recurrence.sector import Sector
-from recurrence.statespace import explore, largest_sector, state_space_size
 from recurrence.store import ResultStore
 from recurrence.theorem import regime, regimes
 from recurrence.validate import check_bool, show
@@ -223,7 +223,7 @@ def check_ring(
     ``max_states`` states is ``"skipped"``.  ``fingerprints`` (claim name to
     fingerprint) saves recomputing them ring after ring in a sweep.  With
     ``symmetry`` (the default) a ring mapped to itself by a rotation is explored
-    on rotation classes (:mod:`recurrence.quotient`): the same outcomes and witnesses.
+    on rotation classes (:mod:`recurrence.exploration.quotient`): the same outcomes and witnesses.
 
     Raises
     ------

@@ -32,9 +32,10 @@ from recurrence._progress import Progress
 from recurrence._resources import memory_limit
 from recurrence.costs import announce, check_time, explore_estimate, time_limit
 from recurrence.errors import MemoryLimitError, ModelError
+from recurrence.exploration import explore, largest_sector
+from recurrence.indexing import state_space_size
 from recurrence.model import Ring, format_state
 from recurrence.predictions import predicted_speed
-from recurrence.statespace import explore, largest_sector, state_space_size
 
 __all__ = ["COLUMNS", "Scan", "ScanRow", "scan"]
 

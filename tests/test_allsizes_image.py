@@ -12,10 +12,9 @@ import pytest
 from recurrence.allsizes.image import check_patterns, image_occurrences, prove_image
 from recurrence.allsizes.lifted import Family
 from recurrence.errors import ModelError, ResourceError
+from recurrence.exploration import Explored, explore
 from recurrence.model import EMPTY, Ring, State, step
 from recurrence.patterns import check_pattern, parse_pattern
-from recurrence.quotient import QuotientExploration
-from recurrence.statespace import Exploration, explore
 
 TOKENS = ["0", "1", "*", "~0", "~1", "[0]", "[1]", "[1:1]", "[1:+]", "[*]", "[1:*]"]
 
@@ -43,7 +42,7 @@ def naive_occurs(family: Family, patterns: list[str], steps: int, blocks: int) -
 
 
 @functools.lru_cache(maxsize=256)
-def _exploration(ring: Ring, cars: int) -> Exploration | QuotientExploration:
+def _exploration(ring: Ring, cars: int) -> Explored:
     return explore(ring, cars)
 
 

@@ -4,10 +4,10 @@ from __future__ import annotations
 
 from recurrence.allsizes.table import all_sizes_table, families
 from recurrence.claims import CLAIMS, Claim, PatternForm
+from recurrence.exploration import Sector
 from recurrence.model import format_state
 from recurrence.patterns import check_pattern
 from recurrence.records import Witness
-from recurrence.sector import Sector
 
 
 def _never_recurrent(sector: Sector) -> Witness | None:

@@ -25,11 +25,11 @@ from recurrence import _resources, cli
 from recurrence.cli import main
 from recurrence.ensemble import batch_orbits, batch_step, finite_size_scan, random_ensemble, states_ensemble
 from recurrence.errors import ModelError
+from recurrence.exploration import analyze_state_space, explore, state_graph, successor_table
 from recurrence.indexing import StateIndex
 from recurrence.model import Ring, State, format_state, parse_state, step
 from recurrence.orbits import analyze_orbit, brent, floyd, spacetime_diagram
 from recurrence.patterns import check_pattern, parse_pattern
-from recurrence.statespace import analyze_state_space, explore, state_graph, successor_table
 from recurrence.theorem import critical_densities, mean_speed, regime, regimes, ring_theorem_speed, theorem_case
 
 RING = ["--sites", "12", "--booths", "2", "--vmax", "3", "--t-wait", "2"]
@@ -406,8 +406,8 @@ def test_full_disk_is_one_line_exit_2(argv: list[str], tmp_path: Path) -> None:
 
 _INTERRUPT = """
 import os, signal, sys
-import recurrence.quotient as q
-import recurrence.statespace as ss
+import recurrence.exploration.classes as q
+import recurrence.exploration.whole as ss
 from recurrence.cli import main
 def interrupting(real):
     def chunk(start):

@@ -15,8 +15,8 @@ from recurrence.conjecture.fit import Mobius
 from recurrence.conjecture.heldout import judge, probe_densities
 from recurrence.conjecture.known import known_pieces
 from recurrence.errors import MemoryLimitError, ModelError
+from recurrence.exploration import explore
 from recurrence.model import Ring
-from recurrence.statespace import explore
 
 
 def pieces(c: recurrence.Conjecture, branch: int = 0) -> list[tuple[str, str]]:

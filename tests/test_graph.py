@@ -8,9 +8,9 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
+from recurrence.exploration import successor_table
 from recurrence.graph import RECURRENT, GraphAnalysis, analyze_functional_graph
 from recurrence.model import Ring
-from recurrence.statespace import successor_table
 from tests.small_rings import ring_id, small_rings
 
 

@@ -20,12 +20,12 @@ import pytest
 from recurrence import ensemble as ens
 from recurrence.batch import batch_step, speed_dtype, wait_dtype
 from recurrence.errors import ModelError
+from recurrence.exploration import analyze_state_space, explore
 from recurrence.graph import RECURRENT
 from recurrence.indexing import StateIndex
 from recurrence.model import EMPTY, MAX_VMAX, Ring, State, format_state, parse_state, step
 from recurrence.orbits import analyze_orbit
 from recurrence.patterns import check_pattern, parse_pattern
-from recurrence.statespace import analyze_state_space, explore
 
 SMALL_WAITS = [126, 127, 128, 254, 255, 256]
 """t_wait at the int8 and uint8 boundaries."""

@@ -24,10 +24,10 @@ import recurrence
 from recurrence import plots
 from recurrence.cli import main
 from recurrence.errors import ModelError
+from recurrence.exploration import analyze_state_space
 from recurrence.model import Ring, State, parse_state, step
 from recurrence.orbits import analyze_orbit
 from recurrence.plots import RingPoint
-from recurrence.statespace import analyze_state_space
 from recurrence.theorem import mean_speed
 
 F = Fraction
@@ -341,14 +341,14 @@ def test_cli_without_matplotlib_names_the_extra(
 
 
 def test_importing_recurrence_does_not_import_matplotlib() -> None:
-    code = ("import sys, recurrence, recurrence.cli, recurrence.statespace; "
+    code = ("import sys, recurrence, recurrence.cli, recurrence.exploration; "
             "sys.exit('matplotlib' in sys.modules)")
     assert subprocess.run([sys.executable, "-c", code], check=False).returncode == 0
 
 
 def test_states_of_the_drawn_graph_parse_back() -> None:
     """Basin labels are text notation: a reader can copy one into `recurrence orbit --state`."""
-    from recurrence.statespace import state_graph
+    from recurrence.exploration import state_graph
 
     ring = Ring.uniform(5, 1, vmax=2, t_wait=1)
     for label in state_graph(ring, 2).nodes:

@@ -78,7 +78,7 @@ def test_text_words_keep_mathtext_whole() -> None:
                                             (Ring.uniform(5, 1, vmax=2, t_wait=1), 2),
                                             (Ring(7, (0, 3), vmax=2, t_wait=1), 3)])
 def test_radial_layout_puts_each_state_at_its_distance_from_the_cycle(ring: Ring, cars: int) -> None:
-    from recurrence.statespace import state_graph
+    from recurrence.exploration import state_graph
 
     graph = state_graph(ring, cars)
     successor = {u: v for u, v in graph.edges()}

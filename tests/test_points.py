@@ -13,11 +13,11 @@ import pytest
 from recurrence import points as pts
 from recurrence.cli import main
 from recurrence.errors import MemoryLimitError, ModelError
+from recurrence.exploration import analyze_state_space
 from recurrence.model import Ring, parse_state
 from recurrence.orbits import analyze_orbit
 from recurrence.points import RingPoint
 from recurrence.sampler import random_states
-from recurrence.statespace import analyze_state_space
 from recurrence.theorem import mean_speed
 
 F = Fraction

@@ -6,6 +6,7 @@ from fractions import Fraction
 
 import pytest
 
+from recurrence.exploration import analyze_state_space
 from recurrence.model import Ring
 from recurrence.predictions import (
     Prediction,
@@ -16,7 +17,6 @@ from recurrence.predictions import (
     predict,
     to_json,
 )
-from recurrence.statespace import analyze_state_space
 
 
 def test_theorem_1_on_the_worked_example() -> None:

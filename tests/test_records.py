@@ -87,9 +87,9 @@ def test_a_ring_written_before_rules_is_the_paper_rule() -> None:
 def _results(ring: Ring) -> dict[str, list[Any]]:
     """Every kind of analysis result on every car count of ``ring``."""
     from recurrence.ensemble import random_ensemble
+    from recurrence.exploration import analyze_state_space, explore
     from recurrence.orbits import analyze_orbit
     from recurrence.patterns import check_pattern
-    from recurrence.statespace import analyze_state_space, explore
 
     counts = range(1, ring.sites + 1)
     spaces = [analyze_state_space(ring, n) for n in counts]
@@ -136,7 +136,7 @@ def test_result_dicts_are_keyed_by_attribute_and_one_type_per_field(kind: str) -
 def test_nested_records_keep_their_exact_values() -> None:
     from fractions import Fraction
 
-    from recurrence.statespace import analyze_state_space
+    from recurrence.exploration import analyze_state_space
 
     space = analyze_state_space(RESULTS_RING, 3)
     d, j = space.to_dict(), space.to_json()

@@ -13,10 +13,10 @@ from recurrence import _ensemble_engine as engine
 from recurrence import rules
 from recurrence.batch import batch_speeds, batch_step
 from recurrence.errors import ModelError
+from recurrence.exploration import analyze_state_space
 from recurrence.indexing import StateIndex, state_space_size
 from recurrence.model import EMPTY, Ring, State, parse_state, step
 from recurrence.rules import RULES, Rule, geometry
-from recurrence.statespace import analyze_state_space
 from tests.small_rings import per_booth_rings, ring_id, small_rings
 
 RULE_NAMES = sorted(RULES)

@@ -17,13 +17,12 @@ from recurrence.claims import CLAIMS, Claim, _key_step_sites, load_claims
 from recurrence.cli import main
 from recurrence.ensemble import random_states
 from recurrence.errors import ClaimError, MemoryLimitError, ModelError
+from recurrence.exploration import SecondImages, Sector, StateSpaceNeeded, explore
 from recurrence.model import Ring, State, format_state, parse_state, step
 from recurrence.orbits import analyze_orbit
 from recurrence.patterns import LEMMA2_KEY_STEP, match_states, parse_pattern
 from recurrence.records import Witness, ring_from_json
 from recurrence.sampled import SampledGrid, check_ring_sampled, sampled_sectors, verify_sampled
-from recurrence.sector import SecondImages, Sector, StateSpaceNeeded
-from recurrence.statespace import explore
 from recurrence.sweep import check_ring
 
 SECTOR_CLAIMS = [n for n, c in CLAIMS.items() if c.level == "sector" and n not in ("theorem1_ensemble", "arrangement")]

@@ -354,8 +354,8 @@ CRAFTED_RING = Ring.uniform(4, 1, vmax=2, t_wait=1)
 
 def _transient_state(cars: int) -> str:
     """A state of S(4, cars) of the crafted ring that is not recurrent, found by the state-space engine."""
+    from recurrence.exploration import explore
     from recurrence.model import format_state
-    from recurrence.statespace import explore
 
     e = explore(CRAFTED_RING, cars, symmetry=False)
     heights = e.heights(np.arange(e.index.size))

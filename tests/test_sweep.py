@@ -18,9 +18,9 @@ import pytest
 
 from recurrence.claims import CLAIMS, Claim, claim
 from recurrence.cli import main
+from recurrence.exploration import Sector
 from recurrence.model import Ring
 from recurrence.records import Witness
-from recurrence.sector import Sector
 from recurrence.sweep import Grid, check_ring, verify
 
 SMALL = Grid(max_sites=6, vmax=(1, 2, 3), t_wait=(0, 1, 2), max_states=5000)

@@ -82,8 +82,7 @@ def _applies(claim: Claim, family: Family, blocks: int = 4) -> bool:
 
 def _sweep(claim: Claim, family: Family, max_sites: int) -> Witness | None:
     """The first witness of the claim's own check on the family's rings of at most ``max_sites`` sites."""
-    from recurrence.sector import Sector
-    from recurrence.statespace import explore
+    from recurrence.exploration import Sector, explore
 
     for k in range(1, max_sites // family.period + 1):
         ring = family.ring(k)

@@ -60,7 +60,7 @@ def conjecture(
         about ``large_sites`` sites (``samples`` per density, ``seed``); a held-out exhaustive sector of more
         than ``held_out_classes`` rotation classes is skipped (and listed).
     max_memory, progress
-        As for :func:`recurrence.statespace.explore`.
+        As for :func:`recurrence.exploration.explore`.
 
     Raises
     ------

@@ -5,7 +5,7 @@ sites apart (every ``K`` with ``K·L`` up to a largest ring), or no booths at al
 (every ``N``); per-booth waits repeat along the ring (``t_wait = (1, 2)``:
 booths alternate between waits 1 and 2, so ``K`` is even).  :func:`family_points`
 explores every sector ``S(N, n)`` exhaustively (on its rotation classes,
-:mod:`recurrence.quotient`) and returns one :class:`DataPoint` per ring and car
+:mod:`recurrence.exploration.quotient`) and returns one :class:`DataPoint` per ring and car
 count: the distinct ``⟨V⟩`` of its attractors and the ensemble mean over
 ``S(N, n)``.  :func:`check_work` refuses up front a run that would not fit in
 memory or in :data:`MAX_SECONDS`, with the estimate.
@@ -28,9 +28,9 @@ from typing import Any
 from recurrence._progress import Progress
 from recurrence._resources import memory_limit
 from recurrence.errors import MemoryLimitError, ModelError
+from recurrence.exploration import explore, largest_sector
 from recurrence.indexing import format_bytes, format_count, state_space_size
 from recurrence.model import MAX_SITES, Ring, check_rule
-from recurrence.statespace import explore, largest_sector
 from recurrence.symmetry import Rotations, class_count
 from recurrence.validate import check_int
 

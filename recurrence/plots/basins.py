@@ -84,8 +84,8 @@ def basins(
     ----------
     The recurrent states of the paper's Lemmas 2 and 3; Garden-of-Eden states are ``S \\ T(S)``.
     """
+    from recurrence.exploration import analyze_state_space, state_graph
     from recurrence.indexing import state_space_exceeds
-    from recurrence.statespace import analyze_state_space, state_graph
 
     if state_space_exceeds(ring, cars, max_states):
         raise ModelError(f"the state space has {format_log2(state_space_log2(ring, cars))} states, too "

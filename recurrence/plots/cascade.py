@@ -30,7 +30,7 @@ from recurrence.plots.layout import legend_columns
 from recurrence.plots.style import style_for
 
 if TYPE_CHECKING:
-    from recurrence.statespace import StateSpace
+    from recurrence.exploration import StateSpace
 
 __all__ = ["image_cascade"]
 
@@ -45,7 +45,7 @@ def image_cascade(spaces: Sequence[StateSpace], *, ax: Axes | None = None, width
     Parameters
     ----------
     spaces : sequence of StateSpace
-        Results of :func:`recurrence.statespace.analyze_state_space`, usually
+        Results of :func:`recurrence.exploration.analyze_state_space`, usually
         of one ring for several car counts.
     ax : Axes, optional
         Draw into this Axes.
@@ -60,7 +60,7 @@ def image_cascade(spaces: Sequence[StateSpace], *, ax: Axes | None = None, width
 
     Examples
     --------
-    >>> from recurrence.statespace import analyze_state_space
+    >>> from recurrence.exploration import analyze_state_space
     >>> from recurrence.model import Ring
     >>> ring = Ring.uniform(6, 1, vmax=2, t_wait=1)
     >>> fig = image_cascade([analyze_state_space(ring, n) for n in (2, 3)])
