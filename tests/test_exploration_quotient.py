@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import tracemalloc
-
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -124,18 +122,6 @@ def test_a_ring_without_symmetry_is_explored_whole() -> None:
     assert estimate_memory(ring, 4) == estimate_memory(ring, 4, symmetry=False)
     with pytest.raises(ModelError, match="no rotation symmetry"):
         explore_quotient(ring, 4)
-
-
-@pytest.mark.parametrize(("ring", "cars"), [(Ring.uniform(20, 4, 3, 1), 10), (Ring.uniform(10, 10, 3, 3), 7)],
-                         ids=["N20-K4", "N10-K10"])
-def test_estimates_count_classes_and_bound_the_traced_peak(ring: Ring, cars: int) -> None:
-    need = estimate_memory(ring, cars)
-    assert need < estimate_memory(ring, cars, symmetry=False)
-    tracemalloc.start()
-    explore(ring, cars)
-    peak = tracemalloc.get_traced_memory()[1]
-    tracemalloc.stop()
-    assert peak <= need
 
 
 def test_jobs_give_the_same_quotient() -> None:

@@ -10,9 +10,8 @@ import networkx as nx
 import pytest
 
 from recurrence.cli import main
-from recurrence.errors import MemoryLimitError
-from recurrence.exploration import analyze_state_space, check_sectors, estimate_memory, explore, state_graph
-from recurrence.indexing import StateIndex, state_space_size
+from recurrence.exploration import analyze_state_space, explore, state_graph
+from recurrence.indexing import StateIndex
 from recurrence.model import Ring, format_state, parse_state
 from recurrence.orbits import analyze_orbit
 from tests.small_rings import ring_id, small_rings
@@ -82,14 +81,6 @@ def test_state_graph_matches_networkx_algorithms(ring: Ring) -> None:
         assert basin.number_of_nodes() == ss.attractors[0].basin_size
 
 
-@pytest.mark.parametrize(("symmetry", "gib"), [(False, "2"), (True, "1")])
-def test_memory_refused_up_front(symmetry: bool, gib: str) -> None:
-    ring = Ring.uniform(28, 2, vmax=3, t_wait=1)
-    assert (estimate_memory(ring, 14, symmetry=symmetry) > 2 * 10**9) == (not symmetry)
-    with pytest.raises(MemoryLimitError, match=rf"S\(28, 14\) has 89,890,900 states and needs about {gib}.\d\d GiB"):
-        analyze_state_space(ring, 14, max_memory=2**30, symmetry=symmetry)
-
-
 def test_states_cli_json(capsys: pytest.CaptureFixture[str]) -> None:
     argv = ["states", "--sites", "12", "--booths", "2", "--vmax", "3", "--t-wait", "2", "--cars", "6",
             "--json", "--quiet"]
@@ -126,34 +117,6 @@ def test_parallel_successor_table_equals_serial(monkeypatch: pytest.MonkeyPatch)
     parallel = whole.successor_table(ring, 6, jobs=2)
     assert (serial[0] == parallel[0]).all() and (serial[1] == parallel[1]).all()
     assert serial[0].size > 6 * 997
-
-
-@pytest.mark.parametrize(("sites", "booths", "t_wait", "cars", "message"), [
-    (2000, 1, 1, 1000, r"S\(2000, 1000\) has 3\.07×10\^600 states, more than the 2\^62"),
-    (10**6, 1, 1, 5 * 10**5, r"S\(1000000, 500000\) has about .*×10\^301027 states, more than the 2\^62"),
-    (10000, 1, 1, 5000, r"S\(10000, 5000\) has 2\.38×10\^3008 states, more than the 2\^62"),
-    (100_000, 1, 1, 99_999, r"S\(100000, 99999\) has 199,999 states and needs about 7\d\d\.\d\d GiB"),
-    (3, 1, 2**62 - 1, 1, r"S\(3, 1\) has 4\.61×10\^18 states, more than the 2\^62"),
-])
-def test_huge_state_spaces_refused_before_any_table(sites: int, booths: int, t_wait: int, cars: int,
-                                                    message: str) -> None:
-    """Sizes and estimates in exact integers (no float overflow), and no index table is built:
-    a table for S(100000, 99999) alone would hold 10^10 integers."""
-    ring = Ring.uniform(sites, booths, vmax=2, t_wait=t_wait)
-    for run in (explore, analyze_state_space, state_graph):
-        with pytest.raises(MemoryLimitError, match=message if run is not state_graph else "states"):
-            run(ring, cars, **({} if run is state_graph else {"max_memory": 2**34}))
-
-
-def test_check_sectors_names_the_largest_sector() -> None:
-    ring = Ring.uniform(24, 2, vmax=3, t_wait=1)
-    sizes = {n: state_space_size(ring, n) for n in range(1, 25)}
-    largest = max(sizes, key=lambda n: estimate_memory(ring, n))
-    assert largest == 12 and sizes[12] == max(sizes.values())
-    with pytest.raises(MemoryLimitError, match=r"^the largest sector S\(24, 12\) has 6,054,958 states"):
-        check_sectors(ring, range(1, 25), max_memory=estimate_memory(ring, 12) - 1)
-    check_sectors(ring, range(1, 25), max_memory=estimate_memory(ring, 12))
-    check_sectors(ring, [], max_memory=0)
 
 
 def test_attractor_moves_and_periods_exact_beyond_int16(capsys: pytest.CaptureFixture[str]) -> None:

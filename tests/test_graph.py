@@ -11,41 +11,8 @@ from hypothesis import strategies as st
 from recurrence.exploration import successor_table
 from recurrence.graph import RECURRENT, GraphAnalysis, analyze_functional_graph
 from recurrence.model import Ring
+from tests.naive_space import naive_graph
 from tests.small_rings import ring_id, small_rings
-
-
-def _naive(succ: list[int]) -> dict[str, object]:
-    """Everything the analysis reports, by the most direct method."""
-    size = len(succ)
-    images, current = [size], set(range(size))
-    while True:
-        nxt = {succ[s] for s in current}
-        if len(nxt) == len(current):
-            break
-        images.append(len(nxt))
-        current = nxt
-    recurrent = current
-    cycles = {}
-    for s in recurrent:
-        cyc, x = [s], succ[s]
-        while x != s:
-            cyc.append(x)
-            x = succ[x]
-        start = cyc.index(min(cyc))
-        cycles[min(cyc)] = cyc[start:] + cyc[:start]
-    order = sorted(cycles)
-    depth, attractor = [], []
-    for s in range(size):
-        d, x = 0, s
-        while x not in recurrent:
-            x, d = succ[x], d + 1
-        depth.append(d)
-        attractor.append(order.index(min(cycles[min(k for k, c in cycles.items() if x in c)])))
-    indeg = [0] * size
-    for s in succ:
-        indeg[s] += 1
-    return {"images": tuple(images), "cycles": [cycles[k] for k in order], "depth": depth,
-            "attractor": attractor, "indeg": indeg, "recurrent": recurrent}
 
 
 def _hist(values: list[int]) -> dict[int, int]:
@@ -56,7 +23,7 @@ def _hist(values: list[int]) -> dict[int, int]:
 
 
 def _check_against_naive(succ: list[int], g: GraphAnalysis) -> None:
-    n = _naive(succ)
+    n = naive_graph(succ)
     assert g.image_sizes == n["images"]
     assert [g.cycle(i).tolist() for i in range(g.cycle_count)] == n["cycles"]
     assert g.attractor.tolist() == n["attractor"]
