@@ -137,7 +137,7 @@ def state_space_summary(
 
     >>> from recurrence.exploration import explore
     >>> e = explore(Ring.uniform(6, 1, vmax=2, t_wait=1), 2, symmetry=False)
-    >>> state_space_summary(e.ring, 2, e.graph, e.attractors(), (0,)) == e.summary()
+    >>> state_space_summary(e.ring, 2, e.graph, e.attractors(), e.summary().rotation_of) == e.summary()
     True
     """
     ensemble: Fraction | None = None
