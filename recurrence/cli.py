@@ -24,6 +24,7 @@ from typing import TYPE_CHECKING, Any, NoReturn
 from recurrence import __version__, costs, predictions
 from recurrence._exact import exact, parse_fraction
 from recurrence._paths import check_name, check_output
+from recurrence._progress import Progress, sector_note
 from recurrence._resources import check_jobs, usable_cpus
 from recurrence.errors import ModelError, RecurrenceError
 from recurrence.model import MAX_SITES, MAX_T_WAIT, MAX_VMAX, Ring, State, format_state, parse_state
@@ -1371,7 +1372,7 @@ def _add_pattern(sub: Any) -> None:
 
 def _run_pattern(args: argparse.Namespace) -> int:
     from recurrence.patterns import check_pattern, parse_pattern
-    from recurrence.statespace import check_sectors, explore
+    from recurrence.statespace import check_sectors, explore, state_space_size
 
     ring = ring_from_args(args)
     pattern = parse_pattern(args.pattern, ring)
@@ -1381,13 +1382,18 @@ def _run_pattern(args: argparse.Namespace) -> int:
     if not args.json:
         print(f"pattern {pattern.text} on {ring_words(ring)}")
     rows: list[tuple[int, PatternResult]] = []
+    sizes = [state_space_size(ring, n) for n in counts]
     try:
-        for n in counts:
-            e = explore(ring, n, max_memory=args.max_memory, progress=False if args.quiet else None,
-                        symmetry=not args.no_symmetry)
-            rows.append((n, check_pattern(e, pattern)))
-            if not args.json:
-                _print_pattern_row(ring, args.diagram, *rows[-1])
+        with Progress(sum(sizes), "states", False if args.quiet else None) as bar:
+            for n, size in zip(counts, sizes, strict=True):
+                bar.note(sector_note(ring, n, size))
+                e = explore(ring, n, max_memory=args.max_memory, progress=False if args.quiet else None,
+                            symmetry=not args.no_symmetry)
+                rows.append((n, check_pattern(e, pattern)))
+                bar.advance(size)
+                if not args.json:
+                    _print_pattern_row(ring, args.diagram, *rows[-1])
+            bar.note("")
     except RecurrenceError as exc:  # show what was finished before stopping
         if args.json:
             print_json({"ring": ring_to_json(ring), "pattern": pattern.text,

@@ -38,7 +38,7 @@ import numpy as np
 from recurrence import _ensemble_engine as engine
 from recurrence import predictions
 from recurrence._exact import exact
-from recurrence._progress import Progress
+from recurrence._progress import Progress, sector_note
 from recurrence._resources import memory_limit
 from recurrence.costs import CAR_STEPS_PER_SECOND  # the engine's stated speed, one definition for every estimate
 from recurrence.errors import ModelError, ModelTypeError, StepLimitError
@@ -450,7 +450,7 @@ def batch_orbits(
     for n in sorted({s.n_cars for s in states}):
         _check_period_bound(ring, n, max_steps)
     rows: list[RowOrbit | None] = [None] * len(states)
-    with _progress_bar(progress) as bar:
+    with _progress_bar(progress, len(states)) as bar:
         for index, group in _by_cars(states).items():
             batch = engine.encode(ring, group)
             for i, row in zip(index, _run(ring, batch, group, max_steps, bar), strict=True):
@@ -461,9 +461,11 @@ def batch_orbits(
 
 def _run(
     ring: Ring, batch: engine.Batch, initial: Sequence[State], max_steps: int | None,
-    bar: engine.Progress | None,
+    bar: Progress,
 ) -> list[RowOrbit]:
-    out = engine.orbits(engine.Tables.of(ring), batch, max_steps, bar)
+    counted = [0]
+    out = engine.orbits(engine.Tables.of(ring), batch, max_steps, _counting(bar, ring, batch, counted))
+    bar.advance(batch.rows - counted[0])  # the rows left open are done too
     rows = []
     n = int(batch.pos.shape[1])
     for i, s in enumerate(initial):
@@ -581,19 +583,28 @@ def _check_period_bound(ring: Ring, cars: int, max_steps: int | None) -> None:
 
 
 @contextmanager
-def _progress_bar(show: bool | None) -> Iterator[engine.Progress]:
-    """The shared progress bar (:class:`~recurrence._progress.Progress`) counting batched steps, noting
-    the phase and the rows still running; ``show=None``: only on a terminal."""
+def _progress_bar(show: bool | None, rows: int) -> Iterator[Progress]:
+    """The shared progress bar (:class:`~recurrence._progress.Progress`) counting the ``rows`` orbits;
+    ``show=None``: only on a terminal."""
+    with Progress(rows, "orbits", enabled=show) as bar:
+        yield bar
+
+
+def _counting(bar: Progress, ring: Ring, batch: engine.Batch, counted: list[int]) -> engine.Progress:
+    """The engine's report of each batched step, on ``bar``: a row counts as done once its period is
+    found (``counted[0]`` of the batch so far); the note names the ring, the phase and the rows running."""
     last: list[tuple[str, int]] = []
+    head = sector_note(ring, int(batch.pos.shape[1]))
 
-    with Progress(None, "orbits", enabled=show) as bar:
-        def report(phase: str, live: int) -> None:
-            bar.advance(1)
-            if last != [(phase, live)]:
-                last[:] = [(phase, live)]
-                bar.note(f"{phase}: {live} rows running")
+    def report(phase: str, live: int) -> None:
+        if phase == "period" and batch.rows - live > counted[0]:
+            bar.advance(batch.rows - live - counted[0])
+            counted[0] = batch.rows - live
+        if last != [(phase, live)]:
+            last[:] = [(phase, live)]
+            bar.note(f"{head}; {phase}: {live} rows running")
 
-        yield report
+    return report
 
 
 # --- random initial ensembles --------------------------------------------------------------------
@@ -688,7 +699,7 @@ def random_ensemble(
     _check_period_bound(ring, cars, max_steps)
     batch = _random_batch(ring, cars, samples, seed, weighting, max_memory)
     initial = engine.decode(ring, batch)
-    with _progress_bar(progress) as bar:
+    with _progress_bar(progress, len(initial)) as bar:
         rows = _run(ring, batch, initial, max_steps, bar)
     return EnsembleResult(ring, cars, tuple(rows), max_steps, seed, weighting)
 

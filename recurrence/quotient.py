@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from recurrence._progress import Progress
+from recurrence._progress import Progress, sector_note
 from recurrence._resources import check_jobs
 from recurrence._workers import chunk_pool
 from recurrence.batch import batch_step
@@ -285,6 +285,7 @@ def explore_quotient(
     succ, rotation, moves = _successors(group, words, sizes, ring, cars, progress, jobs)
     del words
     with Progress(succ.size, "basins", progress) as bar:
+        bar.note(f"{sector_note(ring, cars, index.size)} in {succ.size:,} classes")
         graph = analyze_functional_graph(succ, bar, weights=sizes)
     words, _ = _representatives(group, cars)
     recurrent = _expand(group, index, words, sizes, succ, rotation, moves, graph)
@@ -337,6 +338,7 @@ def _successors(
     rotation = np.empty(size, dtype=sizes.dtype)
     moves = np.empty(size, dtype=moves_dtype(ring, cars))
     with Progress(size, f"T on the classes of S({ring.sites},{cars})", progress) as bar:
+        bar.note(f"{sector_note(ring, cars, int(sizes.sum()))} in {size:,} classes")
         for start, c, o, mv in _chunks(group, words, sizes, range(0, size, CHUNK), jobs):
             succ[start:start + c.size] = c
             rotation[start:start + c.size] = o

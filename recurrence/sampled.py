@@ -690,7 +690,8 @@ def _verify(grid: SampledGrid, claims: tuple[Claim, ...], store: ResultStore, jo
         return out
 
     have = sweep_rings(rings, claims, keys, store, 0, plan, jobs=jobs, scheduler=scheduler, progress=progress,
-                       from_store=from_store, cases=cases, exhaustive=False)
+                       from_store=from_store, cases=cases, exhaustive=False, what="sampled states",
+                       weigh=lambda ring: grid.samples * len(grid.cars(ring)))
     out = []
     for c in claims:
         results = [have[(c.name, r)] for r in rings if (c.name, r) in have]

@@ -20,7 +20,7 @@ import networkx as nx
 import numpy as np
 import numpy.typing as npt
 
-from recurrence._progress import Progress
+from recurrence._progress import Progress, sector_note
 from recurrence._resources import available_memory, check_jobs, memory_limit
 from recurrence._workers import chunk_pool
 from recurrence.batch import batch_step
@@ -425,6 +425,7 @@ def _successor_table(
     moves = np.empty(size, dtype=moves_dtype(ring, cars))
     starts = range(0, size, CHUNK)
     with Progress(size, f"T on S({ring.sites},{cars})", progress) as bar:
+        bar.note(sector_note(ring, cars, size))
         for start, s_chunk, m_chunk in _chunks(index, starts, jobs):
             succ[start:start + s_chunk.size] = s_chunk
             moves[start:start + s_chunk.size] = m_chunk
@@ -509,6 +510,7 @@ def _explore_whole(ring: Ring, cars: int, progress: bool | None, jobs: int) -> E
     index = StateIndex(ring, cars)
     succ, moves = _successor_table(index, progress, jobs)
     with Progress(succ.size, "basins", progress) as bar:
+        bar.note(sector_note(ring, cars, succ.size))
         graph = analyze_functional_graph(succ, bar)
     return Exploration(ring, cars, index, succ, moves, graph)
 

@@ -37,7 +37,7 @@ from fractions import Fraction
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
-from recurrence._progress import Progress
+from recurrence._progress import Progress, sector_note
 from recurrence._resources import check_jobs, memory_limit
 from recurrence._workers import end_workers, ring_pool
 from recurrence.claims import Claim, resolve_claims
@@ -659,7 +659,8 @@ def _verify(grid: Grid, claims: tuple[Claim, ...], store: ResultStore, *, jobs: 
                                  symmetry=symmetry)
 
     have = sweep_rings(rings, claims, keys, store, grid.max_states, plan, jobs=jobs, scheduler=scheduler,
-                       progress=progress, from_store=from_store, cases=exhaustive_cases)
+                       progress=progress, from_store=from_store, cases=exhaustive_cases, what="states",
+                       weigh=functools.partial(exhaustive_weight, max_states=grid.max_states))
     out = []
     for c in claims:
         results = [have[(c.name, r)] for r in rings if (c.name, r) in have]
@@ -671,13 +672,15 @@ def sweep_rings(rings: list[Ring], claims: Sequence[Claim], keys: dict[str, str]
                 key: int, plan: Callable[[list[tuple[Ring, list[Claim]]], str], RingCheck], *, jobs: int,
                 scheduler: str | None, progress: bool | None, from_store: bool,
                 cases: Callable[[Claim, Ring], tuple[int | None, ...]] | None = None, exhaustive: bool = True,
+                weigh: Callable[[Ring], int] = lambda ring: 1, what: str = "rings",
                 ) -> dict[tuple[str, Ring], RingResult]:
     """Every (claim, ring) result of a sweep: those in the store under ``keys`` and ``key``, and (unless
     ``from_store``) the others computed and stored.  ``plan(todo, run)`` refuses up front what would not
     fit, then gives the check of one ring.  ``cases(claim, ring)`` gives the car counts a result must
     have outcomes for, in order (``None`` for a claim about the ring): a stored result with others (one
     whose failed case was taken out, say) refuses the store.  With ``exhaustive`` (the results are of whole
-    sectors, not of sampled attractors) the smallest stored failures are derived again first."""
+    sectors, not of sampled attractors) the smallest stored failures are derived again first.  The progress
+    bar counts ``what``, ``weigh(ring)`` of them per ring, those of the rings stored as done from the start."""
     have = store.load(keys, rings, key, recurrent=recurrent_witnesses(claims))
     if cases is not None:
         _check_cases(have, claims, cases, store)
@@ -688,13 +691,36 @@ def sweep_rings(rings: list[Ring], claims: Sequence[Claim], keys: dict[str, str]
     todo = [(r, [c for c in claims if (c.name, r) not in have]) for r in rings]
     todo = [(r, cs) for r, cs in todo if cs]
     check = plan(todo, uuid.uuid4().hex)
-    with Progress(len(rings), "rings", progress) as bar:
-        bar.advance(len(rings) - len(todo))
+    weight = {r: weigh(r) for r in rings}
+    left = dict.fromkeys(r for r, _ in todo)  # in the order the rings start: the oldest one left is running
+    stored = sum(weight[r] for r in rings if r not in left)
+    with Progress(sum(weight.values()), what, progress, done=stored) as bar:
+        _name_running(bar, left, weight)
         for results in run_rings(todo, keys, check, store, jobs=jobs, scheduler=scheduler):
             store.put_many(results)
             have.update({(r.claim, r.ring): r for r in results})
-            bar.advance(1)
+            for ring in {r.ring for r in results} & left.keys():
+                del left[ring]
+                bar.advance(weight[ring])
+            _name_running(bar, left, weight)
     return have
+
+
+def _name_running(bar: Progress, left: Mapping[Ring, None], weight: Mapping[Ring, int]) -> None:
+    """Note on the bar the oldest ring not finished (the one running when the rings run one at a time);
+    nothing once every ring is."""
+    ring = next(iter(left), None)
+    bar.note("" if ring is None else sector_note(ring, states=weight[ring]))
+
+
+def exhaustive_weight(ring: Ring, max_states: int) -> int:
+    """The states of ``ring`` an exhaustive sweep explores: those of every sector ``S(N, n)``,
+    ``1 <= n <= N``, of at most ``max_states`` states (a progress bar's share of the ring).
+
+    >>> exhaustive_weight(Ring(4, (), 1, 0), 10**6), exhaustive_weight(Ring(4, (), 1, 0), 4)
+    (15, 9)
+    """
+    return sum(size for n in range(1, ring.sites + 1) if (size := state_space_size(ring, n)) <= max_states)
 
 
 RECHECKED = 3

@@ -28,7 +28,7 @@ from fractions import Fraction
 from typing import Any
 
 from recurrence._exact import exact
-from recurrence._progress import Progress
+from recurrence._progress import Progress, sector_note
 from recurrence._resources import memory_limit
 from recurrence.costs import announce, check_time, explore_estimate, time_limit
 from recurrence.errors import MemoryLimitError, ModelError
@@ -206,7 +206,7 @@ def scan(
         Refuse, before exploring anything, when the largest sector's estimate exceeds this many
         bytes (default: 80% of the memory available).
     progress : bool or None
-        A progress bar over the sectors (``None``: only on a terminal); the time estimate is printed
+        A progress bar over the states of the sectors (``None``: only on a terminal); the time estimate is printed
         with it when it is long (:func:`recurrence.costs.announce`).
     max_time : int, optional
         Refuse, before exploring anything, a scan estimated (:func:`recurrence.costs.explore_estimate`)
@@ -227,10 +227,13 @@ def scan(
     if todo:
         announce(check_time(explore_estimate(todo), max_time), progress)
     rows: list[ScanRow] = []
-    with Progress(len(todo), "sectors", progress) as bar:
-        for ring, n in todo:
+    sizes = [state_space_size(ring, n) for ring, n in todo]
+    with Progress(sum(sizes), "states", progress) as bar:
+        for (ring, n), size in zip(todo, sizes, strict=True):
+            bar.note(sector_note(ring, n, size))
             rows.extend(_rows(ring, n, max_memory))
-            bar.advance(1)
+            bar.advance(size)
+        bar.note("")
     return Scan(rows)
 
 
