@@ -588,6 +588,7 @@ def _progress_bar(show: bool | None, rows: int) -> Iterator[Progress]:
     ``show=None``: only on a terminal."""
     with Progress(rows, "orbits", enabled=show) as bar:
         yield bar
+        bar.note("")  # every row is done
 
 
 def _counting(bar: Progress, ring: Ring, batch: engine.Batch, counted: list[int]) -> engine.Progress:

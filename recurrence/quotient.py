@@ -287,6 +287,7 @@ def explore_quotient(
     with Progress(succ.size, "basins", progress) as bar:
         bar.note(f"{sector_note(ring, cars, index.size)} in {succ.size:,} classes")
         graph = analyze_functional_graph(succ, bar, weights=sizes)
+        bar.advance(succ.size - bar.done)  # the recurrent classes, which the peeling does not count
     words, _ = _representatives(group, cars)
     recurrent = _expand(group, index, words, sizes, succ, rotation, moves, graph)
     return QuotientExploration(ring, cars, index, group, words, sizes, rotation, succ, moves, graph, recurrent)

@@ -512,6 +512,7 @@ def _explore_whole(ring: Ring, cars: int, progress: bool | None, jobs: int) -> E
     with Progress(succ.size, "basins", progress) as bar:
         bar.note(sector_note(ring, cars, succ.size))
         graph = analyze_functional_graph(succ, bar)
+        bar.advance(succ.size - bar.done)  # the recurrent states, which the peeling does not count
     return Exploration(ring, cars, index, succ, moves, graph)
 
 

@@ -314,7 +314,7 @@ def test_bad_waits_are_named() -> None:
         batch_step(ring, ["0[0]000"])  # type: ignore[list-item]
 
 
-def test_the_progress_bar_counts_steps_and_notes_the_phase(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_the_progress_bar_counts_rows_and_notes_the_ring_and_phase(monkeypatch: pytest.MonkeyPatch) -> None:
     seen: list[object] = []
 
     class Recorder:
@@ -337,9 +337,10 @@ def test_the_progress_bar_counts_steps_and_notes_the_phase(monkeypatch: pytest.M
     ring = Ring.uniform(12, 2, vmax=3, t_wait=2)
     rows = batch_orbits(ring, [parse_state(ring, "[0]01110[1:1]00101")], progress=True)
     assert rows[0].period == 3 and seen[0] == ("orbits", True) and seen[-1] == "closed"
-    assert 0 < seen.count(1) <= rows[0].steps  # one advance per batched step, the first step unreported
+    assert [x for x in seen if isinstance(x, int) and x] == [1]  # the one row, done once its period is found
     notes = [x for x in seen if isinstance(x, str) and x != "closed"]
-    assert notes[0] == "period: 1 rows running"  # the one row, until its period is found
+    ring_note = "N = 12, booths [0, 6], V_max = 3, t_wait = 2, n = 6"
+    assert notes[0] == f"{ring_note}; period: 1 rows running"  # the one row, until its period is found
     assert all(a != b for a, b in itertools.pairwise(notes))  # a note only when it changes
 
 
