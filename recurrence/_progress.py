@@ -91,6 +91,11 @@ class _Bar(tqdm):  # type: ignore[misc]  # tqdm is untyped
         if clock is not None:
             self._time = clock
             self.start_t = self.last_print_t = clock()
+        shape: Any = vars(self).get("dynamic_ncols")
+        if shape:  # a terminal of no size (a new pseudo-terminal) has no width, not a negative one
+            self.dynamic_ncols = lambda fp: _sized(*shape(fp))
+            self.ncols, self.nrows = _sized(*shape(self.fp))
+            self.refresh()
 
     @property
     def format_dict(self) -> dict[str, Any]:
@@ -99,6 +104,10 @@ class _Bar(tqdm):  # type: ignore[misc]  # tqdm is untyped
         total = fields["total"]
         fields["whole"] = 100 * fields["n"] // total if total else 0
         return fields
+
+
+def _sized(cols: int | None, rows: int | None) -> tuple[int | None, int | None]:
+    return (cols if cols and cols > 0 else None), (rows if rows and rows > 0 else None)
 
 
 class Progress:

@@ -152,7 +152,7 @@ def test_the_note_of_a_ring(ring: Ring, cars: int | None, states: int | None, te
 
 def _final_bar(err: str) -> str:
     """The last line drawn on standard error (a bar redraws its line after a carriage return)."""
-    lines = [part for line in err.split("\n") for part in line.split("\r")[-1:] if part.strip()]
+    lines = [part.rstrip() for line in err.split("\n") for part in line.split("\r")[-1:] if part.strip()]
     return lines[-1]
 
 
