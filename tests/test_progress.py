@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import io
 import json
+import os
 import re
 import sys
 from pathlib import Path
@@ -219,3 +220,18 @@ def _drop_run(data: object) -> object:
     if isinstance(data, list):
         return [_drop_run(v) for v in data]
     return data
+
+
+@pytest.mark.skipif(not hasattr(os, "openpty"), reason="needs a pseudo-terminal")
+def test_a_terminal_that_reports_no_size_still_gets_the_bar() -> None:
+    master, slave = os.openpty()  # a new pseudo-terminal reports 0 columns and 0 rows
+    with os.fdopen(slave, "w", encoding="utf-8") as stream:
+        with Progress(3, "states", None, stream=stream, clock=Clock()) as bar:
+            bar.advance(3)
+        stream.flush()
+        data = b""
+        while not data.endswith(b"\n"):  # the terminal passes what was written on in its own time
+            data += os.read(master, 65536)
+    os.close(master)
+    drawn = data.decode()
+    assert "states: 100%|" in drawn and " 3/3 [00:00<" in drawn
