@@ -8,6 +8,7 @@ import json
 import os
 import re
 import sys
+import threading
 from pathlib import Path
 
 import pytest
@@ -122,12 +123,27 @@ def test_a_bar_is_drawn_when_forced_or_on_a_terminal(enabled: bool | None, strea
     assert ("3/3" in stream.getvalue()) is drawn
 
 
-def test_a_bar_with_a_real_clock_redraws_itself_until_closed() -> None:
-    stream = Terminal()
-    bar = Progress(5, "states", None, stream=stream, tick=60.0)
-    bar.advance(5)
-    bar.close()  # the redrawing thread is stopped and joined, not left waiting for its next tick
-    assert stream.getvalue().endswith("5/5 [00:00<00:00]\n")
+class Watched(Terminal):
+    """A terminal that tells when the bar has been drawn ``times`` times."""
+
+    def __init__(self, times: int) -> None:
+        super().__init__()
+        self.times, self.drawn = times, threading.Event()
+
+    def write(self, text: str) -> int:
+        written = super().write(text)
+        if self.getvalue().count("\r") >= self.times:
+            self.drawn.set()
+        return written
+
+
+def test_a_bar_whose_count_does_not_move_is_redrawn_until_closed() -> None:
+    stream = Watched(times=4)
+    bar = Progress(5, "states", None, stream=stream, tick=0.001)
+    assert stream.drawn.wait(60)  # drawn again and again with no advance: its clock is not frozen
+    bar.close()  # the redrawing thread is stopped and joined
+    assert " 0/5 [" in _final_bar(stream.getvalue())
+    assert not [t for t in threading.enumerate() if t.name == "progress of states"]
 
 
 @pytest.mark.parametrize(("bad", "error"), [(1.5, ModelTypeError), (True, ModelTypeError), (-1, ModelError)])
