@@ -13,7 +13,8 @@ from __future__ import annotations
 
 import sys
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from types import TracebackType
 from typing import Any, Protocol, TextIO
 
@@ -169,6 +170,27 @@ class Progress:
         """Name what is being worked on now (``text`` is shown after the count, with the next redraw)."""
         if self._bar is not None:
             self._bar.set_postfix_str(text, refresh=False)
+
+    @contextmanager
+    def aside(self) -> Iterator[None]:
+        """Take the bar off the terminal while something else is written there (a row of a report on
+        standard output), then draw it again below.
+
+        >>> with Progress(2, "states", enabled=False) as p, p.aside():
+        ...     print("n = 1: held")
+        n = 1: held
+        """
+        bar = self._bar
+        if bar is None:
+            yield
+            return
+        with bar.get_lock():
+            bar.clear(nolock=True)
+            try:
+                yield
+            finally:
+                sys.stdout.flush()
+                bar.refresh(nolock=True)
 
     @property
     def line(self) -> str:

@@ -1392,7 +1392,8 @@ def _run_pattern(args: argparse.Namespace) -> int:
                 rows.append((n, check_pattern(e, pattern)))
                 bar.advance(size)
                 if not args.json:
-                    _print_pattern_row(ring, args.diagram, *rows[-1])
+                    with bar.aside():
+                        _print_pattern_row(ring, args.diagram, *rows[-1])
             bar.note("")
     except RecurrenceError as exc:  # show what was finished before stopping
         if args.json:

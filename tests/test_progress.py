@@ -251,3 +251,16 @@ def test_a_terminal_that_reports_no_size_still_gets_the_bar() -> None:
     os.close(master)
     drawn = data.decode()
     assert "states: 100%|" in drawn and " 3/3 [00:00<" in drawn
+
+
+def test_a_bar_set_aside_is_cleared_and_drawn_again_after_the_row(capsys: pytest.CaptureFixture[str]) -> None:
+    bar, clock, stream = _bar(10)
+    clock.now += 1
+    bar.advance(4)
+    before = stream.getvalue()
+    with bar.aside():
+        print("  n =   1: 3 states match")
+    cleared, drawn = [part for part in stream.getvalue()[len(before):].split("\r") if part]
+    assert cleared.strip() == "" and drawn.startswith("states:  40%|") and " 4/10 [" in drawn
+    assert capsys.readouterr().out == "  n =   1: 3 states match\n"
+    bar.close()
