@@ -582,6 +582,9 @@ def verify(
     max_memory : int, optional
         Refuse, before computing anything, a grid whose largest sector's
         estimate exceeds this many bytes (default 80% of the memory available).
+    progress : bool or None
+        A progress bar on standard error over the states of the sectors the sweep explores, those of
+        the rings ``store`` already holds counted as done from the start (``None``: only on a terminal).
     from_store : bool
         Report only what ``store`` holds; compute nothing.
     symmetry : bool
