@@ -710,10 +710,10 @@ def sweep_rings(rings: list[Ring], claims: Sequence[Claim], keys: dict[str, str]
 
 
 def _name_running(bar: Progress, left: Mapping[Ring, None], weight: Mapping[Ring, int]) -> None:
-    """Note on the bar the oldest ring not finished (the one running when the rings run one at a time);
-    nothing once every ring is."""
+    """Note on the bar the oldest ring not finished (the one running when the rings run one at a time)
+    with its share of the work; nothing once every ring is."""
     ring = next(iter(left), None)
-    bar.note("" if ring is None else sector_note(ring, states=weight[ring]))
+    bar.note("" if ring is None else f"{sector_note(ring)}: {weight[ring]:,} {bar.what}")
 
 
 def exhaustive_weight(ring: Ring, max_states: int) -> int:

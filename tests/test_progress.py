@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 
+from recurrence import sweep
 from recurrence._progress import Progress, sector_note, shown
 from recurrence.cli import main
 from recurrence.errors import ModelError, ModelTypeError
@@ -264,3 +265,19 @@ def test_a_bar_set_aside_is_cleared_and_drawn_again_after_the_row(capsys: pytest
     assert cleared.strip() == "" and drawn.startswith("states:  40%|") and " 4/10 [" in drawn
     assert capsys.readouterr().out == "  n =   1: 3 states match\n"
     bar.close()
+
+
+def test_a_sweep_names_each_ring_while_it_runs(monkeypatch: pytest.MonkeyPatch) -> None:
+    notes: list[str] = []
+
+    class Noted(Progress):
+        def note(self, text: str) -> None:
+            notes.append(text)
+            super().note(text)
+
+    monkeypatch.setattr(sweep, "Progress", Noted)
+    grid = Grid(max_sites=3, vmax=(2,), t_wait=(1,))
+    verify(grid, ["lemma3"], jobs=1)
+    named = [f"{sector_note(r)}: {exhaustive_weight(r, grid.max_states):,} states" for r in grid.rings()]
+    assert notes == [*named, ""]  # the last ring: S(3, 1), S(3, 2), S(3, 3) hold 6 + 12 + 8 states
+    assert named[-1] == "N = 3, booths [0, 1, 2], V_max = 2, t_wait = 1: 26 states"
