@@ -197,13 +197,17 @@ class Progress:
         """The bar as it is drawn now (``""`` when it is not drawn)."""
         return "" if self._bar is None else str(self._bar)
 
-    def close(self) -> None:
-        """Stop redrawing and leave the bar's last line (a bar inside another is cleared)."""
+    def close(self, stopped: bool = False) -> None:
+        """Stop redrawing; leave the bar's last line if the work is all done, or ``stopped`` (an error or
+        an interrupt: it shows how far the run came); clear it otherwise (a run that needed less than its
+        bound, an orbit that closed early) and always for a bar inside another."""
         self._stop.set()
         if self._ticker is not None:
             self._ticker.join()
             self._ticker = None
         if self._bar is not None:
+            finished = self.total is None or self.done >= self.total
+            self._bar.leave = None if finished or stopped else False
             self._bar.close()
 
     def _redraw(self, tick: float) -> None:
@@ -217,5 +221,5 @@ class Progress:
 
     def __exit__(self, kind: type[BaseException] | None, value: BaseException | None,
                  tb: TracebackType | None) -> None:
-        self.close()
+        self.close(stopped=kind is not None)
 

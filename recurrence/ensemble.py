@@ -466,6 +466,7 @@ def _run(
     counted = [0]
     out = engine.orbits(engine.Tables.of(ring), batch, max_steps, _counting(bar, ring, batch, counted))
     bar.advance(batch.rows - counted[0])  # the rows left open are done too
+    bar.note(sector_note(ring, int(batch.pos.shape[1])))  # what was done, without the phase
     rows = []
     n = int(batch.pos.shape[1])
     for i, s in enumerate(initial):
@@ -588,7 +589,6 @@ def _progress_bar(show: bool | None, rows: int) -> Iterator[Progress]:
     ``show=None``: only on a terminal."""
     with Progress(rows, "orbits", enabled=show) as bar:
         yield bar
-        bar.note("")  # every row is done
 
 
 def _counting(bar: Progress, ring: Ring, batch: engine.Batch, counted: list[int]) -> engine.Progress:

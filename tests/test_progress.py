@@ -142,8 +142,9 @@ def test_a_bar_whose_count_does_not_move_is_redrawn_until_closed() -> None:
     stream = Watched(times=4)
     bar = Progress(5, "states", None, stream=stream, tick=0.001)
     assert stream.drawn.wait(60)  # drawn again and again with no advance: its clock is not frozen
+    bar.advance(5)
     bar.close()  # the redrawing thread is stopped and joined
-    assert " 0/5 [" in _final_bar(stream.getvalue())
+    assert " 5/5 [" in _final_bar(stream.getvalue())
     assert not [t for t in threading.enumerate() if t.name == "progress of states"]
 
 
@@ -281,3 +282,21 @@ def test_a_sweep_names_each_ring_while_it_runs(monkeypatch: pytest.MonkeyPatch) 
     named = [f"{sector_note(r)}: {exhaustive_weight(r, grid.max_states):,} states" for r in grid.rings()]
     assert notes == [*named, ""]  # the last ring: S(3, 1), S(3, 2), S(3, 3) hold 6 + 12 + 8 states
     assert named[-1] == "N = 3, booths [0, 1, 2], V_max = 2, t_wait = 1: 26 states"
+
+
+@pytest.mark.parametrize(("done", "stopped", "left"), [(10, False, True), (4, True, True), (4, False, False)])
+def test_the_last_line_is_left_when_the_work_is_done_or_stopped(done: int, stopped: bool, left: bool) -> None:
+    bar, _, stream = _bar(10)
+    bar.advance(done)
+    bar.close(stopped=stopped)  # short of its total and not stopped: a bound not reached (an orbit that closed)
+    last = stream.getvalue().split("\r")[-1]
+    assert (f" {done}/10 [" in last and last.endswith("]\n")) is left
+    assert left or last.strip() == ""
+
+
+def test_a_bar_stopped_by_an_error_leaves_how_far_it_came() -> None:
+    stream = io.StringIO()
+    with pytest.raises(KeyboardInterrupt), Progress(10, "states", True, stream=stream, clock=Clock()) as bar:
+        bar.advance(3)
+        raise KeyboardInterrupt
+    assert stream.getvalue().endswith(" 3/10 [00:00<?]\n")
