@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from recurrence._progress import Progress
+from recurrence._progress import Progress, sector_note
 from recurrence.batch import batch_step
 from recurrence.exploration.steps import CHUNK, map_chunks, moves_dtype
 from recurrence.graph import GraphAnalysis, label_permutation
@@ -126,6 +126,7 @@ def class_successors(
     rotation = np.empty(size, dtype=sizes.dtype)
     moves = np.empty(size, dtype=moves_dtype(ring, cars))
     with Progress(size, f"T on the classes of S({ring.sites},{cars})", progress) as bar:
+        bar.note(f"{sector_note(ring, cars, int(sizes.sum()))} in {size:,} classes")
         for start, c, o, mv in _chunks(group, words, sizes, range(0, size, CHUNK), jobs):
             succ[start:start + c.size] = c
             rotation[start:start + c.size] = o

@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from recurrence._progress import Progress
+from recurrence._progress import Progress, sector_note
 from recurrence._resources import check_jobs
 from recurrence.errors import ModelError
 from recurrence.exploration.classes import (
@@ -271,7 +271,9 @@ def explore_quotient(
     succ, rotation, moves = class_successors(group, words, sizes, cars, progress, jobs)
     del words
     with Progress(succ.size, "basins", progress) as bar:
+        bar.note(f"{sector_note(ring, cars, index.size)} in {succ.size:,} classes")
         graph = analyze_functional_graph(succ, bar, weights=sizes)
+        bar.advance(succ.size - bar.done)  # the recurrent classes, which the peeling does not count
     words, _ = representatives(group, cars)
     recurrent = expand_recurrent(group, index, words, sizes, succ, rotation, moves, graph)
     return QuotientExploration(ring, cars, index, group, words, sizes, rotation, succ, moves, graph, recurrent)

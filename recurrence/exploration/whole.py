@@ -19,7 +19,7 @@ import networkx as nx
 import numpy as np
 import numpy.typing as npt
 
-from recurrence._progress import Progress
+from recurrence._progress import Progress, sector_note
 from recurrence._resources import check_jobs
 from recurrence.batch import batch_step
 from recurrence.errors import MemoryLimitError, ModelError
@@ -174,6 +174,7 @@ def _successor_table(
     succ = np.empty(size, dtype=np.int32 if size < 2**31 else np.int64)
     moves = np.empty(size, dtype=moves_dtype(ring, cars))
     with Progress(size, f"T on S({ring.sites},{cars})", progress) as bar:
+        bar.note(sector_note(ring, cars, size))
         for start, s_chunk, m_chunk in _chunks(index, range(0, size, CHUNK), jobs):
             succ[start:start + s_chunk.size] = s_chunk
             moves[start:start + s_chunk.size] = m_chunk
@@ -216,7 +217,9 @@ def explore_whole(ring: Ring, cars: int, *, progress: bool | None = False, jobs:
     index = StateIndex(ring, cars)
     succ, moves = _successor_table(index, progress, jobs)
     with Progress(succ.size, "basins", progress) as bar:
+        bar.note(sector_note(ring, cars, succ.size))
         graph = analyze_functional_graph(succ, bar)
+        bar.advance(succ.size - bar.done)  # the recurrent states, which the peeling does not count
     return Exploration(ring, cars, index, succ, moves, graph)
 
 
