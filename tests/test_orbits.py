@@ -189,7 +189,8 @@ def test_orbit_of_a_ring_too_large_for_the_reference_is_refused_up_front() -> No
 def test_orbit_cli_prints_a_long_cycle_cut_short_and_says_how_to_see_it_all(
     capsys: pytest.CaptureFixture[str]
 ) -> None:
-    from recurrence.cli import MAX_CYCLE_TEXT, main
+    from recurrence.cli import main
+    from recurrence.cli.orbit import MAX_CYCLE_TEXT
 
     argv = ["orbit", "--sites", "3", "--booths", "1", "--vmax", "1", "--t-wait", "4096", "--state", "[1]00",
             "--max-steps", "20000", "--quiet"]

@@ -90,7 +90,7 @@ def test_rows_of_claims_not_in_the_run_are_kept_and_counted(tmp_path: Path,
 
 
 @pytest.mark.parametrize(("extra", "message"), [
-    (["--from-store"], "--prune changes the store"),
+    (["--from-store"], "--from-store does not apply to --prune"),
     (["--store", "{missing}"], "there is no results store at"),
 ])
 def test_prune_refusals(tmp_path: Path, capsys: pytest.CaptureFixture[str], extra: list[str], message: str) -> None:

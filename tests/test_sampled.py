@@ -360,8 +360,8 @@ def test_long_witness_states_go_to_a_file_that_orbit_replays(capsys: pytest.Capt
 
 @pytest.mark.parametrize(("extra", "message"), [
     (["--sampled", "--sites", "7", "--spacing", "5"], "no ring size of [7] is a multiple of a spacing of [5]"),
-    (["--sampled", "--max-sites", "5"], "--max-sites is for the exhaustive sweep"),
-    (["--sites", "10"], "need --sampled"),
+    (["--sampled", "--max-sites", "5"], "--max-sites does not apply to --sampled; it is for the exhaustive sweep"),
+    (["--sites", "10"], "--sites does not apply to the exhaustive sweep; it is for --sampled"),
     (["--sampled", "--sites", "10", "--spacing", "5", "--density", "1/4"], "gives 5/2 cars on 10 sites"),
     (["--sampled", "--sites", "10", "--spacing", "5", "--density", "x"], "density"),
     (["--sampled", "--sites", "20", "--spacing", "5", "--samples", "0"], "samples"),

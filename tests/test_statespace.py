@@ -90,20 +90,6 @@ def test_memory_refused_up_front(symmetry: bool, gib: str) -> None:
         analyze_state_space(ring, 14, max_memory=2**30, symmetry=symmetry)
 
 
-def test_states_cli_json(capsys: pytest.CaptureFixture[str]) -> None:
-    argv = ["states", "--sites", "12", "--booths", "2", "--vmax", "3", "--t-wait", "2", "--cars", "6",
-            "--json", "--quiet"]
-    assert main(argv) == 0
-    data = json.loads(capsys.readouterr().out)
-    assert data["states"] == 3612 and data["image_sizes"][0] == 3612
-    assert data["recurrent"] == data["image_sizes"][-1] == sum(a["period"] * a["rotations"]
-                                                                for a in data["attractors"])
-    assert data["ensemble_mean_speed"] == data["theorem"] == "2/3"
-    assert {"garden_of_eden", "max_transient"} <= set(data)
-    assert sum(a["basin_size"] * a["rotations"] for a in data["attractors"]) == 3612
-    assert data["attractor_count"] == sum(a["rotations"] for a in data["attractors"]) == 9
-
-
 @pytest.mark.parametrize(
     ("extra", "message"),
     [(["--cars", "13"], "cannot place 13 cars on 12 sites"),

@@ -342,9 +342,9 @@ def test_from_store_without_results_is_unchecked(capsys: pytest.CaptureFixture[s
 
 @pytest.mark.parametrize(("extra", "message"), [
     (["--claims", "lemma9"], "unknown claim 'lemma9'"),
-    (["--max-sites", "0"], "1 <= min sites <= max sites"),
+    (["--max-sites", "0"], "max sites must be at least 1, got 0"),
     (["--min-sites", "4", "--max-sites", "3"], "1 <= min sites <= max sites"),
-    (["--vmax", "0-2"], "every V_max of the grid must be at least 1"),
+    (["--vmax", "0-2"], "vmax must be at least 1, got 0"),
     (["--t-wait", "x"], "expected integers like 1-4"),
     (["--max-states", "0"], "max states must be at least 1"),
     (["--jobs", "0"], "--jobs must be at least 1"),

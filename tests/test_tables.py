@@ -87,7 +87,7 @@ def test_cli_csv_file_and_table(capsys: pytest.CaptureFixture[str], tmp_path: Pa
     out = tmp_path / "scan.csv"
     argv = ["scan", "--sites", "6,8", "--booths", "2", "--vmax", "2", "--t-wait", "1", "--quiet"]
     assert main([*argv, "--csv", str(out)]) == 0
-    assert "wrote" in capsys.readouterr().out
+    assert "wrote" in capsys.readouterr().err
     rows = list(csv.DictReader(out.open()))
     assert {r["sites"] for r in rows} == {"6", "8"} and all(r["prediction"] for r in rows)
     assert main([*argv, "--cars", "3"]) == 0

@@ -7,7 +7,7 @@
 - :mod:`recurrence.conjecture.heldout`: the checks on rings the fit never saw;
 - :mod:`recurrence.conjecture.record`: the typed record, its JSON, text, sympy and LaTeX forms;
 - :mod:`recurrence.conjecture.core`: :func:`conjecture`, which runs it all;
-- :mod:`recurrence.conjecture.cli`: the ``recurrence conjecture`` command.
+- :mod:`recurrence.cli.conjecture`: the ``recurrence conjecture`` command.
 
 The package itself is callable, ``recurrence.conjecture(...)`` being :func:`conjecture` whether the root
 re-exported the function or Python bound the subpackage there.

@@ -10,9 +10,9 @@ from pathlib import Path
 import pytest
 
 from recurrence.allsizes.certificate import read_certificate
-from recurrence.allsizes.cli import MAX_STEPS_OPTION
 from recurrence.allsizes.image import MAX_STEPS
 from recurrence.cli import main
+from recurrence.cli.prove import MAX_STEPS_OPTION
 
 PROVE = ["prove", "--pattern", "[1]01", "--steps", "2", "--spacing", "2", "--vmax", "2", "--t-wait", "1"]
 

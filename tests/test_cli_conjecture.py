@@ -44,7 +44,7 @@ def test_plot_is_written(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> 
     out = tmp_path / "c.png"
     assert main([*SMALL, "--no-held-out", "--plot", str(out)]) == 0
     assert out.stat().st_size > 1000
-    assert f"wrote {out}" in capsys.readouterr().out
+    assert capsys.readouterr().err == f"wrote {out}\n"  # a message, not a result: on standard error
 
 
 def test_a_run_beyond_the_time_cap_is_refused(monkeypatch: pytest.MonkeyPatch,

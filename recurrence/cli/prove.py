@@ -18,18 +18,25 @@ import time
 from pathlib import Path
 from typing import Any
 
+from recurrence._paths import check_output
+from recurrence.allsizes.certificate import parse_density, read_certificate
+from recurrence.allsizes.graph import MAX_NODES
+from recurrence.allsizes.image import prove_image
 from recurrence.allsizes.lifted import MAX_FAMILY, Family
 from recurrence.allsizes.proof import Proof
-from recurrence.cli import UsageError, _integer, _rule, print_json
+from recurrence.allsizes.recurrent import MAX_WINDOW, check_certificate, prove_recurrent
+from recurrence.cli.options import UsageError, add_json, add_rule, add_t_wait
+from recurrence.cli.output import print_json
+from recurrence.cli.values import integer
 from recurrence.model import format_state
 
-__all__ = ["add_subparser", "family_from_args", "replay_command", "run", "run_all_sizes"]
+__all__ = ["MAX_STEPS_OPTION", "add", "family_from_args", "replay_command", "run"]
 
 MAX_STEPS_OPTION = 16
 
 
-def add_subparser(sub: Any) -> argparse.ArgumentParser:
-    """Add ``prove`` to the subcommands; returns its parser (further questions add their options).
+def add(sub: Any) -> None:
+    """Add ``prove`` to the subcommands ``sub``.
 
     >>> from recurrence.cli import build_parser
     >>> build_parser().parse_args(["prove", "--steps", "2", "--booths", "0", "--vmax", "1"]).steps
@@ -42,7 +49,7 @@ def add_subparser(sub: Any) -> argparse.ArgumentParser:
     p.add_argument("--pattern", action="append", metavar="P",
                    help="a pattern in the notation of recurrence.patterns, e.g. '[1]01' (repeatable: any of them)")
     question = p.add_mutually_exclusive_group(required=True)
-    question.add_argument("--steps", type=_integer("steps", 1, MAX_STEPS_OPTION), metavar="k",
+    question.add_argument("--steps", type=integer("steps", 1, MAX_STEPS_OPTION), metavar="k",
                           help=f"the image question: does a pattern occur in T^k(S)? (1 <= k <= {MAX_STEPS_OPTION})")
     question.add_argument("--recurrent", action="store_true",
                           help="certify that no recurrent state shows a pattern (a potential found by an LP, "
@@ -51,32 +58,26 @@ def add_subparser(sub: Any) -> argparse.ArgumentParser:
                           help="re-check a certificate file exactly, no LP (exit 0 valid, 1 invalid)")
     g = p.add_argument_group("family (not with --check-certificate: the file names it)")
     where = g.add_mutually_exclusive_group()
-    where.add_argument("--spacing", type=_integer("spacing", 1, MAX_FAMILY), metavar="L",
+    where.add_argument("--spacing", type=integer("spacing", 1, MAX_FAMILY), metavar="L",
                        help="a booth every L sites, on each block's first site (N = K L)")
     where.add_argument("--booths", type=_no_booths, metavar="0",
                        help="0: no booths (N = K); for booths give --spacing")
-    g.add_argument("--vmax", type=_integer("vmax", 1, MAX_FAMILY), metavar="V",
+    g.add_argument("--vmax", type=integer("vmax", 1, MAX_FAMILY), metavar="V",
                    help=f"1 <= V_max <= {MAX_FAMILY}")
-    g.add_argument("--t-wait", type=_integer("t_wait", 0, MAX_FAMILY), metavar="W",
-                   help="every booth's wait (needed with --spacing)")
-    g.add_argument("--rule", type=_rule, default="tollbooth", metavar="NAME",
-                   help="the rule T: tollbooth (the paper's, default) or fi (no green wave)")
-    p.add_argument("--max-nodes", type=_integer("max nodes", 1, 10**8), default=None, metavar="M",
+    add_t_wait(g, "one", help=f"every booth's wait, at most {MAX_FAMILY} (needed with --spacing)")
+    add_rule(g)
+    p.add_argument("--max-nodes", type=integer("max nodes", 1, 10**8), default=None, metavar="M",
                    help="refuse a graph above M nodes (default 400,000)")
     _add_certificate_arguments(p)
-    p.add_argument("--json", action="store_true", help="print JSON")
+    add_json(p)
     p.set_defaults(handler=run)
-    parser: argparse.ArgumentParser = p
-    return parser
 
 
 def _add_certificate_arguments(p: argparse.ArgumentParser) -> None:
-    from recurrence.allsizes.recurrent import MAX_WINDOW
-
     g = p.add_argument_group("certificates (--recurrent)")
     g.add_argument("--density", metavar="'<=P/Q'",
                    help="only the sectors with rho <= P/Q (or >=P/Q), 0 < P/Q <= 1")
-    g.add_argument("--max-window", type=_integer("max window", 1, MAX_WINDOW), default=4, metavar="m",
+    g.add_argument("--max-window", type=integer("max window", 1, MAX_WINDOW), default=4, metavar="m",
                    help=f"the largest potential window tried (default 4, at most {MAX_WINDOW})")
     g.add_argument("--certificate", metavar="FILE", help="write the certificate found here (whole or not at all)")
 
@@ -109,7 +110,6 @@ def family_from_args(args: argparse.Namespace) -> Family:
 def replay_command(proof: Proof) -> str | None:
     """The ``recurrence orbit`` command showing the witness's orbit from ``x``.
 
-    >>> from recurrence.allsizes.image import prove_image
     >>> replay_command(prove_image(Family(2, 2, 1), ["[1]01"], 2))
     "recurrence orbit --sites 2 --booths 1 --vmax 2 --t-wait 1 --state '[0]1' --diagram"
     """
@@ -154,9 +154,6 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _run_image(args: argparse.Namespace, family: Family) -> int:
-    from recurrence.allsizes.graph import MAX_NODES
-    from recurrence.allsizes.image import prove_image
-
     begun = time.perf_counter()
     proof = prove_image(family, args.pattern, args.steps,
                         max_nodes=MAX_NODES if args.max_nodes is None else args.max_nodes)
@@ -180,9 +177,6 @@ def _run_image(args: argparse.Namespace, family: Family) -> int:
 
 
 def _run_recurrent(args: argparse.Namespace, family: Family) -> int:
-    from recurrence.allsizes.certificate import parse_density
-    from recurrence.allsizes.recurrent import prove_recurrent
-
     density = None if args.density is None else parse_density(args.density)
     target = None if args.certificate is None else _writable(args.certificate)
     start = time.perf_counter()
@@ -211,9 +205,6 @@ def _run_recurrent(args: argparse.Namespace, family: Family) -> int:
 
 
 def _run_check(args: argparse.Namespace) -> int:
-    from recurrence.allsizes.certificate import read_certificate
-    from recurrence.allsizes.recurrent import check_certificate
-
     cert = read_certificate(args.check_certificate)
     result = check_certificate(cert)
     if args.json:
@@ -224,41 +215,13 @@ def _run_check(args: argparse.Namespace) -> int:
     return 0 if result.valid else 1
 
 
-def run_all_sizes(args: argparse.Namespace, claims: Any) -> int:
-    """``verify --all-sizes``: one line per claim stated as patterns and family; 0 when every one is proved."""
-    from recurrence.allsizes.table import all_sizes_table, families
-
-    if args.sampled or args.from_store or args.report is not None:
-        raise UsageError("--all-sizes runs on its own: drop --sampled, --from-store and --report")
-    grid = families(args.spacing or (1, 2, 3, 4), args.vmax, args.t_wait)
-    if len(grid) > 200:
-        raise UsageError(f"--all-sizes over {len(grid)} families is more than 200: give shorter lists")
-    cells = all_sizes_table(claims, grid, max_sites=args.max_sites or 8)
-    if not cells:
-        raise UsageError("no claim stated as patterns applies to a family of this grid")
-    if args.json:
-        print_json([c.to_dict() for c in cells])
-    else:
-        print(f"{'claim':18} {'L':>2} {'V_max':>5} {'t_wait':>6}  every ring size")
-        for c in cells:
-            f = c.family
-            print(f"{c.claim:18} {f.spacing:>2} {f.vmax:>5} {f.t_wait:>6}  {c.describe()}")
-    return 0 if all(c.answer == "proved" for c in cells) else 1
-
-
 def _writable(path: str) -> Path:
     """``path`` if its directory exists and it is not a directory (checked before any work)."""
-    from recurrence._paths import check_output
-    from recurrence.errors import ModelError
-
     target = Path(path)
     if target.is_dir() or not target.parent.is_dir():
         raise UsageError(f"cannot write the certificate to {path}: "
                          f"{'it is a directory' if target.is_dir() else 'no such directory'}")
-    try:
-        return check_output(target, "the certificate")
-    except ModelError as exc:
-        raise UsageError(str(exc)) from None
+    return check_output(target, "the certificate")
 
 
 def _write(target: Path, text: str) -> None:
