@@ -3,15 +3,17 @@ spelled one way in every command's JSON, and a closed standard output."""
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import subprocess
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 
-from recurrence.cli import main
+from recurrence.cli import build_parser, main
 from tests.cli_runs import EXAMPLE, run_json
 
 ORBIT = ["orbit", "--vmax", "3", "--t-wait", "2"]
@@ -186,3 +188,33 @@ def test_a_closed_pipe_in_a_real_process(tmp_path: Path) -> None:
     finally:
         os.close(write)
     assert (done.returncode, done.stderr) == (1, "")
+
+
+def _parsers(parser: argparse.ArgumentParser) -> Iterator[argparse.ArgumentParser]:
+    yield parser
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                yield from _parsers(sub)
+
+
+def test_every_help_is_plain_text() -> None:
+    helps = [p.format_help() for p in _parsers(build_parser())]
+    assert len(helps) > 15
+    assert [h.splitlines()[0] for h in helps if "``" in h or ":func:" in h or ":mod:" in h] == []
+
+
+def test_python_dash_m_help_names_the_model_and_the_json_rule() -> None:
+    run = subprocess.run([sys.executable, "-m", "recurrence", "--help"], capture_output=True, text=True,
+                         env={**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])})
+    assert run.returncode == 0 and "tollbooth" in run.stdout and '"p/q"' in run.stdout
+
+
+def test_nothing_else_in_the_package_imports_the_command_line() -> None:
+    grimp = pytest.importorskip("grimp")
+    graph = grimp.build_graph("recurrence")
+    outside = {m for m in graph.find_modules_that_directly_import("recurrence.cli")
+               if not m.startswith("recurrence.cli")} | {
+        m for c in graph.find_descendants("recurrence.cli")
+        for m in graph.find_modules_that_directly_import(c) if not m.startswith("recurrence.cli")}
+    assert outside == {"recurrence.__main__"}
