@@ -5,6 +5,8 @@ from __future__ import annotations
 import pytest
 
 from recurrence.cli import main
+from recurrence.model import Ring, parse_state
+from recurrence.orbits import analyze_orbit
 from tests.cli_runs import EXAMPLE, run_json
 
 
@@ -61,3 +63,11 @@ def test_orbit_reads_a_wait_of_the_largest_t_wait(capsys: pytest.CaptureFixture[
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert "larger than t_wait" not in err and "no cycle found within the step limit of 3 steps" in err
+
+
+def test_orbit_json_is_the_orbit_record_with_the_commands_extras(capsys: pytest.CaptureFixture[str]) -> None:
+    data = run_json(capsys, ["orbit", *EXAMPLE, "--state", "[0]01110[1:1]00101", "--json", "--diagram"])
+    ring = Ring.uniform(12, 2, vmax=3, t_wait=2)
+    record = analyze_orbit(ring, parse_state(ring, "[0]01110[1:1]00101")).to_json()
+    assert {k: data[k] for k in record} == record
+    assert set(data) - set(record) == {"theorem", "prediction", "diagram"}

@@ -1,5 +1,5 @@
 """``recurrence prove``: the one-line answer, the witness's replay command, the JSON; --recurrent with a
-certificate written, --check-certificate valid and invalid; ``verify --all-sizes``."""
+certificate written, --check-certificate valid and invalid."""
 
 from __future__ import annotations
 
@@ -116,12 +116,3 @@ def test_unknown_writes_nothing(tmp_path: Path, capsys: pytest.CaptureFixture[st
     out = capsys.readouterr().out
     assert "answer: unknown: nothing found up to window 2: no potential exists with window 1-2" in out
     assert "no certificate: nothing written" in out and not path.exists()
-
-
-def test_verify_all_sizes(capsys: pytest.CaptureFixture[str]) -> None:
-    argv = ["verify", "--all-sizes", "--claims", "lemma3", "--spacing", "1", "--vmax", "2", "--t-wait", "0",
-            "--max-sites", "4"]
-    assert main(argv) == 1
-    out = capsys.readouterr().out.splitlines()
-    assert out[1].split() == ["lemma3", "1", "2", "0", "fails:", "N", "=", "4,", "n", "=", "2,", "[0][0][1][1]",
-                              "(rho", "<=", "1/2", "but", "sites", "2", "and", "3", "form", "a", "cluster)"]

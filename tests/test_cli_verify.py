@@ -76,3 +76,12 @@ def test_list_claims_names_the_claims_whatever_else_is_given(capsys: pytest.Capt
     capsys.readouterr()
     assert main(["verify", "--list-claims", "--seed", "3", "--claims", "lemma3"]) == 0
     assert capsys.readouterr().out.startswith("lemma3  (built-in)")
+
+
+def test_verify_all_sizes(capsys: pytest.CaptureFixture[str]) -> None:
+    argv = ["verify", "--all-sizes", "--claims", "lemma3", "--spacing", "1", "--vmax", "2", "--t-wait", "0",
+            "--max-sites", "4"]
+    assert main(argv) == 1
+    out = capsys.readouterr().out.splitlines()
+    assert out[1].split() == ["lemma3", "1", "2", "0", "fails:", "N", "=", "4,", "n", "=", "2,", "[0][0][1][1]",
+                              "(rho", "<=", "1/2", "but", "sites", "2", "and", "3", "form", "a", "cluster)"]

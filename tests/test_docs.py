@@ -16,6 +16,7 @@ def test_the_site_builds_without_warnings(tmp_path: Path, monkeypatch: pytest.Mo
     build_main = pytest.importorskip("sphinx.cmd.build").build_main
     pytest.importorskip("numpydoc")
     pytest.importorskip("myst_nb")
+    pytest.importorskip("sphinxarg")
     monkeypatch.setenv("MPLBACKEND", "module://matplotlib_inline.backend_inline")
     monkeypatch.setenv("PYDEVD_DISABLE_FILE_VALIDATION", "1")
     monkeypatch.setenv("PATH", os.path.dirname(sys.executable) + os.pathsep + os.environ.get("PATH", ""))
@@ -24,7 +25,9 @@ def test_the_site_builds_without_warnings(tmp_path: Path, monkeypatch: pytest.Mo
     out = tmp_path / "html"
     assert build_main(["-E", "-W", "--keep-going", "-q", "-b", "html", str(source), str(out)]) == 0
     pages = {p.relative_to(out).as_posix() for p in out.rglob("*.html")}
-    assert {"index.html", "model.html", "api.html", "notebooks/theorem-1.html",
+    assert {"index.html", "model.html", "cli.html", "json.html", "claims.html", "api.html", "notebooks/theorem-1.html",
             "api/recurrence.sweep.html", "api/recurrence.claims.html"} <= pages
+    reference = (out / "cli.html").read_text(encoding="utf-8")
+    assert "--max-steps" in reference and "<h3>verify" in reference  # the parser, rendered
     theorem = (out / "notebooks" / "theorem-1.html").read_text(encoding="utf-8")
     assert "<img" in theorem  # the notebook ran: its figures are on the page

@@ -19,7 +19,7 @@ from recurrence.cli.options import Parser
 from recurrence.cli.terminal import GuardedOutput, OutputError, Terminated, discard, error_line, interrupts_here_only
 from recurrence.errors import RecurrenceError
 
-__all__ = ["DESCRIPTION", "EPILOG", "build_parser", "main"]
+__all__ = ["DESCRIPTION", "EPILOG", "SUBCOMMANDS", "build_parser", "main"]
 
 DESCRIPTION = ("Check claimed exact results about the Chau-Xu-Liu tollbooth traffic model exactly: "
                "orbits, whole state spaces, Theorem 1, and every claim of the paper over grids of rings.")

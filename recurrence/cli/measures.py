@@ -12,23 +12,29 @@ from fractions import Fraction
 
 from recurrence._exact import parse_fraction
 from recurrence.costs import MAX_TIME
-from recurrence.errors import RecurrenceError
+from recurrence.errors import ModelError, RecurrenceError
 
-__all__ = ["MAX_MEMORY", "densities", "density", "duration", "memory"]
+__all__ = ["MAX_MEMORY", "densities", "density", "duration", "memory", "read_density"]
 
 MAX_MEMORY = 2**50
 """The largest ``--max-memory``: 1 PiB."""
 
 
-def _fraction_in_unit(text: str, what: str) -> Fraction:
+def read_density(text: str, what: str) -> Fraction:
+    """An exact density in ``(0, 1]`` (:func:`~recurrence._exact.parse_fraction`), else a
+    :class:`~recurrence.errors.ModelError` naming ``what``.
+
+    >>> read_density("0.25", "density")
+    Fraction(1, 4)
+    """
     value = parse_fraction(text, what)
     if not 0 < value <= 1:
-        raise argparse.ArgumentTypeError(f"{what} must be in (0, 1], got {value}")
+        raise ModelError(f"{what} must be in (0, 1], got {value}")
     return value
 
 
 def density(what: str) -> Callable[[str], Fraction]:
-    """An argparse type: an exact density in ``(0, 1]`` (:func:`~recurrence._exact.parse_fraction`).
+    """An argparse type: :func:`read_density`.
 
     >>> density("booth density")("1/10")
     Fraction(1, 10)
@@ -39,7 +45,7 @@ def density(what: str) -> Callable[[str], Fraction]:
     """
     def parse(text: str) -> Fraction:
         try:
-            return _fraction_in_unit(text, what)
+            return read_density(text, what)
         except RecurrenceError as exc:
             raise argparse.ArgumentTypeError(str(exc)) from None
 

@@ -9,7 +9,7 @@ import argparse
 from typing import Any
 
 from recurrence._paths import check_output
-from recurrence.cli.measures import density
+from recurrence.cli.measures import read_density
 from recurrence.cli.options import (
     CARS,
     Parser,
@@ -53,8 +53,7 @@ def add(sub: Any) -> None:
     q = _figure(figures, "diagram", "fundamental diagram <V>(rho) and J(rho) of Theorem 1 with exact ring points")
     q.add_argument("--vmax", type=VMAX, required=True, metavar="V", help="V_max, at least 1")
     add_t_wait(q, "one", required=True)
-    q.add_argument("--booth-density", type=density("booth density"), required=True, metavar="P/Q",
-                   help="d_booth = 1/L")
+    q.add_argument("--booth-density", required=True, metavar="P/Q", help="d_booth = 1/L")
     q.add_argument("--quantity", choices=("both", "speed", "flux"), default="both",
                    help="draw <V>(rho), J(rho) or both (default both)")
     _add_points(q, "", "")
@@ -62,7 +61,7 @@ def add(sub: Any) -> None:
     q = _figure(figures, "spacetime", "space-time diagram of the orbit of one state")
     add_ring(q)
     q.add_argument("--state", required=True, help="the initial state in text notation")
-    q.add_argument("--periods", type=integer("periods", 1, 10**6), default=2,
+    q.add_argument("--periods", type=integer("periods", None, 10**6), default=2,
                    help="periods of the cycle shown (default 2)")
     q = _figure(figures, "cascade", "the image cascade, the size of T^k(S) against k, one line per car count")
     add_ring(q)
@@ -118,7 +117,7 @@ def _draw(args: argparse.Namespace) -> Any:
     suffix = args.output.rsplit(".", 1)[-1].lower() if "." in args.output else ""
     if suffix not in FORMATS:
         raise UsageError(f"cannot tell the format of {args.output!r}: end it in .png, .svg or .pdf")
-    if args.dpi < 1:  # the plot's options are kept as they were: their lower bounds are checked here
+    if args.dpi < 1:  # the plot's options are kept as they were: some of their bounds are checked here
         raise UsageError(f"--dpi must be at least 1, got {args.dpi}")
     if getattr(args, "samples", 1) < 1:
         raise UsageError(f"--samples must be at least 1, got {args.samples}")
@@ -135,10 +134,11 @@ def _draw(args: argparse.Namespace) -> Any:
         return plots.figure1(sites=args.sites, sample_sites=args.sample_sites, samples=args.samples,
                              seed=args.seed, progress=progress(args), **look)
     if args.figure == "diagram":
-        points = plots.diagram_points(args.vmax, args.t_wait, args.booth_density, sites=args.sites,
+        d = read_density(args.booth_density, "booth density")
+        points = plots.diagram_points(args.vmax, args.t_wait, d, sites=args.sites,
                                       sample_sites=args.sample_sites, samples=args.samples, seed=args.seed,
                                       max_memory=args.max_memory, progress=progress(args))
-        return plots.fundamental_diagram(args.vmax, args.t_wait, args.booth_density, points,
+        return plots.fundamental_diagram(args.vmax, args.t_wait, d, points,
                                          quantity=args.quantity, **look)
     ring = ring_from_args(args)
     if args.figure == "spacetime":
