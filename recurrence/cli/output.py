@@ -1,7 +1,7 @@
 """What the subcommands print and the files they read and write: JSON, text files, a ring in words.
 
-Results go to standard output; messages about files written go to standard error, so that standard
-output holds only the result (a table, a CSV, a JSON document).
+Results go to standard output; messages about files written (:func:`note`) go to standard error, so that
+standard output holds only the result (a table, a CSV, a JSON document).
 """
 
 from __future__ import annotations

@@ -159,7 +159,7 @@ def _save(fig: Any, args: argparse.Namespace) -> int:
         fig.savefig(args.output, format=args.output.rsplit(".", 1)[-1].lower(), dpi=args.dpi)
     except OSError as exc:
         raise UsageError(f"cannot write {args.output}: {exc.strerror or exc}") from None
-    print(f"wrote {args.output}")
+    print(f"wrote {args.output}")  # a figure is the result: its name is what plot prints
     return 0
 
 
