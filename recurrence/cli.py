@@ -814,6 +814,9 @@ def _add_plot(sub: Any) -> None:
     q.add_argument("--booth-density", required=True, metavar="P/Q", help="d_booth = 1/L")
     q.add_argument("--quantity", choices=("both", "speed", "flux"), default="both",
                    help="draw <V>(rho), J(rho) or both (default both)")
+    q.add_argument("--rule", type=_rule, default="tollbooth", metavar="NAME",
+                   help="the rule of the rings: tollbooth (the paper's, default, with Theorem 1's curve) or fi "
+                        "(points only: no formula)")
     add_points(q, "", "")
     q.add_argument("--max-memory", type=_memory, metavar="SIZE",
                    help="refuse runs estimated above this (default: 80%% of available memory)")
@@ -866,10 +869,9 @@ def _plot_figure(args: argparse.Namespace) -> Any:
                              seed=args.seed, progress=False if args.quiet else None, **look)
     if args.figure == "diagram":
         d = _density(args.booth_density, "booth density")
-        points = plots.diagram_points(args.vmax, args.t_wait, d, sites=args.sites, sample_sites=args.sample_sites,
-                                      samples=args.samples, seed=args.seed, max_memory=args.max_memory,
-                                      progress=False if args.quiet else None)
-        return plots.fundamental_diagram(args.vmax, args.t_wait, d, points, quantity=args.quantity, **look)
+        points = _diagram_points(args, d)
+        return plots.fundamental_diagram(args.vmax, args.t_wait, d, points, quantity=args.quantity, rule=args.rule,
+                                         **look)
     ring = ring_from_args(args)
     if args.figure == "spacetime":
         from recurrence.orbits import analyze_orbit
@@ -884,6 +886,21 @@ def _plot_figure(args: argparse.Namespace) -> Any:
                                    **look)
     part: str | int = args.part
     return plots.basins(ring, args.cars, part=part, labels=args.labels, **look)
+
+
+def _diagram_points(args: argparse.Namespace, d: Fraction) -> list[Any]:
+    """The exact points of ``plot diagram``: of uniform rings of ``--rule``, planned as for the paper's rule
+    (a sector's size and a sample's step budget do not depend on the rule)."""
+    from dataclasses import replace
+
+    from recurrence._progress import Progress
+    from recurrence.points import diagram_tasks, run_tasks
+
+    tasks = [replace(t, ring=Ring.uniform(t.ring.sites, len(t.ring.booths), t.ring.vmax, t.ring.t_wait, args.rule))
+             for t in diagram_tasks(args.vmax, args.t_wait, d, sites=args.sites, sample_sites=args.sample_sites,
+                                    samples=args.samples, max_memory=args.max_memory)]
+    with Progress(sum(t.weight for t in tasks), "states", False if args.quiet else None) as bar:
+        return run_tasks(tasks, samples=args.samples, seed=args.seed, max_memory=args.max_memory, bar=bar)
 
 
 def _save_figure(fig: Any, args: argparse.Namespace) -> int:

@@ -18,6 +18,7 @@ from matplotlib.artist import Artist
 from matplotlib.axes import Axes
 from matplotlib.axes._base import _AxesBase
 from matplotlib.collections import PathCollection
+from matplotlib.colors import to_hex
 from matplotlib.figure import Figure
 
 import recurrence
@@ -27,6 +28,7 @@ from recurrence.errors import ModelError
 from recurrence.model import Ring, State, parse_state, step
 from recurrence.orbits import analyze_orbit
 from recurrence.plots import RingPoint
+from recurrence.plots.style import speed_colour
 from recurrence.statespace import analyze_state_space
 from recurrence.theorem import mean_speed
 
@@ -133,8 +135,13 @@ def test_fundamental_diagram_draws_into_a_given_axes() -> None:
 
 def test_fundamental_diagram_rejects_points_of_other_parameters() -> None:
     point = RingPoint(Ring.uniform(10, 1, vmax=2, t_wait=0), 2, F(1), "orbit")
-    with pytest.raises(ModelError, match="cannot be drawn over the curve"):
+    with pytest.raises(ModelError, match="cannot be drawn in the diagram of V_max = 3"):
         plots.fundamental_diagram(3, 0, D, [point], resolution=20)
+    fi = RingPoint(Ring.uniform(10, 1, vmax=3, t_wait=0, rule="fi"), 2, F(1), "orbit")
+    with pytest.raises(ModelError, match=r"rule fi cannot be drawn in the diagram of .* rule tollbooth"):
+        plots.fundamental_diagram(3, 0, D, [fi], resolution=20)
+    with pytest.raises(ModelError, match="unknown rule 'nagel'"):
+        plots.fundamental_diagram(3, 0, D, rule="nagel")
     with pytest.raises(ModelError, match="booth density must be 1/L"):
         plots.fundamental_diagram(3, 0, F(3, 10))
 
@@ -151,8 +158,8 @@ def test_figure1_has_the_three_cases_with_ring_points() -> None:
         assert len(_offsets(ax, "points:ensemble:10")) == 10
     (legend,) = fig.legends
     labels = [t.get_text() for t in legend.get_texts()]
-    assert labels == ["Theorem 1", "every attractor (exhaustive)", "ensemble mean over $S(N, n)$",
-                      "attractor = ensemble mean", "attractor of a random state", "N = 10", "N = 20"]
+    assert labels == ["Theorem 1", r"limit $\rho \to 1$", r"jam at $\rho = 1$", "attractor (exhaustive)",
+                      "mean over $S(N, n)$", "attractor = mean", "random-state attractor", "$N = 10$", "$N = 20$"]
     (inset,) = fig.axes[2].child_axes  # panel (c) magnifies its three transitions
     assert _gid(inset) == "zoom"
     assert list(inset.get_xticks()) == [0.125, 0.15, 0.2]
@@ -177,7 +184,12 @@ def test_spacetime_marks_cars_booths_and_cycle_start() -> None:
     for _ in range(rows):
         expected.extend(step(ring, s).speeds)
         s = step(ring, s).state
-    assert np.asarray(cars.get_array()).tolist() == expected
+    bar = fig.axes[1]
+    assert bar.get_gid() == "speed-bar"
+    used = [int(t.get_text()) for t in bar.get_xticklabels()]
+    assert used == sorted(set(expected)) == [0, 1, 3]  # no swatch for speed 2, which no car moves
+    assert [used[int(i)] for i in np.asarray(cars.get_array())] == expected
+    assert [to_hex(cars.get_cmap()(i)) for i in range(len(used))] == [speed_colour(v, 3) for v in used]
     assert {"booth:0", "booth:6", "cycle-start"} <= _gids(ax)
     (cycle,) = [ln for ln in ax.lines if _gid(ln) == "cycle-start"]
     assert np.asarray(cycle.get_ydata())[0] == orbit.transient - 0.5
@@ -366,7 +378,7 @@ def test_non_uniform_ring_points_are_named_and_flagged_at_low_density() -> None:
     assert {"points:attractor:20:0,5", "points:attractor:20"} <= _gids(ax)
     (legend,) = fig.legends
     labels = [t.get_text() for t in legend.get_texts()]
-    assert labels[-2:] == ["N = 20", "N = 20, booths at [0, 5]"] and "differs from Theorem 1 (exactly)" in labels
+    assert labels[-2:] == ["$N = 20$", "$N = 20$, booths at [0, 5]"] and "differs from Theorem 1" in labels
     assert legend.get_title().get_text().startswith("2 of 8 exact ring points differ")
     assert _offsets(ax, "disagreeing") == [(0.05, float(F(20, 11)))] * 2  # attractor and ensemble
 
@@ -487,18 +499,16 @@ def test_legend_entries_look_like_what_is_drawn() -> None:
     handles = dict(zip([t.get_text() for t in legend.get_texts()], legend.legend_handles, strict=True))
     ax = fig.axes[0]
     dot, diamond = _collection(ax, "points:attractor:10"), _collection(ax, "points:ensemble:10")
-    assert isinstance(handles["every attractor (exhaustive)"], Line2D)
-    assert handles["every attractor (exhaustive)"].get_marker() == "o"
-    assert handles["ensemble mean over $S(N, n)$"].get_marker() == "D"  # type: ignore[union-attr]
-    assert "attractor = ensemble mean" in handles
+    assert isinstance(handles["attractor (exhaustive)"], Line2D)
+    assert handles["attractor (exhaustive)"].get_marker() == "o"
+    assert handles["mean over $S(N, n)$"].get_marker() == "D"  # type: ignore[union-attr]
+    assert "attractor = mean" in handles
     both = set(_offsets(ax, "points:attractor:10")) & set(_offsets(ax, "points:ensemble:10"))
     assert both  # there are such points: the entry names what is drawn
     assert dot.get_sizes()[0] * 3 == pytest.approx(diamond.get_sizes()[0])
 
 
 def test_one_colour_per_ring_size_across_figures() -> None:
-    from matplotlib.colors import to_hex
-
     from recurrence.plots.style import ring_colour
     from recurrence.points import ring_points
 
@@ -511,16 +521,19 @@ def test_one_colour_per_ring_size_across_figures() -> None:
     assert colours == {ring_colour(ten).lower()}
 
 
+def _speed_colours(fig: Figure) -> dict[int, str]:
+    """Speed → colour of the cars of a space-time diagram, read from its colour bar and colour map."""
+    cmap = _collection(fig.axes[0], "cars").get_cmap()
+    return {int(t.get_text()): to_hex(cmap(i)) for i, t in enumerate(fig.axes[1].get_xticklabels())}
+
+
 def test_speed_colours_do_not_change_with_vmax() -> None:
-    from matplotlib.colors import to_hex
-
-    from recurrence.plots.style import speed_colour
-
-    fast = Ring.uniform(12, 2, vmax=5, t_wait=2)
-    cmaps = [_collection(plots.spacetime(analyze_orbit(r, parse_state(r, "[0]01110[1:1]00101"))).axes[0],
-                         "cars").get_cmap() for r in (RING_12, fast)]
-    small, large = ([to_hex(c) for c in cm(np.arange(cm.N))] for cm in cmaps)
-    assert large[:4] == small == [speed_colour(v) for v in range(4)]
+    fast = Ring.uniform(12, 2, vmax=4, t_wait=2)  # categorical colours up to V_max = 4
+    small, large = (_speed_colours(plots.spacetime(analyze_orbit(r, parse_state(r, "[0]01110[1:1]00101"))))
+                    for r in (RING_12, fast))
+    assert small == {v: speed_colour(v, 3) for v in (0, 1, 3)}  # the speeds this orbit uses
+    assert large == {v: speed_colour(v, 4) for v in (0, 1, 3, 4)}
+    assert {v: large[v] for v in small} == small
 
 
 def test_cli_width_preset_and_no_title(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

@@ -114,9 +114,11 @@ def test_legend_entries_name_each_kind_drawn_once_and_each_ring_size_once() -> N
            RingPoint(b, 3, F(7, 3), "orbit"), RingPoint(c, 1, F(1), "attractor")]
     entries = layout.legend_entries(pts)
     assert [(e.kind, e.label) for e in entries] == [
-        ("curve", "Theorem 1"), ("attractor", "every attractor (exhaustive)"),
-        ("ensemble", "ensemble mean over $S(N, n)$"), ("orbit", "attractor of a random state"),
-        ("disagree", "differs from Theorem 1 (exactly)"), ("ring", "N = 10"), ("ring", "N = 20, booths at [0, 5]")]
+        ("curve", "Theorem 1"), ("limit", r"limit $\rho \to 1$"), ("jam", r"jam at $\rho = 1$"),
+        ("attractor", "attractor (exhaustive)"), ("ensemble", "mean over $S(N, n)$"),
+        ("orbit", "random-state attractor"), ("disagree", "differs from Theorem 1"), ("ring", "$N = 10$"),
+        ("ring", "$N = 20$, booths at [0, 5]")]
+    assert [e.kind for e in layout.legend_entries(pts, curve=False)][:2] == ["attractor", "ensemble"]
     assert not layout.coinciding(pts)  # no attractor equals its mean: no dot-in-diamond entry
 
 

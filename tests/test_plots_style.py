@@ -54,13 +54,36 @@ def _contrast(a: str, b: str) -> float:
     return (la + 0.05) / (lb + 0.05)
 
 
-def test_speed_colours_are_sequential_and_stand_out_from_the_booth_shade() -> None:
-    colours = [style.speed_colour(v) for v in range(60)]
+def _lightness(colour: str) -> float:
+    """CIELAB ``L*``: what a greyscale print keeps of a colour."""
+    y = _luminance(colour)
+    return 116 * y ** (1 / 3) - 16 if y > 216 / 24389 else 24389 / 27 * y
+
+
+@pytest.mark.parametrize("vmax", [0, 1, 2, 3, 4])
+def test_few_speeds_have_categorical_colours_told_apart_in_greyscale(vmax: int) -> None:
+    colours = [style.speed_colour(v, vmax) for v in range(vmax + 1)]
+    assert colours == list(style.SPEED_COLOURS[:vmax + 1])  # the same whatever V_max
+    lightness = [_lightness(c) for c in colours]
+    assert all(b - a >= 12 for a, b in itertools.pairwise(lightness))  # dark (stopped) to light (fast)
+    assert all(_contrast(c, style.BOOTH_SHADE) >= 1.4 for c in colours)
+
+
+def test_many_speeds_are_sequential_and_stand_out_from_the_booth_shade() -> None:
+    colours = [style.speed_colour(v, 60) for v in range(60)]
     assert len(set(colours[:13])) == 13  # one colour per speed up to V_max = 12
-    assert len(set(colours[:13]) & {style.speed_colour(v) for v in range(13, 60)}) <= 1
+    assert len(set(colours[:13]) & {style.speed_colour(v, 60) for v in range(13, 60)}) <= 1
     lum = [_luminance(c) for c in colours]
     assert lum[:13] == sorted(lum[:13])  # dark (stopped) to light (fast)
     assert all(b > a - 1e-3 for a, b in itertools.pairwise(lum))  # beyond, up to 8-bit rounding
     assert all(_contrast(c, style.BOOTH_SHADE) >= 1.4 for c in colours)
-    with pytest.raises(ModelError, match="non-negative integer"):
-        style.speed_colour(-1)
+    assert colours[:6] == [style.speed_colour(v, 5) for v in range(6)]
+
+
+@pytest.mark.parametrize(("speed", "vmax", "message"), [
+    (-1, 3, "speed is a non-negative integer"), (1, -1, "V_max is a non-negative integer"),
+    (4, 3, "at most V_max = 3"), (True, 3, "non-negative integer"),
+])
+def test_speed_colour_refuses_what_is_not_a_speed(speed: int, vmax: int, message: str) -> None:
+    with pytest.raises(ModelError, match=message):
+        style.speed_colour(speed, vmax)

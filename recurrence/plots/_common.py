@@ -7,27 +7,34 @@ from typing import Any
 
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
-from matplotlib.legend_handler import HandlerTuple
+from matplotlib.legend_handler import HandlerBase, HandlerTuple
 from matplotlib.lines import Line2D
-from matplotlib.patches import Patch
+from matplotlib.patches import Patch, Rectangle
+from matplotlib.text import Text
 
 from recurrence.errors import ModelError
 from recurrence.model import Ring
 from recurrence.plots.layout import LegendEntry
 from recurrence.plots.style import Style
+from recurrence.rules import DEFAULT_RULE
 
 __all__ = [
     "AUTO",
     "CIRCLE_AREA",
     "DIAMOND_AREA",
     "KIND_MARKER",
+    "DigitHandle",
+    "DigitHandler",
+    "diagram_params_tex",
     "figure_of",
     "fitted",
     "frac_tex",
     "integer_locator",
     "legend",
     "params_tex",
+    "ring_params_tex",
     "ring_tex",
+    "rule_words",
     "set_fonts",
     "speed_tex",
     "text_width",
@@ -53,7 +60,6 @@ def figure_of(ax: Axes) -> Figure:
 def text_width(fig: Figure, text: str, size: float) -> float:
     """The width in points of ``text`` at font size ``size`` (mathtext included), measured by the Agg renderer."""
     from matplotlib.backends.backend_agg import RendererAgg
-    from matplotlib.text import Text
 
     renderer = RendererAgg(1, 1, fig.dpi)  # type: ignore[no-untyped-call]
     return float(Text(0, 0, text, fontsize=size, figure=fig).get_window_extent(renderer).width) * 72 / fig.dpi
@@ -113,6 +119,35 @@ def params_tex(vmax: int, t_wait: int, d: Fraction) -> str:
             rf"$V_{{\max}} = {vmax}$")
 
 
+def rule_words(rule: str) -> str:
+    """A rule by name, the paper's said so.
+
+    >>> rule_words("tollbooth"), rule_words("fi")
+    ("the paper's rule", 'rule fi')
+    """
+    return "the paper's rule" if rule == DEFAULT_RULE else f"rule {rule}"
+
+
+def diagram_params_tex(vmax: int, t_wait: int, d: Fraction, rule: str = DEFAULT_RULE) -> str:
+    r"""Every parameter of a fundamental diagram, for a figure without a title: the booth spacing in words.
+
+    >>> diagram_params_tex(3, 2, Fraction(1, 10))
+    "$V_{\\max} = 3$, $t_{\\rm wait} = 2$, $d_{\\rm booth} = 1/10$ (a booth every 10 sites), the paper's rule"
+    """
+    spacing = f" (a booth every {d.denominator} sites)" if d.numerator == 1 else ""
+    return (rf"$V_{{\max}} = {vmax}$, $t_{{\rm wait}} = {t_wait}$, $d_{{\rm booth}} = {frac_tex(d)}${spacing}, "
+            + rule_words(rule))
+
+
+def ring_params_tex(ring: Ring) -> str:
+    r"""A ring's parameters for a figure without a title: as :func:`ring_tex`, the rule always named.
+
+    >>> ring_params_tex(Ring.uniform(12, 2, 3, 2))
+    "$N = 12$, booths at [0, 6], $V_{\\max} = 3$, $t_{\\rm wait} = 2$, the paper's rule"
+    """
+    return ring_tex(ring).removesuffix(f", rule {ring.rule}") + ", " + rule_words(ring.rule)
+
+
 def ring_tex(ring: Ring, *, tex: bool = True) -> str:
     """A ring's parameters for a title: per-booth waits in the order of its booth sites, and a rule other
     than the paper's by name.
@@ -135,6 +170,9 @@ def _handle(entry: LegendEntry, style: Style) -> Any:
         return Line2D([], [], color=entry.colour, lw=style.line)
     if entry.kind == "ring":
         return Patch(facecolor=entry.colour, edgecolor=entry.colour)
+    if entry.kind in ("limit", "jam"):
+        return Line2D([], [], marker="o", ls="none", ms=dot, mec=entry.colour,
+                      mfc="white" if entry.kind == "limit" else entry.colour)
     if entry.kind == "disagree":
         return Line2D([], [], marker="o", ls="none", ms=dot * CIRCLE_AREA ** 0.5, mfc="none", mec=entry.colour,
                       mew=1.4)
@@ -146,6 +184,27 @@ def _handle(entry: LegendEntry, style: Style) -> Any:
     if entry.kind == "coincide":
         return (diamond, points["attractor"])
     return points[entry.kind]
+
+
+class DigitHandle:
+    """A legend handle: a square of ``colour`` carrying ``digit``, as a waiting car of a space-time diagram."""
+
+    def __init__(self, colour: str, digit: str, text_colour: str = "white") -> None:
+        self.colour, self.digit, self.text_colour = colour, digit, text_colour
+
+
+class DigitHandler(HandlerBase):
+    """Draws a :class:`DigitHandle`: the square and its digit, at the legend's font size."""
+
+    def create_artists(self, legend: Any, orig_handle: Any, xdescent: float, ydescent: float, width: float,
+                       height: float, fontsize: float, trans: Any) -> list[Any]:
+        side = min(width, height * 1.3)
+        x0, y0 = (width - side) / 2 - xdescent, (height - side) / 2 - ydescent
+        square = Rectangle((x0, y0), side, side, facecolor=orig_handle.colour, edgecolor="0.2", lw=0.4,
+                           transform=trans)
+        digit = Text(x0 + side / 2, y0 + side / 2, orig_handle.digit, ha="center", va="center",
+                     fontsize=fontsize, color=orig_handle.text_colour, transform=trans)
+        return [square, digit]
 
 
 def legend(target: Figure | Axes, entries: list[LegendEntry], style: Style, *, title: str | None = None,

@@ -8,6 +8,7 @@ The recurrent states of the paper's Lemmas 2 and 3; Garden-of-Eden states are ``
 from __future__ import annotations
 
 import math
+from typing import Any
 
 from matplotlib.axes import Axes
 from matplotlib.collections import LineCollection
@@ -16,9 +17,19 @@ from matplotlib.figure import Figure
 from recurrence.errors import ModelError
 from recurrence.indexing import format_log2, state_space_log2
 from recurrence.model import Ring
-from recurrence.plots._common import AUTO, figure_of, fitted, ring_tex, speed_tex, text_width, title_of
+from recurrence.plots._common import (
+    AUTO,
+    figure_of,
+    fitted,
+    ring_params_tex,
+    ring_tex,
+    speed_tex,
+    text_width,
+    title_of,
+    wrap,
+)
 from recurrence.plots.layout import legend_columns, radial_layout, shelf_pack
-from recurrence.plots.style import style_for
+from recurrence.plots.style import Style, style_for
 
 __all__ = ["basins"]
 
@@ -111,15 +122,17 @@ def basins(
         captions.append((cx, cy + min(py for _, py in layout.values()) - 0.45,
                          f"attractor {index}: " + rf"$\lambda = {a.period}$, "
                          rf"$\langle V\rangle = {speed_tex(a.mean_speed)}$"
-                         f"\nbasin {a.basin_size} states"))
+                         f"\nbasin: {a.basin_size} states"))
     left, right, top, bottom = _bounds(pos, captions)
     extent_x, extent_y = right - left, top - bottom
     style = style_for(width)
     own = ax is None
+    beside = _legend_beside(width, extent_x, extent_y)
     if ax is None:
         scale = min(0.6, 14.0 / max(extent_x, 1.0), 11.0 / max(extent_y, 1.0))
-        if width is not None:
-            scale = (width - 0.6) / max(extent_x, 1.0)
+        if width is not None:  # the graph as wide as the figure leaves beside the legend, at most as tall
+            scale = min((width - 0.6 - (_LEGEND_WIDTH if beside else 0.0)) / max(extent_x, 1.0),
+                        1.1 * width / max(extent_y, 1.0))
         fig = Figure(figsize=(width or max(6.5, extent_x * scale + 0.6), extent_y * scale + 2.0),
                      layout="constrained")
         ax = fig.add_subplot()
@@ -143,7 +156,7 @@ def basins(
         kinds[kind].append(v)
     looks = {
         "recurrent": {"marker": "o", "s": 80, "c": _RECURRENT_COLOUR, "edgecolors": "black",
-                      "linewidths": 1.2, "label": "recurrent (on an attractor cycle)"},
+                      "linewidths": 1.2, "label": "recurrent (on a cycle)"},
         "transient": {"marker": "o", "s": 30, "c": _TRANSIENT_COLOUR, "edgecolors": "0.3",
                       "linewidths": 0.5, "label": "transient, with a preimage"},
         "garden": {"marker": "s", "s": 26, "c": "white", "edgecolors": "black",
@@ -173,56 +186,99 @@ def basins(
                         zorder=4, ha=ha, va=va, gid="state-label")
     for cx, cy, text in captions:
         ax.text(cx, cy, text, ha="center", va="top", fontsize=style.small, gid="caption")
-    ax.set_aspect("equal")
+    if not own:  # on a figure of its own, _fit_height gives the graph its equal aspect
+        ax.set_aspect("equal")
     ax.set_axis_off()
     ax.set_xlim(left, right)
     ax.set_ylim(bottom, top)
-    handles, names = ax.get_legend_handles_labels()
-    available = fig.get_size_inches()[0] * 72 - 8
-    ncol = legend_columns([text_width(fig, n, style.small) for n in names], available,
-                          handle=2.8 * style.small, spacing=2 * style.small)
-    target: Figure | Axes = fig if own else ax
-    target.legend(handles, names, loc="outside lower center" if own else "upper center", ncol=ncol,
-                  fontsize=style.small, frameon=False, **({} if own else {"bbox_to_anchor": (0.5, 0.0)}))
     what = {"all": "every state", "recurrent": "recurrent states"}.get(str(part),
                                                                         f"basin of attractor {part}")
-    heading = title_of(title,
-                       f"State graph ({what}): {ring_tex(ring, tex=False)}, n = {cars}\n"
-                       f"|S| = {space.size}, Garden of Eden {space.garden_of_eden}, recurrent {space.recurrent},"
-                       f" {len(space.attractors)} attractor(s); arrows s → T(s)")
+    count = len(space.attractors)
+    counts = (rf"$|S| = {space.size}$, Garden of Eden {space.garden_of_eden}, recurrent {space.recurrent}, "
+              f"{count} attractor{'' if count == 1 else 's'}; arrows " + r"$s \to T(s)$")
+    _legend(fig, ax, style, None if title == AUTO else f"{ring_params_tex(ring)}, $n = {cars}$\n{counts}",
+            own=own, beside=beside)
+    heading = title_of(title, f"State graph ({what}): {ring_tex(ring)}, $n = {cars}$\n{counts}")
     if heading:
         ax.set_title(fitted(fig, heading, style.font, style, share=0.85), fontsize=style.font)
     if own:
-        _drop_spare_height(fig, ax)
-    if auto_labels and labels:
-        _drop_overlapping_labels(fig, ax)
+        _fit_height(fig, ax)
+    if auto_labels and labels and _drop_overlapping_labels(fig, ax):
+        left, right, top, bottom = _bounds(pos, captions, labels=False)
+        ax.set_xlim(left, right)
+        ax.set_ylim(bottom, top)
+        if own:
+            _fit_height(fig, ax)
     return fig
 
 
-def _drop_overlapping_labels(fig: Figure, ax: Axes) -> None:
-    """Remove the state labels when any two of them overlap at the figure's size: they could not be read."""
+_LEGEND_WIDTH = 2.0
+"""Inches a legend beside the graph takes (its labels at 7 pt and their markers)."""
+
+
+def _legend_beside(width: float | None, extent_x: float, extent_y: float) -> bool:
+    """Whether the legend goes to the right of the graph: on a wide figure of a graph about as tall as wide,
+    whose sides would otherwise stay empty."""
+    return width is not None and width >= 5.0 and extent_x < 1.6 * extent_y
+
+
+def _legend(fig: Figure, ax: Axes, style: Style, heading: str | None, *, own: bool, beside: bool) -> None:
+    """The legend of the kinds of node drawn, with ``heading`` over it: beside or below the graph."""
+    handles, names = ax.get_legend_handles_labels()
+    size = style.small
+    available = (_LEGEND_WIDTH if beside else fig.get_size_inches()[0]) * 72 - 8
+    ncol = 1 if beside else legend_columns([text_width(fig, n, size) for n in names], available,
+                                           handle=2.8 * size, spacing=2 * size)
+    if heading is not None and style.width is not None:
+        heading = wrap(fig, heading, size, available)
+    where: dict[str, Any] = ({"loc": "outside right upper" if beside else "outside lower center"} if own else
+                             {"loc": "upper center", "bbox_to_anchor": (0.5, 0.0)})
+    target: Figure | Axes = fig if own else ax
+    target.legend(handles, names, ncol=ncol, fontsize=size, frameon=False, title=heading, title_fontsize=size,
+                  alignment="left" if beside else "center", **where)
+
+
+def _drop_overlapping_labels(fig: Figure, ax: Axes) -> bool:
+    """Remove the state labels when any two of them overlap at the figure's size: they could not be read.
+    Returns whether they were removed."""
     fig.draw_without_rendering()
     texts = [t for t in ax.texts if t.get_gid() == "state-label"]
     boxes = [t.get_window_extent() for t in texts]
     if any(a.overlaps(b) for i, a in enumerate(boxes) for b in boxes[i + 1:]):
         for t in texts:
             t.remove()
+        return True
+    return False
 
 
-def _drop_spare_height(fig: Figure, ax: Axes) -> None:
-    """Make the figure shorter by the height its equal-aspect axes leave empty above and below the graph."""
-    fig.draw_without_rendering()
-    given, used = ax.get_position(original=True), ax.get_position()
+def _fit_height(fig: Figure, ax: Axes) -> None:
+    """Make the figure as tall as the graph at equal aspect needs to fill the width the layout gives its
+    Axes: no empty band above and below it, nor beside it, nor under its captions.
+
+    The Axes keep the automatic aspect, so that the layout's margins do not depend on the height; the
+    figure starts too tall rather than too short (squeezed, the layout gives up its margins)."""
     w, h = fig.get_size_inches()
-    spare = (given.height - used.height) * h
-    if spare > 0.05:
-        fig.set_size_inches(w, h - spare)
+    fig.set_size_inches(w, 2 * h + 2)
+    for _ in range(5):
+        fig.draw_without_rendering()
+        captions = [t.get_window_extent().y0 for t in ax.texts if t.get_gid() == "caption"]
+        if captions:
+            low = ax.transData.inverted().transform((0.0, min(captions)))[1]
+            ax.set_ylim(low - 0.2, ax.get_ylim()[1])
+        box = ax.get_position(original=True)
+        w, h = fig.get_size_inches()
+        (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+        spare = box.height * h - box.width * w * (y1 - y0) / (x1 - x0)
+        if abs(spare) < 0.02:
+            break
+        fig.set_size_inches(w, max(h - spare, 1.0))
 
 
-def _bounds(pos: dict[str, tuple[float, float]],
-            captions: list[tuple[float, float, str]]) -> tuple[float, float, float, float]:
-    """``(left, right, top, bottom)`` of what is drawn: the nodes with room for their labels beside them
-    and above, and the two-line captions below (not the packed discs, which trees rarely fill)."""
+def _bounds(pos: dict[str, tuple[float, float]], captions: list[tuple[float, float, str]], *,
+            labels: bool = True) -> tuple[float, float, float, float]:
+    """``(left, right, top, bottom)`` of what is drawn: the nodes with room for their labels (if any)
+    beside them and above, and the two-line captions below (not the packed discs, which trees rarely fill)."""
     xs = [x for x, _ in pos.values()]
     ys = [y for _, y in pos.values()] + [y for _, y, _ in captions]
-    return min(xs) - 2.0, max(xs) + 2.0, max(ys) + 0.8, min(ys) - 1.2
+    side, above = (2.0, 0.8) if labels else (0.9, 0.5)
+    return min(xs) - side, max(xs) + side, max(ys) + above, min(ys) - 1.2

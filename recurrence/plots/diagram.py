@@ -22,23 +22,26 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from recurrence.errors import ModelError
-from recurrence.model import Ring
+from recurrence.model import Ring, check_rule
 from recurrence.plots._common import (
     AUTO,
     CIRCLE_AREA,
     DIAMOND_AREA,
     KIND_MARKER,
+    diagram_params_tex,
     figure_of,
     fitted,
     frac_tex,
     legend,
     params_tex,
+    rule_words,
     set_fonts,
     text_width,
     title_of,
     wrap,
 )
 from recurrence.plots.layout import (
+    CURVE_COLOUR,
     LegendEntry,
     agreement_note,
     label_rows,
@@ -49,12 +52,12 @@ from recurrence.plots.layout import (
 )
 from recurrence.plots.style import DISAGREE_COLOUR, Style, ring_colour, style_for
 from recurrence.points import RingPoint, disagreeing
+from recurrence.rules import DEFAULT_RULE
 from recurrence.theorem import critical_densities, mean_speed, regimes, theorem_case
 
 __all__ = ["fundamental_diagram"]
 
 Quantity = Literal["speed", "flux", "both"]
-CURVE_COLOUR = "0.15"
 
 
 def fundamental_diagram(
@@ -64,6 +67,7 @@ def fundamental_diagram(
     points: Sequence[RingPoint] = (),
     *,
     quantity: Quantity = "both",
+    rule: str = DEFAULT_RULE,
     ax: Axes | None = None,
     resolution: int = 1000,
     width: float | None = None,
@@ -80,7 +84,9 @@ def fundamental_diagram(
     analysis; triangle: the attractor of a random state; hollow diamond: the
     ensemble mean, with a dot inside where an attractor equals it), and circled
     in red when they differ from the curve exactly.  The legend shows each of
-    these as drawn.
+    these as drawn; without the figure's own title, its heading names every
+    parameter (``V_max``, ``t_wait``, ``d_booth``, the rule).  For a rule without
+    a Theorem 1 formula (any but the paper's) only the points are drawn.
 
     Parameters
     ----------
@@ -93,6 +99,9 @@ def fundamental_diagram(
         ``V_max``, ``t_wait`` and ``d_booth``.
     quantity : {"both", "speed", "flux"}
         ``⟨V⟩``, ``J = ρ⟨V⟩``, or both side by side.
+    rule : str
+        The rule of the points' rings (:data:`recurrence.rules.RULES`); only the
+        paper's, the default, has Theorem 1's curve.
     ax : Axes, optional
         Draw into this Axes (``quantity`` must then be ``"speed"`` or ``"flux"``).
     resolution : int
@@ -120,13 +129,17 @@ def fundamental_diagram(
     2
     >>> sorted(ln.get_gid() for ln in fig.axes[0].lines if ln.get_gid().startswith("critical"))
     ['critical:1/2', 'critical:rho_a']
+    >>> fig = fundamental_diagram(3, 0, F(1, 10), rule="fi", quantity="speed")
+    >>> [ln.get_gid() for ln in fig.axes[0].lines]  # no formula: no curve
+    []
 
     References
     ----------
     Theorem 1 and Fig. 1 of the paper (module references).
     """
     d = Fraction(booth_density)
-    theorem_case(vmax, t_wait, d)  # validates
+    case = theorem_case(vmax, t_wait, d)  # validates
+    formula = check_rule(rule) == DEFAULT_RULE
     if quantity not in ("speed", "flux", "both"):
         raise ModelError(f"unknown quantity {quantity!r} (use speed, flux or both)")
     quantities = ["speed", "flux"] if quantity == "both" else [quantity]
@@ -138,16 +151,22 @@ def fundamental_diagram(
     else:
         fig = _new_figure(len(quantities), width)
         axes = list(fig.subplots(1, len(quantities), squeeze=False)[0])
-    drawn = [panel(a, vmax, t_wait, d, points, q, resolution, style) for a, q in zip(axes, quantities, strict=True)]
-    entries = legend_entries(points)
-    note = agreement_note({"": points})
+    drawn = [panel(a, vmax, t_wait, d, points, q, resolution, style, rule=rule)
+             for a, q in zip(axes, quantities, strict=True)]
+    entries = legend_entries(points, curve=formula)
+    note = (agreement_note({"": points}) if formula else
+            f"{rule_words(rule)} has no Theorem 1 formula: exact points only")
+    if title != AUTO:  # the figure's own title names the parameters; without it, the legend does
+        note = diagram_params_tex(vmax, t_wait, d, rule) + ("" if note is None else "\n" + note)
     if ax is None:  # one legend for the figure, below the panels, so it hides nothing
         box = fit_legend(fig, entries, style, title=note)
     else:
         box = legend(ax, entries, style, title=note, loc="best", framealpha=0.9)
     if disagreeing(points):
         box.get_title().set_color(DISAGREE_COLOUR)
-    text = title_of(title, f"Theorem 1, case ({theorem_case(vmax, t_wait, d)}): " + params_tex(vmax, t_wait, d))
+    own = (f"Theorem 1, case ({case}): " + params_tex(vmax, t_wait, d) if formula else
+           f"Exact ring points, {rule_words(rule)}: " + params_tex(vmax, t_wait, d))
+    text = title_of(title, own)
     if ax is None and text:
         fig.suptitle(fitted(fig, text, style.title, style), fontsize=style.title)
     finish(fig, drawn, layout=ax is None)
@@ -195,16 +214,19 @@ class Panel:
 
 
 def panel(ax: Axes, vmax: int, t_wait: int, d: Fraction, points: Sequence[RingPoint], quantity: str,
-          resolution: int, style: Style, *, labels: bool = True) -> Panel:
-    """The curve, the transitions and the points of one quantity in ``ax``; :func:`finish` labels them."""
-    top = draw_curve(ax, vmax, t_wait, d, quantity, resolution, style)
+          resolution: int, style: Style, *, labels: bool = True, rule: str = DEFAULT_RULE) -> Panel:
+    """The curve, the transitions and the points of one quantity in ``ax``; :func:`finish` labels them.
+
+    For a rule without a formula (any but the paper's), the points alone."""
+    formula = rule == DEFAULT_RULE
+    top = draw_curve(ax, vmax, t_wait, d, quantity, resolution, style) if formula else 0.0
     values = [float(value(p.density, p.mean_speed, quantity)) for p in points]
-    names = tuple(transition_names(vmax, t_wait, d))
+    names = tuple(transition_names(vmax, t_wait, d)) if formula else ()
     for name, rho in names:
         ax.axvline(float(rho), color="0.45", ls=":", lw=1.0, zorder=1, gid=f"critical:{name}")
-    draw_points(ax, points, quantity, vmax, t_wait, d, style)
+    draw_points(ax, points, quantity, (vmax, t_wait, d, rule), style)
     ax.set_xlim(0, 1.02)
-    top = max([top, *values])
+    top = max([top, *values]) or 1.0
     ax.set_ylim(0, top * 1.3)  # provisional: finish() makes room for the labels
     ax.set_xlabel(r"density $\rho = n/N$")
     ax.set_ylabel(_ylabel(quantity, style))
@@ -303,16 +325,19 @@ def point_gid(kind: str, ring: Ring) -> str:
     return f"points:{kind}:{ring.sites}:" + ",".join(map(str, ring.booths))
 
 
-def draw_points(ax: Axes, points: Sequence[RingPoint], quantity: str, vmax: int, t_wait: int, d: Fraction,
+def draw_points(ax: Axes, points: Sequence[RingPoint], quantity: str, params: tuple[int, int, Fraction, str],
                 style: Style) -> None:
-    """The ring points, coloured by ring and shaped by kind, and the red circles of disagreeing ones."""
+    """The ring points, coloured by ring and shaped by kind, and the red circles of disagreeing ones.
+
+    ``params`` is ``(V_max, t_wait, d_booth, rule)`` of the diagram, which every point's ring must have."""
+    vmax, t_wait, d, rule = params
     for p in points:
         r = p.ring
-        if (r.vmax, r.t_wait, r.booth_density) != (vmax, t_wait, d):
+        if (r.vmax, r.t_wait, r.booth_density, r.rule) != (vmax, t_wait, d, rule):
             raise ModelError(
                 f"a point from a ring with V_max = {r.vmax}, t_wait = {r.t_wait}, "
-                f"d_booth = {r.booth_density} cannot be drawn over the curve of "
-                f"V_max = {vmax}, t_wait = {t_wait}, d_booth = {d}")
+                f"d_booth = {r.booth_density}, rule {r.rule} cannot be drawn in the diagram of "
+                f"V_max = {vmax}, t_wait = {t_wait}, d_booth = {d}, rule {rule}")
     groups: dict[tuple[str, Ring], list[RingPoint]] = {}
     for p in points:
         groups.setdefault((p.kind, p.ring), []).append(p)

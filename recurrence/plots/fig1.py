@@ -16,7 +16,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from recurrence._progress import Progress
-from recurrence.plots._common import AUTO, fitted, frac_tex, params_tex, title_of
+from recurrence.plots._common import AUTO, fitted, frac_tex, params_tex, rule_words, title_of
 from recurrence.plots.diagram import (
     Panel,
     draw_curve,
@@ -30,6 +30,7 @@ from recurrence.plots.diagram import (
 from recurrence.plots.layout import agreement_note, legend_entries
 from recurrence.plots.style import DISAGREE_COLOUR, Style, style_for
 from recurrence.points import RingPoint, diagram_tasks, disagreeing, run_tasks
+from recurrence.rules import DEFAULT_RULE
 from recurrence.theorem import mean_speed
 
 __all__ = ["FIG1_PARAMETERS", "figure1"]
@@ -124,8 +125,10 @@ def figure1(
             drawn[-1] = _zoom_transitions(drawn[-1], vmax, t_wait, d, points, resolution, style)
     every = [p for pts in panels.values() for p in pts]
     note = agreement_note(panels)
-    if style.width is not None:  # the panel titles leave out the booth density all three share
-        note = rf"$d_{{\rm booth}} = {frac_tex(FIG1_PARAMETERS[0][1])}$ in every panel; {note}"
+    if style.width is not None or title != AUTO:  # printed, the panel titles leave out what all three share
+        d = FIG1_PARAMETERS[0][1]
+        note = (rf"$d_{{\rm booth}} = {frac_tex(d)}$ (a booth every {d.denominator} sites) and "
+                f"{rule_words(DEFAULT_RULE)} in every panel; {note}")
     box = fit_legend(fig, legend_entries(every), style, title=note)
     if disagreeing(every):
         box.get_title().set_color(DISAGREE_COLOUR)
@@ -169,7 +172,7 @@ def _zoom_transitions(drawn: Panel, vmax: int, t_wait: int, d: Fraction, points:
     inset = ax.inset_axes(box)
     inset.set_gid("zoom")
     draw_curve(inset, vmax, t_wait, d, "speed", max(resolution, 4000), style)
-    draw_points(inset, points, "speed", vmax, t_wait, d, style)
+    draw_points(inset, points, "speed", (vmax, t_wait, d, DEFAULT_RULE), style)
     for name, rho in names:
         inset.axvline(float(rho), color="0.45", ls=":", lw=1.0, zorder=1, gid=f"zoom-critical:{name}")
     speeds = [mean_speed(Fraction(k, 1000), vmax, t_wait, d)

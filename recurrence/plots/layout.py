@@ -21,6 +21,8 @@ from recurrence.plots.style import DISAGREE_COLOUR, ring_colour
 from recurrence.points import RingPoint, disagreeing
 
 __all__ = [
+    "CURVE_COLOUR",
+    "CURVE_ENTRIES",
     "LegendEntry",
     "agreement_note",
     "coinciding",
@@ -74,9 +76,10 @@ class LegendEntry:
     ----------
     label : str
     kind : str
-        ``"curve"`` (a line), ``"attractor"``, ``"ensemble"``, ``"coincide"`` (a dot
-        inside a diamond), ``"orbit"``, ``"disagree"`` (a red ring) or ``"ring"``
-        (a colour swatch).
+        ``"curve"`` (a line), ``"limit"`` (the curve's open circle at ``ρ = 1``),
+        ``"jam"`` (its filled circle), ``"attractor"``, ``"ensemble"``,
+        ``"coincide"`` (a dot inside a diamond), ``"orbit"``, ``"disagree"`` (a red
+        ring) or ``"ring"`` (a colour swatch).
     colour : str
         The colour drawn.
     """
@@ -87,23 +90,35 @@ class LegendEntry:
 
 
 _KIND_LABELS: dict[str, str] = {
-    "attractor": "every attractor (exhaustive)",
-    "ensemble": r"ensemble mean over $S(N, n)$",
-    "coincide": "attractor = ensemble mean",
-    "orbit": "attractor of a random state",
+    "attractor": "attractor (exhaustive)",
+    "ensemble": r"mean over $S(N, n)$",
+    "coincide": "attractor = mean",
+    "orbit": "random-state attractor",
 }
+CURVE_ENTRIES: tuple[tuple[str, str], ...] = (
+    ("curve", "Theorem 1"),
+    ("limit", r"limit $\rho \to 1$"),
+    ("jam", r"jam at $\rho = 1$"),
+)
+"""The curve's entries: the line, the open circle of its limit from below at ``ρ = 1``, the filled one of the
+jam (every car stopped)."""
+CURVE_COLOUR = "0.15"
 
 
-def ring_label(ring: Ring) -> str:
-    """The name of a ring in a legend: its size, and its booths unless evenly spaced from site 0.
+def ring_label(ring: Ring, *, tex: bool = False) -> str:
+    """The name of a ring: its size, and its booths unless evenly spaced from site 0 (in mathtext for a
+    legend with ``tex``).
 
     >>> ring_label(Ring.uniform(20, 2, vmax=3, t_wait=2)), ring_label(Ring(20, (0, 5), vmax=3, t_wait=2))
     ('N = 20', 'N = 20, booths at [0, 5]')
+    >>> ring_label(Ring.uniform(20, 2, vmax=3, t_wait=2), tex=True)
+    '$N = 20$'
     """
+    size = f"$N = {ring.sites}$" if tex else f"N = {ring.sites}"
     if ring.booths and ring.sites % len(ring.booths) == 0 and \
             ring.booths == tuple(range(0, ring.sites, ring.sites // len(ring.booths))):
-        return f"N = {ring.sites}"
-    return f"N = {ring.sites}, booths at {list(ring.booths)}"
+        return size
+    return f"{size}, booths at {list(ring.booths)}"
 
 
 def ring_order(rings: Iterable[Ring]) -> list[Ring]:
@@ -132,11 +147,12 @@ def coinciding(points: Iterable[RingPoint]) -> list[RingPoint]:
 
 
 def legend_entries(points: Sequence[RingPoint], *, curve: bool = True) -> list[LegendEntry]:
-    """What a fundamental diagram of ``points`` shows, one entry each, in reading order.
+    r"""What a fundamental diagram of ``points`` shows, one entry each, in reading order.
 
-    First the curve, then one grey entry per kind of point drawn (a dot inside a
-    diamond when an attractor equals its ring's ensemble mean), then the red
-    ring of disagreeing points if any, then one colour swatch per ring.
+    First the curve and its two circles at ``ρ = 1`` (the limit from below,
+    open; the jam, filled), then one grey entry per kind of point drawn (a dot
+    inside a diamond when an attractor equals its ring's ensemble mean), then
+    the red ring of disagreeing points if any, then one colour swatch per ring.
 
     Examples
     --------
@@ -144,18 +160,19 @@ def legend_entries(points: Sequence[RingPoint], *, curve: bool = True) -> list[L
     >>> ring = Ring.uniform(10, 1, vmax=3, t_wait=0)
     >>> pts = [RingPoint(ring, 4, F(5, 4), "attractor"), RingPoint(ring, 4, F(5, 4), "ensemble")]
     >>> [(e.kind, e.label) for e in legend_entries(pts)]  # doctest: +NORMALIZE_WHITESPACE
-    [('curve', 'Theorem 1'), ('attractor', 'every attractor (exhaustive)'),
-     ('ensemble', 'ensemble mean over $S(N, n)$'), ('coincide', 'attractor = ensemble mean'),
-     ('ring', 'N = 10')]
+    [('curve', 'Theorem 1'), ('limit', 'limit $\\rho \\to 1$'), ('jam', 'jam at $\\rho = 1$'),
+     ('attractor', 'attractor (exhaustive)'), ('ensemble', 'mean over $S(N, n)$'),
+     ('coincide', 'attractor = mean'), ('ring', '$N = 10$')]
     """
     kinds: set[str] = {p.kind for p in points}
     if coinciding(points):
         kinds.add("coincide")
-    entries = [LegendEntry("Theorem 1", "curve", "0.15")] if curve else []
+    entries = [LegendEntry(text, kind, CURVE_COLOUR) for kind, text in CURVE_ENTRIES] if curve else []
     entries += [LegendEntry(text, kind, NEUTRAL) for kind, text in _KIND_LABELS.items() if kind in kinds]
     if disagreeing(points):
-        entries.append(LegendEntry("differs from Theorem 1 (exactly)", "disagree", DISAGREE_COLOUR))
-    swatches = [LegendEntry(ring_label(r), "ring", ring_colour(r)) for r in ring_order(p.ring for p in points)]
+        entries.append(LegendEntry("differs from Theorem 1", "disagree", DISAGREE_COLOUR))
+    swatches = [LegendEntry(ring_label(r, tex=True), "ring", ring_colour(r))
+                for r in ring_order(p.ring for p in points)]
     return entries + list(dict.fromkeys(swatches))  # rings of other V_max or t_wait share a size's swatch
 
 
@@ -222,7 +239,8 @@ def wrap_words(widths: Sequence[float], space: float, available: float) -> list[
 
 
 def agreement_note(panels: Mapping[str, Sequence[RingPoint]]) -> str | None:
-    """How many exact points of each panel equal Theorem 1, in words (``None`` without points).
+    """How many exact points of each panel equal Theorem 1, in words (``None`` without points that have a
+    Theorem 1 value: another rule, per-booth waits).
 
     >>> from fractions import Fraction as F
     >>> ring = Ring.uniform(10, 1, vmax=3, t_wait=0)
@@ -231,8 +249,11 @@ def agreement_note(panels: Mapping[str, Sequence[RingPoint]]) -> str | None:
     'all 2 exact ring points equal Theorem 1'
     >>> agreement_note({"(a)": [good], "(b)": [good, bad]})
     'exact ring points equal to Theorem 1: (a) 1 of 1, (b) 1 of 2 (the others circled)'
+    >>> agreement_note({"": [RingPoint(Ring.uniform(10, 1, vmax=3, t_wait=0, rule="fi"), 4, F(1), "orbit")]}) is None
+    True
     """
-    counts = {name: (len(pts) - len(disagreeing(pts)), len(pts)) for name, pts in panels.items() if pts}
+    checked = {name: [p for p in pts if p.theorem is not None] for name, pts in panels.items()}
+    counts = {name: (len(pts) - len(disagreeing(pts)), len(pts)) for name, pts in checked.items() if pts}
     if not counts:
         return None
     if len(counts) == 1 and "" in counts:

@@ -11,9 +11,11 @@ shared by every figure of :mod:`recurrence.plots`:
 - :func:`ring_colour` gives each ring size ``N`` one colour, whatever else is
   drawn beside it (Okabe–Ito colours, safe for colour-blind readers, for the
   usual sizes);
-- :func:`speed_colour` gives each speed ``v`` one colour of a sequential
-  (viridis) scale, the same whatever ``V_max``; booth columns are shaded in a
-  neutral grey (:data:`BOOTH_SHADE`) that every speed colour stands out from.
+- :func:`speed_colour` gives each speed ``v`` one colour: categorical
+  (:data:`SPEED_COLOURS`, hues of increasing lightness, so that they stay apart
+  in greyscale) up to ``V_max = 4``, a sequential (viridis) scale for faster
+  rings; booth columns are shaded in a neutral grey (:data:`BOOTH_SHADE`) that
+  every speed colour stands out from.
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ __all__ = [
     "DISAGREE_COLOUR",
     "MIN_FONT_PT",
     "PRESETS",
+    "SPEED_COLOURS",
     "Style",
     "figure_width",
     "ring_colour",
@@ -49,6 +52,10 @@ DISAGREE_COLOUR = "#d62728"
 
 BOOTH_SHADE = "#e4e4e4"
 """The neutral grey of booth columns in space-time diagrams."""
+
+SPEED_COLOURS: tuple[str, ...] = ("#1a1a1a", "#004488", "#228833", "#ee7733", "#66ccee")
+"""The colours of speeds ``0, 1, …, 4`` on rings with ``V_max <= 4``: black, dark blue, green, orange, sky
+blue, each about 14 or more CIELAB lightness units lighter than the one before (told apart in greyscale too)."""
 
 _UNITS: dict[str, Fraction] = {"in": Fraction(1), "cm": Fraction(50, 127), "mm": Fraction(5, 127),
                                "pt": Fraction(1, 72)}
@@ -162,20 +169,29 @@ def ring_colour(ring: Ring) -> str:
     return colour if _uniform(ring) else _darker(colour, 0.45)
 
 
-def speed_colour(speed: int) -> str:
-    """The colour of a car moving ``speed`` sites in a step: dark (stopped) to light (fast), whatever ``V_max``.
+def speed_colour(speed: int, vmax: int) -> str:
+    """The colour of a car moving ``speed`` sites in a step on a ring of ``V_max = vmax``: dark (stopped) to
+    light (fast).
 
-    The level on the viridis scale is ``0.8 (1 − 0.7^v)``: increasing, one
-    colour per speed up to ``v = 12`` (beyond, the 8-bit colours merge near the
-    top), and never as pale as :data:`BOOTH_SHADE` or white.
+    Up to ``V_max = 4`` the categorical :data:`SPEED_COLOURS`, the same whatever
+    ``V_max``; on faster rings the level ``0.8 (1 − 0.7^v)`` of the viridis scale:
+    increasing, one colour per speed up to ``v = 12`` (beyond, the 8-bit colours
+    merge near the top).  Never as pale as :data:`BOOTH_SHADE` or white.
 
     Examples
     --------
-    >>> [speed_colour(v) for v in range(4)]
-    ['#440154', '#3c4f8a', '#297a8d', '#22978a']
+    >>> [speed_colour(v, 3) for v in range(4)]
+    ['#1a1a1a', '#004488', '#228833', '#ee7733']
+    >>> [speed_colour(v, 6) for v in range(3)]
+    ['#440154', '#3c4f8a', '#297a8d']
     """
-    if isinstance(speed, bool) or not isinstance(speed, int) or speed < 0:
-        raise ModelError(f"a speed is a non-negative integer, got {speed!r}")
+    for name, value in (("speed", speed), ("V_max", vmax)):
+        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+            raise ModelError(f"a {name} is a non-negative integer, got {value!r}")
+    if speed > vmax:
+        raise ModelError(f"a speed is at most V_max = {vmax}, got {speed}")
+    if vmax < len(SPEED_COLOURS):
+        return SPEED_COLOURS[speed]
     return _viridis(0.8 * (1 - 0.7**speed))
 
 
