@@ -155,6 +155,8 @@ CASES: list[tuple[str, list[str], str]] = [
     ("plot-diagram-booth-density-1e-5000", [*DIAGRAM, "--booth-density", "1e-5000"], "more than 18 digits"),
     ("plot-diagram-booth-density-zero", [*DIAGRAM, "--booth-density", "0"], "booth density must be in (0, 1]"),
     ("plot-diagram-booth-density-two", [*DIAGRAM, "--booth-density", "2"], "booth density must be in (0, 1]"),
+    ("plot-diagram-rule-unknown", [*DIAGRAM, "--booth-density", "1/10", "--rule", "nagel"],
+     "unknown rule 'nagel' (known: fi, tollbooth)"),
     # --max-memory
     ("states-max-memory-inf", [*STATES, "--max-memory", "infG"], "expected a size like 3G"),
     ("states-max-memory-1e400", [*STATES, "--max-memory", "1e400G"], "expected a size like 3G"),

@@ -28,6 +28,7 @@ from recurrence.errors import ModelError
 from recurrence.model import Ring, State, parse_state, step
 from recurrence.orbits import analyze_orbit
 from recurrence.plots import RingPoint
+from recurrence.plots._common import AUTO
 from recurrence.plots.style import speed_colour
 from recurrence.statespace import analyze_state_space
 from recurrence.theorem import mean_speed
@@ -421,7 +422,12 @@ def _builders() -> dict[str, Any]:
     points = ring_points(Ring.uniform(10, 1, vmax=4, t_wait=2)) + ring_points(Ring(20, (0, 5), 4, 2), [1, 2])
     orbit = analyze_orbit(RING_12, parse_state(RING_12, "[0]01110[1:1]00101"))
     spaces = [analyze_state_space(Ring.uniform(6, 1, vmax=2, t_wait=1), n) for n in (2, 3)]
+    fi = ring_points(Ring.uniform(10, 1, vmax=4, t_wait=2, rule="fi"))
     return {
+        "diagram-fi": lambda **kw: plots.fundamental_diagram(4, 2, D, fi, rule="fi", resolution=100, **kw),
+        "cascade-2-5": lambda **kw: plots.image_cascade([analyze_state_space(Ring.uniform(10, 1, vmax=2, t_wait=1), n)
+                                                         for n in (2, 3, 4, 5)], **kw),
+        "basins-two": lambda **kw: plots.basins(Ring.uniform(6, 2, vmax=2, t_wait=1), 2, **kw),
         "fig1": lambda **kw: plots.figure1(sites=(10,), sample_sites=(20,), samples=1, resolution=100, **kw),
         "diagram-speed": lambda **kw: plots.fundamental_diagram(4, 2, D, points, quantity="speed",
                                                                 resolution=100, **kw),
@@ -458,11 +464,16 @@ def _outside(fig: Figure, artist: Any) -> bool:
     return bool(box.x0 < page.x0 - 1 or box.y0 < page.y0 - 1 or box.x1 > page.x1 + 1 or box.y1 > page.y1 + 1)
 
 
+FIGURES = ["fig1", "diagram-speed", "diagram-both", "diagram-fi", "spacetime", "cascade", "cascade-2-5", "basins",
+           "basins-two"]
+
+
+@pytest.mark.parametrize("title", [AUTO, None])
 @pytest.mark.parametrize("width", [None, 3.4, 7.0])
-@pytest.mark.parametrize("name", ["fig1", "diagram-speed", "diagram-both", "spacetime", "cascade", "basins"])
-def test_no_text_or_legend_is_cut_off(name: str, width: float | None) -> None:
+@pytest.mark.parametrize("name", FIGURES)
+def test_no_text_or_legend_is_cut_off(name: str, width: float | None, title: str | None) -> None:
     """The legend of `plot diagram --quantity speed` used to run past the figure ("ttractor")."""
-    fig = _builders()[name](width=width)
+    fig = _builders()[name](width=width, title=title)
     texts = _drawn_texts(fig)
     assert texts and not [t.get_text() for t in texts if _outside(fig, t)]
     assert not [lg for lg in fig.legends + [a.get_legend() for a in fig.axes if a.get_legend()] if _outside(fig, lg)]
@@ -624,3 +635,245 @@ def test_basins_state_labels_do_not_overlap(width: float | None) -> None:
     boxes = _label_boxes(plots.basins(ring, 2, width=width))
     assert not [(a, b) for i, a in enumerate(boxes) for b in boxes[i + 1:] if a.overlaps(b)]
     assert len(_label_boxes(plots.basins(ring, 2, width=width, labels=True))) == 20  # asked for: always drawn
+
+
+# --- figures that stand alone: without a title, every parameter and every marker explained -------------
+
+_SHAPES = ("o", "s", "D", "^", "v", "*", "P", "X")
+
+
+def _shape(path: Any) -> str:
+    """The marker name of a scatter's path."""
+    from matplotlib.markers import MarkerStyle
+
+    for name in _SHAPES:
+        style = MarkerStyle(name)
+        ref = style.get_path().transformed(style.get_transform())
+        if ref.vertices.shape == path.vertices.shape and np.allclose(ref.vertices, path.vertices):
+            return name
+    return "?"
+
+
+def _fill(rgba: Any) -> str:
+    if rgba is None or (not isinstance(rgba, str) and len(rgba) == 4 and rgba[3] == 0):
+        return "none"
+    if isinstance(rgba, str) and rgba.lower() == "none":
+        return "none"
+    return "white" if to_hex(rgba) == "#ffffff" else "solid"
+
+
+def _marker_of(artist: Any) -> tuple[str, str, set[str]] | None:
+    """``(shape, fill, colours)`` of a marker artist (a scatter or a line with markers), else ``None``."""
+    from matplotlib.lines import Line2D
+
+    if isinstance(artist, PathCollection):
+        if not len(artist.get_offsets()) or not artist.get_paths():
+            return None
+        face, edge = artist.get_facecolors(), artist.get_edgecolors()
+        fill = _fill(face[0] if len(face) else None)
+        colours = {to_hex(c) for c in (face if fill == "solid" else edge)}
+        return _shape(artist.get_paths()[0]), fill, colours
+    if isinstance(artist, Line2D) and artist.get_marker() not in (None, "None", "", " ", "none"):
+        fill = _fill(artist.get_markerfacecolor())
+        colour = artist.get_markerfacecolor() if fill == "solid" else artist.get_markeredgecolor()
+        return str(artist.get_marker()), fill, {to_hex(colour)}
+    return None
+
+
+def _drawn_axes(fig: Figure) -> list[Axes]:
+    return [a for ax in fig.axes for a in (ax, *ax.child_axes)]
+
+
+def _legend_problems(fig: Figure) -> list[str]:
+    """What the legends of ``fig`` leave unexplained, or show without its being drawn: every marker's shape
+    and fill, every marker's colour (colour-mapped markers need a colour bar), every legend handle."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    _drawn_texts(fig)  # draws: colour-mapped markers get their colours
+    legends = fig.legends + [ax.get_legend() for ax in _drawn_axes(fig) if ax.get_legend()]
+    shown: set[tuple[str, str]] = set()
+    colours: set[str] = set()
+    lines: set[tuple[str, str]] = set()
+    patches: list[str] = []
+    for lg in legends:
+        assert len(lg.legend_handles) == len(lg.get_texts())
+        for h in lg.legend_handles:
+            marker = _marker_of(h)
+            if marker is not None:
+                shown.add(marker[:2])
+                colours |= marker[2] | ({to_hex(h.get_markeredgecolor())} if isinstance(h, Line2D) else set())
+            elif isinstance(h, Line2D):
+                lines.add((to_hex(h.get_color()), str(h.get_linestyle())))
+                colours.add(to_hex(h.get_color()))
+            elif isinstance(h, Patch):
+                patches.append(to_hex(h.get_facecolor()))
+                colours.add(to_hex(h.get_facecolor()))
+    problems, drawn, drawn_colours = [], set(), set()
+    for ax in _drawn_axes(fig):
+        for artist in [*ax.collections, *ax.lines]:
+            marker = _marker_of(artist)
+            if marker is None or not artist.get_visible():
+                continue
+            drawn_colours |= marker[2]
+            if isinstance(artist, PathCollection) and artist.get_array() is not None:
+                if artist.colorbar is None:
+                    problems.append(f"{_gid(artist)}: colour-mapped without a colour bar")
+                continue
+            drawn.add(marker[:2])
+            if marker[:2] not in shown:
+                problems.append(f"{_gid(artist)}: marker {marker[:2]} not in the legend")
+            if not marker[2] <= colours:
+                problems.append(f"{_gid(artist)}: colours {sorted(marker[2] - colours)} not in the legend")
+        drawn_colours |= {to_hex(p.get_facecolor()) for p in ax.patches}
+        drawn_lines = {(to_hex(ln.get_color()), str(ln.get_linestyle())) for ln in ax.lines}
+        lines -= drawn_lines
+    problems += [f"the legend shows marker {m}, which is not drawn" for m in sorted(shown - drawn)]
+    problems += [f"the legend shows line {ln}, which is not drawn" for ln in sorted(lines)]
+    problems += [f"the legend shows colour {c}, which is not drawn" for c in patches if c not in drawn_colours]
+    return problems
+
+
+_PARAMETERS = (r"V_{\max} = ", r"t_{\rm wait} = ", ("d_{\\rm booth} = ", "booths at"), ("the paper's rule", "rule fi"))
+
+
+def _text_problems(fig: Figure) -> list[str]:
+    """The parameters missing from the drawn text of ``fig``, and plain text where mathtext belongs."""
+    import re
+
+    texts = [" ".join(t.get_text().split()) for t in _drawn_texts(fig)]  # wrapped lines joined
+    every = " ".join(texts)
+    problems = [f"no {p}" for p in _PARAMETERS if not any(q in every for q in ((p,) if isinstance(p, str) else p))]
+    for text in texts:
+        plain = re.sub(r"\$[^$]*\$", "", text)
+        if re.search(r"V_max|t_wait|d_booth|\(s\)|\b[NnV] = |\brho\b", plain):
+            problems.append(f"plain text where mathtext belongs: {text!r}")
+    return problems
+
+
+@pytest.mark.parametrize("width", [3.4, 7.0])
+@pytest.mark.parametrize("name", FIGURES)
+def test_without_a_title_every_figure_explains_itself(name: str, width: float) -> None:
+    fig = _builders()[name](width=width, title=None)
+    assert not _legend_problems(fig)
+    assert not _text_problems(fig)
+
+
+def test_the_stand_alone_checks_catch_a_broken_figure() -> None:
+    """A marker drawn without a legend entry, a legend entry of nothing drawn, a figure without its
+    parameters, plain text where mathtext belongs: each is found."""
+    fig = _builders()["spacetime"](width=7.0, title=None)
+    fig.axes[0].scatter([1.0], [1.0], marker="^", color="#123456", gid="stray")
+    assert _legend_problems(fig) == ["stray: marker ('^', 'solid') not in the legend",
+                                     "stray: colours ['#123456'] not in the legend"]
+    fig = _builders()["cascade"](width=7.0, title=None)
+    next(ln for ln in fig.axes[0].lines if _gid(ln) == "cascade:6:2").set_marker("D")  # its legend shows "o"
+    assert _legend_problems(fig) == ["cascade:6:2: marker ('D', 'solid') not in the legend",
+                                     "the legend shows marker ('o', 'solid'), which is not drawn"]
+    fig = _builders()["basins"](width=7.0, title=None)
+    fig.legends[0].set_title("")
+    fig.axes[0].set_title("V_max = 2, 1 attractor(s)")
+    assert _text_problems(fig) == [*(f"no {p}" for p in _PARAMETERS),
+                                   "plain text where mathtext belongs: 'V_max = 2, 1 attractor(s)'"]
+
+
+def test_the_jam_and_the_limit_at_density_one_are_in_the_legend() -> None:
+    fig = _builders()["diagram-speed"](title=None)
+    (legend,) = fig.legends
+    handles = dict(zip([t.get_text() for t in legend.get_texts()], legend.legend_handles, strict=True))
+    limit, jam = handles[r"limit $\rho \to 1$"], handles[r"jam at $\rho = 1$"]
+    drawn = {_gid(ln): ln for ln in fig.axes[0].lines}
+    for handle, gid in ((limit, "theorem-limit"), (jam, "theorem-jam")):
+        assert _marker_of(handle) == _marker_of(drawn[gid])
+    assert _marker_of(limit) != _marker_of(jam)
+    assert legend.get_title().get_text().startswith(r"$V_{\max} = 4$, $t_{\rm wait} = 2$, $d_{\rm booth} = 1/10$ "
+                                                    "(a booth every 10 sites), the paper's rule\n")
+
+
+@pytest.mark.parametrize("width", [None, 3.4])
+def test_a_rule_without_a_formula_is_drawn_as_points_only(width: float | None) -> None:
+    fig = _builders()["diagram-fi"](width=width, title=None)
+    for ax in fig.axes:
+        assert not [g for g in _gids(ax) if g.startswith(("theorem", "critical"))]
+        assert len(_offsets(ax, "points:ensemble:10")) == 10
+    (legend,) = fig.legends
+    labels = [t.get_text() for t in legend.get_texts()]
+    assert "Theorem 1" not in labels and not [x for x in labels if "rho" in x]
+    assert "rule fi has no Theorem 1 formula" in legend.get_title().get_text()
+    assert "rule fi" in _title_words(_builders()["diagram-fi"]())
+
+
+@pytest.mark.parametrize("width", [3.4, 7.0])
+def test_spacetime_fills_the_width_with_square_cells(width: float) -> None:
+    """At 7 in it was a small square with wide margins under a full-width colour bar."""
+    fig = _builders()["spacetime"](width=width, title=None)
+    _drawn_texts(fig)
+    ax = fig.axes[0]
+    w, h = fig.get_size_inches()
+    box = ax.get_position()
+    assert box.width > (0.7 if width > 5 else 0.6)
+    rows = RING_12_ROWS
+    assert box.width * w / 12 == pytest.approx(box.height * h / rows, rel=0.02)  # square cells
+    bar = fig.axes[1].get_position()
+    assert bar.width * w <= 0.55 * 3  # three speeds drawn, about half an inch each, not the full width
+    (legend,) = fig.legends
+    labels = [t.get_text() for t in legend.get_texts()]
+    assert labels == ["booth column", "digit: timesteps the car still waits at its booth"]
+
+
+RING_12_ROWS = 8
+"""The rows of :data:`RING_12`'s orbit from ``[0]01110[1:1]00101`` over two periods (``μ = 2``, ``λ = 3``)."""
+
+
+def test_cascade_lines_differ_in_colour_marker_and_dashes() -> None:
+    """Nine viridis lines for n = 2..5 were nearly one colour."""
+    fig = _builders()["cascade-2-5"](width=3.4, title=None)
+    lines = [ln for ln in fig.axes[0].lines if _gid(ln).startswith("cascade:")]
+    looks = [(ln.get_color(), ln.get_marker(), ln.get_linestyle()) for ln in lines]
+    assert len(looks) == 4
+    for part in range(3):
+        assert len({look[part] for look in looks}) == 4
+    from recurrence.plots.cascade import line_look
+
+    assert len({line_look(i) for i in range(28)}) == 28
+
+
+@pytest.mark.parametrize("width", [3.4, 7.0])
+def test_basins_leave_no_empty_band(width: float) -> None:
+    """The graph at equal aspect as wide as the layout allows: no band above, below or beside it."""
+    fig = _builders()["basins-two"](width=width, title=None)
+    _drawn_texts(fig)
+    ax = fig.axes[0]
+    w, h = fig.get_size_inches()
+    box = ax.get_position()
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    assert (box.height * h) / (box.width * w) == pytest.approx((y1 - y0) / (x1 - x0), rel=0.03)
+    assert box.width * w > 0.55 * width
+
+
+def test_one_column_fig1_legend_is_not_a_quarter_of_the_figure() -> None:
+    fig = _builders()["fig1"](width=3.4, title=None)
+    _drawn_texts(fig)
+    (legend,) = fig.legends
+    assert legend.get_window_extent().height < 0.2 * fig.bbox.height
+    assert len({round(t.get_window_extent().x0) for t in legend.get_texts()}) == 2  # in two columns
+
+
+def test_cli_diagram_of_another_rule(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    drawn: list[Figure] = []
+    original = Figure.savefig
+
+    def spy(self: Figure, *args: object, **kwargs: object) -> None:
+        drawn.append(self)
+        original(self, *args, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(Figure, "savefig", spy)
+    out = tmp_path / "fi.png"
+    argv = ["plot", "diagram", "--vmax", "3", "--t-wait", "1", "--booth-density", "1/5", "--rule", "fi",
+            "--sites", "5", "--quantity", "speed", "--no-title", "--quiet", "-o", str(out)]
+    assert main(argv) == 0 and out.exists()
+    (ax,) = drawn[-1].axes
+    assert "theorem-curve" not in _gids(ax)
+    expected = plots.ring_points(Ring.uniform(5, 1, vmax=3, t_wait=1, rule="fi"))
+    assert sorted(_offsets(ax, "points:ensemble:5")) == sorted(
+        (float(p.density), float(p.mean_speed)) for p in expected if p.kind == "ensemble")

@@ -222,9 +222,9 @@ def _axes(ax: Axes, ring: Ring, rows: int, style: Style, *, equal: bool) -> None
 
 
 def _colour_bar(fig: Figure, ax: Axes, marks: Any, used: list[int], style: Style, cells: float | None) -> None:
-    """A colour bar of the speeds drawn, one swatch each, about half an inch a swatch on a figure of its own
+    """A colour bar of the speeds drawn, one swatch each, about 0.4 in a swatch on a figure of its own
     (``cells``: the width in inches of the cells)."""
-    shrink = 0.5 if cells is None else min(1.0, max(0.45 * len(used), 1.5) / max(cells, 0.1))
+    shrink = 0.5 if cells is None else min(1.0, 0.4 * max(len(used), 3) / max(cells, 0.1))
     bar = fig.colorbar(marks, ax=ax, ticks=range(len(used)), orientation="horizontal", location="bottom",
                        shrink=shrink, aspect=max(4.0, 8.0 * len(used)), pad=0.01)
     bar.ax.set_xticklabels([str(v) for v in used])
