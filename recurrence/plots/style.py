@@ -53,7 +53,7 @@ DISAGREE_COLOUR = "#d62728"
 BOOTH_SHADE = "#e4e4e4"
 """The neutral grey of booth columns in space-time diagrams."""
 
-SPEED_COLOURS: tuple[str, ...] = ("#1a1a1a", "#004488", "#228833", "#ee7733", "#66ccee")
+SPEED_COLOURS: tuple[str, ...] = ("#000000", "#004488", "#228833", "#ee7733", "#66ccee")
 """The colours of speeds ``0, 1, …, 4`` on rings with ``V_max <= 4``: black, dark blue, green, orange, sky
 blue, each about 14 or more CIELAB lightness units lighter than the one before (told apart in greyscale too)."""
 
@@ -181,7 +181,7 @@ def speed_colour(speed: int, vmax: int) -> str:
     Examples
     --------
     >>> [speed_colour(v, 3) for v in range(4)]
-    ['#1a1a1a', '#004488', '#228833', '#ee7733']
+    ['#000000', '#004488', '#228833', '#ee7733']
     >>> [speed_colour(v, 6) for v in range(3)]
     ['#440154', '#3c4f8a', '#297a8d']
     """
