@@ -138,52 +138,13 @@ def basins(
         ax = fig.add_subplot()
     else:
         fig = figure_of(ax)
-    edges = [(pos[u], pos[v], bool(graph.nodes[u]["recurrent"])) for u, v in graph.edges() if u != v]
-    if len(edges) <= 400:
-        for (x0, y0), (x1, y1), on_cycle in edges:
-            # Cycle edges bend, so that the two arrows of a 2-cycle do not lie on one line.
-            ax.annotate("", xy=(x1, y1), xytext=(x0, y0), zorder=1,
-                        arrowprops={"arrowstyle": "-|>", "lw": 1.0 if on_cycle else 0.7,
-                                    "color": _RECURRENT_COLOUR if on_cycle else "0.55",
-                                    "shrinkA": 5, "shrinkB": 6, "mutation_scale": 8,
-                                    "connectionstyle": f"arc3,rad={0.3 if on_cycle else 0}"})
-    else:
-        ax.add_collection(LineCollection([[a, b] for a, b, _ in edges], colors="0.6",
-                                         linewidths=0.5, zorder=1))
-    kinds = {"recurrent": [], "transient": [], "garden": []}  # type: dict[str, list[str]]
-    for v, data in graph.nodes(data=True):
-        kind = "recurrent" if data["recurrent"] else "garden" if data["garden_of_eden"] else "transient"
-        kinds[kind].append(v)
-    looks = {
-        "recurrent": {"marker": "o", "s": 80, "c": _RECURRENT_COLOUR, "edgecolors": "black",
-                      "linewidths": 1.2, "label": "recurrent (on a cycle)"},
-        "transient": {"marker": "o", "s": 30, "c": _TRANSIENT_COLOUR, "edgecolors": "0.3",
-                      "linewidths": 0.5, "label": "transient, with a preimage"},
-        "garden": {"marker": "s", "s": 26, "c": "white", "edgecolors": "black",
-                   "linewidths": 0.8, "label": "Garden of Eden (no preimage)"},
-    }
-    for kind, members in kinds.items():
-        if members:
-            ax.scatter([pos[v][0] for v in members], [pos[v][1] for v in members],
-                       zorder=3, gid=f"nodes:{kind}", **looks[kind])  # type: ignore[arg-type]
-    loops = [v for v in graph.nodes if graph.has_edge(v, v)]
-    if loops:
-        ax.scatter([pos[v][0] for v in loops], [pos[v][1] for v in loops], marker="o", s=260,
-                   facecolors="none", edgecolors=_RECURRENT_COLOUR, linewidths=1.2, zorder=2,
-                   gid="fixed-points", label="fixed point (period 1)")
+    _draw_edges(ax, [(pos[u], pos[v], bool(graph.nodes[u]["recurrent"])) for u, v in graph.edges() if u != v])
+    _draw_nodes(ax, graph, pos)
     auto_labels = labels is None
     if labels is None:
         labels = graph.number_of_nodes() <= 30
     if labels:
-        for v, (px, py) in pos.items():
-            dx, dy = px - centres[v][0], py - centres[v][1]
-            norm = math.hypot(dx, dy)
-            ux, uy = (dx / norm, dy / norm) if norm > 1e-9 else (0.0, -1.0)
-            ha = "left" if ux > 0.35 else "right" if ux < -0.35 else "center"
-            va = "bottom" if uy > 0.35 else "top" if uy < -0.35 else "center"
-            ax.annotate(v, (px, py), xytext=(6 * ux, 6 * uy), textcoords="offset points",
-                        fontsize=6.5 if width is None else style.small, family="monospace", color="0.2",
-                        zorder=4, ha=ha, va=va, gid="state-label")
+        _draw_labels(ax, pos, centres, 6.5 if width is None else style.small)
     for cx, cy, text in captions:
         ax.text(cx, cy, text, ha="center", va="top", fontsize=style.small, gid="caption")
     if not own:  # on a figure of its own, _fit_height gives the graph its equal aspect
@@ -210,6 +171,63 @@ def basins(
         if own:
             _fit_height(fig, ax)
     return fig
+
+
+Point = tuple[float, float]
+
+
+def _draw_edges(ax: Axes, edges: list[tuple[Point, Point, bool]]) -> None:
+    """Arrows ``s → T(s)`` (``(s, T(s), on a cycle)``), or plain lines when there are too many to draw."""
+    if len(edges) > 400:
+        ax.add_collection(LineCollection([[a, b] for a, b, _ in edges], colors="0.6", linewidths=0.5, zorder=1))
+        return
+    for (x0, y0), (x1, y1), on_cycle in edges:
+        # Cycle edges bend, so that the two arrows of a 2-cycle do not lie on one line.
+        ax.annotate("", xy=(x1, y1), xytext=(x0, y0), zorder=1,
+                    arrowprops={"arrowstyle": "-|>", "lw": 1.0 if on_cycle else 0.7,
+                                "color": _RECURRENT_COLOUR if on_cycle else "0.55",
+                                "shrinkA": 5, "shrinkB": 6, "mutation_scale": 8,
+                                "connectionstyle": f"arc3,rad={0.3 if on_cycle else 0}"})
+
+
+_LOOKS: dict[str, dict[str, Any]] = {
+    "recurrent": {"marker": "o", "s": 80, "c": _RECURRENT_COLOUR, "edgecolors": "black",
+                  "linewidths": 1.2, "label": "recurrent (on a cycle)"},
+    "transient": {"marker": "o", "s": 30, "c": _TRANSIENT_COLOUR, "edgecolors": "0.3",
+                  "linewidths": 0.5, "label": "transient, with a preimage"},
+    "garden": {"marker": "s", "s": 26, "c": "white", "edgecolors": "black",
+               "linewidths": 0.8, "label": "Garden of Eden (no preimage)"},
+}
+"""How each kind of node is drawn, and its legend entry."""
+
+
+def _draw_nodes(ax: Axes, graph: Any, pos: dict[str, Point]) -> None:
+    """The nodes by kind (recurrent, transient, Garden of Eden), fixed points ringed."""
+    kinds: dict[str, list[str]] = {"recurrent": [], "transient": [], "garden": []}
+    for v, data in graph.nodes(data=True):
+        kind = "recurrent" if data["recurrent"] else "garden" if data["garden_of_eden"] else "transient"
+        kinds[kind].append(v)
+    for kind, members in kinds.items():
+        if members:
+            ax.scatter([pos[v][0] for v in members], [pos[v][1] for v in members],
+                       zorder=3, gid=f"nodes:{kind}", **_LOOKS[kind])
+    loops = [v for v in graph.nodes if graph.has_edge(v, v)]
+    if loops:
+        ax.scatter([pos[v][0] for v in loops], [pos[v][1] for v in loops], marker="o", s=260,
+                   facecolors="none", edgecolors=_RECURRENT_COLOUR, linewidths=1.2, zorder=2,
+                   gid="fixed-points", label="fixed point (period 1)")
+
+
+def _draw_labels(ax: Axes, pos: dict[str, Point], centres: dict[str, Point], size: float) -> None:
+    """Each state's text notation beside it, pointing away from its basin's centre."""
+    for v, (px, py) in pos.items():
+        dx, dy = px - centres[v][0], py - centres[v][1]
+        norm = math.hypot(dx, dy)
+        ux, uy = (dx / norm, dy / norm) if norm > 1e-9 else (0.0, -1.0)
+        ha = "left" if ux > 0.35 else "right" if ux < -0.35 else "center"
+        va = "bottom" if uy > 0.35 else "top" if uy < -0.35 else "center"
+        ax.annotate(v, (px, py), xytext=(6 * ux, 6 * uy), textcoords="offset points", fontsize=size,
+                    family="monospace", color="0.2", zorder=4, ha=ha, va=va, gid="state-label")
 
 
 _LEGEND_WIDTH = 2.0
