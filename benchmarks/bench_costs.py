@@ -27,8 +27,8 @@ from recurrence import costs
 from recurrence.ensemble import random_ensemble
 from recurrence.model import Ring, State, step
 from recurrence.statespace import explore, state_space_size
-from recurrence.sweep import Grid, verify
 from recurrence.symmetry import class_count
+from recurrence.verify import Grid, verify
 
 
 def timed(run: Callable[[], object]) -> float:

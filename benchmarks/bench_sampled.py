@@ -18,7 +18,7 @@ import os
 import platform
 import time
 
-from recurrence.sampled import SampledGrid, verify_sampled
+from recurrence.verify import SampledGrid, verify_sampled
 
 
 def main() -> None:

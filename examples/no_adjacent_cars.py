@@ -12,6 +12,7 @@ t_wait = 0 and N <= 10.
 from fractions import Fraction
 
 from recurrence import Claim, Grid, verify
+from recurrence.verify.report import verdicts_table
 
 
 def applies(ring, cars):
@@ -40,5 +41,5 @@ no_adjacent_cars = Claim(
 
 if __name__ == "__main__":
     verdicts = verify(Grid(max_sites=10, t_wait=(0,)), [no_adjacent_cars])
-    print(verdicts.table())
+    print(verdicts_table(verdicts))
     raise SystemExit(verdicts.exit_code)

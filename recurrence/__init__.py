@@ -8,9 +8,9 @@ The public API, re-exported lazily from the modules that define it (importing
 - :mod:`recurrence.predictions`: what a known result (Theorem 1, Fukui–Ishibashi) predicts for a ring;
 - :mod:`recurrence.orbits`: Floyd and Brent cycle detection, exact orbits, space-time diagrams;
 - :mod:`recurrence.theorem`: Theorem 1 of the paper, exactly and symbolically;
-- :mod:`recurrence.claims`, :mod:`recurrence.sector`, :mod:`recurrence.sweep`: claims as predicates on
+- :mod:`recurrence.claims`, :mod:`recurrence.sector`, :mod:`recurrence.verify`: claims as predicates on
   recurrent states, checked over grids of rings with verdicts and witnesses (:func:`verify`);
-- :mod:`recurrence.sampled`: the same claims on the attractors reached from random states of large rings
+- :mod:`recurrence.verify`: the same claims on the attractors reached from random states of large rings
   (:func:`verify_sampled`);
 - :mod:`recurrence.ensemble`: batched exact orbits of many states of large rings, finite-size scans;
 - :mod:`recurrence.conjecture`: the piecewise formula of ``⟨V⟩(ρ)`` of a family of rings found blind from
@@ -40,10 +40,10 @@ _EXPORTS: dict[str, str] = {
     "Family": "recurrence.allsizes.lifted",
     "Proof": "recurrence.allsizes.proof",
     "prove_image": "recurrence.allsizes.image",
-    **dict.fromkeys(["Grid", "Verdict", "Verdicts", "verify"], "recurrence.sweep"),
+    **dict.fromkeys(["Grid", "Verdict", "Verdicts", "verify"], "recurrence.verify"),
     "ResultStore": "recurrence.store",
     **dict.fromkeys(["Scan", "ScanRow", "scan"], "recurrence.tables"),
-    **dict.fromkeys(["SampledGrid", "verify_sampled"], "recurrence.sampled"),
+    **dict.fromkeys(["SampledGrid", "verify_sampled"], "recurrence.verify"),
     **dict.fromkeys(["Conjecture", "conjecture"], "recurrence.conjecture"),
     **dict.fromkeys(["EnsembleResult", "RowOrbit", "batch_orbits", "batch_step", "finite_size_scan",
                      "random_ensemble", "random_states", "states_ensemble"], "recurrence.ensemble"),
@@ -150,10 +150,8 @@ if TYPE_CHECKING:
     from recurrence.predictions import Prediction, predict
     from recurrence.records import Outcome, RingResult, Witness
     from recurrence.rules import RULES, Rule
-    from recurrence.sampled import SampledGrid, verify_sampled
     from recurrence.sector import Sector
     from recurrence.store import ResultStore
-    from recurrence.sweep import Grid, Verdict, Verdicts, verify
     from recurrence.tables import Scan, ScanRow, scan
     from recurrence.theorem import (
         check_continuity,
@@ -165,3 +163,4 @@ if TYPE_CHECKING:
         symbolic_mean_speed,
         theorem_case,
     )
+    from recurrence.verify import Grid, SampledGrid, Verdict, Verdicts, verify, verify_sampled

@@ -26,7 +26,7 @@ name, and those that these reach in turn, parent packages included.  So a
 helper imported inside a check, or a function of it looked up by
 ``getattr(helpers, "name")``, is covered; and since the code that runs is read
 from the snapshot, it is exactly the code the digest covers
-(:mod:`recurrence.fingerprint` joins it to the fingerprint of each claim of the
+(:mod:`recurrence.verify.fingerprint` joins it to the fingerprint of each claim of the
 file).  A module of the folder that would be imported by a name computed at run
 time (outside :attr:`~Snapshot.reachable`) is refused with an ``ImportError``
 rather than run unfingerprinted.  Editing a module a claims file reaches

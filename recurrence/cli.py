@@ -43,7 +43,7 @@ if TYPE_CHECKING:  # the engines are imported by the commands that run them: --v
     from recurrence.claims import Claim
     from recurrence.patterns import PatternResult
     from recurrence.statespace import StateSpace
-    from recurrence.sweep import Grid, Verdicts
+    from recurrence.verify import Grid, Verdicts
 
 __all__ = [
     "MAX_CYCLE_TEXT",
@@ -1142,7 +1142,7 @@ def _add_sampled_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _sampled_grid(args: argparse.Namespace) -> Any:
-    from recurrence.sampled import SampledGrid
+    from recurrence.verify import SampledGrid
 
     for name in _EXHAUSTIVE_ONLY:
         if getattr(args, name) is not None:
@@ -1157,7 +1157,7 @@ def _sampled_grid(args: argparse.Namespace) -> Any:
 
 
 def _grid(args: argparse.Namespace) -> Grid:
-    from recurrence.sweep import MAX_STATES, Grid
+    from recurrence.verify import MAX_STATES, Grid
     max_sites = args.max_sites if args.max_sites is not None else (7 if args.quick else 12)
     max_states = args.max_states if args.max_states is not None else (30_000 if args.quick else MAX_STATES)
     return Grid(max_sites, args.min_sites, args.vmax, args.t_wait, max_states, args.rule or "tollbooth")
@@ -1186,7 +1186,7 @@ def _run_verify(args: argparse.Namespace) -> int:
 
 
 def _prune(args: argparse.Namespace) -> int:
-    from recurrence.prune import prune
+    from recurrence.verify.prune import prune
 
     if args.from_store or args.report:
         raise UsageError("--prune changes the store and reports nothing: not with --from-store or --report")
@@ -1203,7 +1203,7 @@ def _prune(args: argparse.Namespace) -> int:
 
 
 def _compute_verdicts(args: argparse.Namespace) -> Verdicts:
-    from recurrence.sweep import verify
+    from recurrence.verify import verify
     if not args.sampled and any(getattr(args, name) is not None for name in _SAMPLED_ONLY):
         raise UsageError("--sites, --spacing, --samples, --seed, --density and --max-steps need --sampled")
     grid, claims = _sampled_grid(args) if args.sampled else _grid(args), _chosen_claims(args)
@@ -1215,13 +1215,13 @@ def _compute_verdicts(args: argparse.Namespace) -> Verdicts:
     if args.report is not None:
         check_output(args.report, "--report")
     if args.sampled and not args.from_store:
-        from recurrence.report import check_witness_folder
+        from recurrence.verify.witness_files import check_witness_folder
         check_witness_folder(path.parent / "witnesses")
     run: Callable[..., Verdicts] = functools.partial(verify, symmetry=not args.no_symmetry, max_time=args.max_time)
     if args.sampled:
         if args.max_time is not None:
             raise UsageError("--max-time is for the exhaustive sweep: a --sampled run is bounded by --max-steps")
-        from recurrence.sampled import verify_sampled as run
+        from recurrence.verify import verify_sampled as run
     with ResultStore(path, readonly=args.from_store) as store:
         return run(grid, claims, store=store, jobs=args.jobs, scheduler=args.scheduler,
                    max_memory=args.max_memory, progress=False if args.quiet else None,
@@ -1262,17 +1262,18 @@ def _same_file(a: Path, b: Path) -> bool:
 
 
 def _emit_verdicts(args: argparse.Namespace, verdicts: Verdicts) -> int:
+    from recurrence.verify.report import verdicts_markdown, verdicts_table
     if args.report:
         store = Path(args.store) if args.store is not None else default_store_path()
         _check_outputs(store, args.report, args.claims_from)
-        _write(args.report, verdicts.to_markdown())
+        _write(args.report, verdicts_markdown(verdicts))
     if args.json:
         print(verdicts.to_json())
     elif verdicts.mode == "sampled":
         store = Path(args.store) if args.store is not None else default_store_path()
-        print(verdicts.table(witness_dir=None if args.from_store else store.parent / "witnesses"))
+        print(verdicts_table(verdicts, witness_dir=None if args.from_store else store.parent / "witnesses"))
     else:
-        print(verdicts.table())
+        print(verdicts_table(verdicts))
     return verdicts.exit_code
 
 

@@ -3,7 +3,7 @@
 A :class:`Witness` is a counterexample a user can replay by hand; an
 :class:`Outcome` is one claim on one case (a ring and a car count); a
 :class:`RingResult` is one claim on every car count of one ring, keyed by the
-fingerprint of the code that computed it (:mod:`recurrence.fingerprint`).
+fingerprint of the code that computed it (:mod:`recurrence.verify.fingerprint`).
 Every record has ``to_json()`` and ``from_json()``; a ring is always spelled
 ``{"sites", "booth_sites", "vmax", "t_wait", "rule"}`` (:func:`ring_to_json`):
 ``"t_wait"`` is one integer when every booth has the same wait and a list of one
@@ -243,7 +243,7 @@ class Witness:
 class Outcome:
     """One claim on one case: ``"ok"`` (checked, held), ``"failed"`` (with its witness) or ``"skipped"``.
 
-    A sampled case (:mod:`recurrence.sampled`) also counts the distinct
+    A sampled case (:mod:`recurrence.verify`) also counts the distinct
     attractors and the states it examined, the sampled orbits that did not
     close within the step budget (``unclosed``, left out of what was examined),
     and says why it was skipped.
@@ -298,7 +298,7 @@ class RingResult:
         The claim's name.
     fingerprint : str
         The fingerprint of the code that produced the outcomes
-        (:func:`recurrence.fingerprint.claim_fingerprint`).
+        (:func:`recurrence.verify.fingerprint.claim_fingerprint`).
     ring : Ring
     max_states : int
         Sectors above this many states were skipped.

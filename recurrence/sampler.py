@@ -2,7 +2,7 @@
 
 Every random state of ``recurrence`` comes from here: the ensembles of
 :mod:`recurrence.ensemble` (``recurrence ensemble --seed``), the sampled claim
-checks of :mod:`recurrence.sampled`, and the sampled points of the figures
+checks of :mod:`recurrence.verify`, and the sampled points of the figures
 (:mod:`recurrence.points`, Fig. 1).  The same ring, car count, number of samples,
 seed and weighting give the same states everywhere.
 

@@ -2,7 +2,7 @@
 
 A row holds a :class:`~recurrence.records.RingResult`: one claim on every car
 count of one ring (filed under :func:`ring_key`, which names its rule and waits),
-under the fingerprint of the code that computed it (:mod:`recurrence.fingerprint`).
+under the fingerprint of the code that computed it (:mod:`recurrence.verify.fingerprint`).
 A result of other code is never read back, and adding or changing one claim
 leaves the others' rows in use.  The database
 runs in WAL mode with one commit per ring, so a sweep killed at any moment

@@ -352,9 +352,9 @@ def test_bad_input_is_one_line_exit_2(
                  "a part of a file name", id="plot-cascade"),
     pytest.param(_with(SCAN, "--csv", "missing/t.csv"), "recurrence.tables.scan", "its directory does not exist",
                  id="scan-csv"),
-    pytest.param([*VERIFY, "--report", "missing/r.md"], "recurrence.sweep.verify", "its directory does not exist",
+    pytest.param([*VERIFY, "--report", "missing/r.md"], "recurrence.verify.verify", "its directory does not exist",
                  id="verify-report"),
-    pytest.param(_with(VERIFY, "--store", "s" * 300), "recurrence.sweep.verify", "a part of a file name",
+    pytest.param(_with(VERIFY, "--store", "s" * 300), "recurrence.verify.verify", "a part of a file name",
                  id="verify-store"),
 ])
 def test_an_output_that_cannot_be_written_is_refused_before_any_work(

@@ -12,8 +12,8 @@ import pytest
 from recurrence.claims import load_claims
 from recurrence.cli import main
 from recurrence.errors import ClaimError
-from recurrence.fingerprint import claim_fingerprint
-from recurrence.sweep import Grid, verify
+from recurrence.verify import Grid, verify
+from recurrence.verify.fingerprint import claim_fingerprint
 
 GRID = Grid(max_sites=4, vmax=(1,), t_wait=(0,))
 """Rings of up to 4 sites, every car count 1..N."""

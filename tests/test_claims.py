@@ -285,7 +285,7 @@ def test_lemma2_key_step(cars: int, holds: bool) -> None:
 
 
 def test_a_claim_speaks_of_the_rules_it_declares() -> None:
-    from recurrence.sweep import Grid, verify
+    from recurrence.verify import Grid, verify
 
     def alone_moves_freely(sector: Sector) -> Witness | None:
         """One car on a ring without booths moves min(V_max, N - 1) under every rule."""

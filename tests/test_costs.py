@@ -13,9 +13,9 @@ from recurrence import costs
 from recurrence.cli import main
 from recurrence.errors import ModelError, TimeLimitError
 from recurrence.model import EMPTY, Ring, State
-from recurrence.sweep import Grid, verify
 from recurrence.symmetry import Rotations
 from recurrence.tables import scan
+from recurrence.verify import Grid, verify
 
 
 def _brute_states(ring: Ring, cars: int) -> list[State]:

@@ -25,6 +25,6 @@ def test_the_site_builds_without_warnings(tmp_path: Path, monkeypatch: pytest.Mo
     assert build_main(["-E", "-W", "--keep-going", "-q", "-b", "html", str(source), str(out)]) == 0
     pages = {p.relative_to(out).as_posix() for p in out.rglob("*.html")}
     assert {"index.html", "model.html", "api.html", "notebooks/theorem-1.html",
-            "api/recurrence.sweep.html", "api/recurrence.claims.html"} <= pages
+            "api/recurrence.verify.html", "api/recurrence.claims.html"} <= pages
     theorem = (out / "notebooks" / "theorem-1.html").read_text(encoding="utf-8")
     assert "<img" in theorem  # the notebook ran: its figures are on the page

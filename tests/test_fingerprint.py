@@ -1,4 +1,4 @@
-"""Tests of recurrence.fingerprint: what changes a claim's fingerprint, and what does not."""
+"""Tests of recurrence.verify.fingerprint: what changes a claim's fingerprint, and what does not."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from recurrence.claims import CLAIMS, Claim, load_claims
-from recurrence.fingerprint import claim_fingerprint, code_digest, engine_digest
+from recurrence.verify.fingerprint import claim_fingerprint, code_digest, engine_digest
 
 
 def _claim(check: object, applies: object = None) -> Claim:
@@ -19,7 +19,7 @@ def _claim(check: object, applies: object = None) -> Claim:
 
 
 def test_fingerprints_are_stable_across_processes() -> None:
-    script = ("from recurrence.claims import CLAIMS; from recurrence.fingerprint import claim_fingerprint; "
+    script = ("from recurrence.claims import CLAIMS; from recurrence.verify.fingerprint import claim_fingerprint; "
               "print(' '.join(claim_fingerprint(c) for c in CLAIMS.values()))")
     outs = {subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True,
                            env={"PYTHONHASHSEED": seed, "PATH": ""}).stdout for seed in ("1", "2")}
@@ -32,7 +32,7 @@ def test_every_built_in_claim_has_its_own_fingerprint() -> None:
 
 def test_the_engine_enters_every_fingerprint(monkeypatch: pytest.MonkeyPatch) -> None:
     before = {n: claim_fingerprint(c) for n, c in CLAIMS.items()}
-    monkeypatch.setattr("recurrence.fingerprint.engine_digest", lambda: "another rule")
+    monkeypatch.setattr("recurrence.verify.fingerprint.engine_digest", lambda: "another rule")
     assert all(claim_fingerprint(c) != before[n] for n, c in CLAIMS.items())
     assert len(engine_digest()) == 64
 
@@ -142,7 +142,7 @@ def test_a_user_claim_is_stable_across_processes_and_places(tmp_path: Path) -> N
     (tmp_path / "two").mkdir()
     for d in ("one", "two"):
         (tmp_path / d / "x.py").write_text(STABLE)
-    script = ("import sys; from recurrence.claims import load_claims; from recurrence.fingerprint import "
+    script = ("import sys; from recurrence.claims import load_claims; from recurrence.verify.fingerprint import "
               "claim_fingerprint; print(claim_fingerprint(load_claims(sys.argv[1])[0]))")
     outs = {subprocess.run([sys.executable, "-c", script, str(tmp_path / d / "x.py")], capture_output=True,
                            text=True, check=True, env={"PYTHONHASHSEED": seed, "PATH": ""}).stdout
@@ -152,7 +152,7 @@ def test_a_user_claim_is_stable_across_processes_and_places(tmp_path: Path) -> N
 
 # --- the modules every fingerprint covers: computed, not listed ----------------------------------------
 
-from recurrence.fingerprint import (  # noqa: E402
+from recurrence.verify.closure import (  # noqa: E402
     ROOTS,
     SAMPLED_ROOTS,
     WALKED,
@@ -165,9 +165,9 @@ from recurrence.fingerprint import (  # noqa: E402
 PACKAGE = Path(__file__).resolve().parents[1] / "recurrence"
 
 RUN_PATH = {
-    "exhaustive": "from recurrence.sweep import Grid, verify\n"
+    "exhaustive": "from recurrence.verify import Grid, verify\n"
                   "verify(Grid(max_sites=5, vmax=(1, 2), t_wait=(0, 1)), jobs=1)\n",
-    "sampled": "from recurrence.sampled import SampledGrid, verify_sampled\n"
+    "sampled": "from recurrence.verify import SampledGrid, verify_sampled\n"
                "verify_sampled(SampledGrid(sites=(20,), spacing=(5,), vmax=(2,), t_wait=(0, 1), samples=2), jobs=1)\n",
 }
 """Each path run on a small grid, every built-in claim."""
@@ -177,9 +177,14 @@ def test_the_closure_is_the_import_graph_of_grimp() -> None:
     grimp = pytest.importorskip("grimp")
     graph = grimp.build_graph("recurrence", exclude_type_checking_imports=True, cache_dir=None)
     for roots, ours in ((ROOTS, engine_modules()), (SAMPLED_ROOTS, sampled_modules())):
-        theirs = set(roots).union(*(graph.find_upstream_modules(r) for r in roots))
-        # importing a submodule runs its package's __init__ first: grimp leaves those packages out
-        theirs |= {m.rsplit(".", i)[0] for m in theirs for i in range(1, m.count(".")) if m.count(".") > 1}
+        theirs, todo = set[str](), list(roots)
+        while todo:  # importing a submodule runs its package's __init__ first, and what that imports
+            module = todo.pop()
+            if module in theirs:
+                continue
+            theirs.add(module)
+            todo += [*graph.find_upstream_modules(module), *(module.rsplit(".", i)[0]
+                                                              for i in range(1, module.count(".")))]
         assert set(ours) | set(WALKED) == theirs
 
 
@@ -191,7 +196,7 @@ def test_every_module_a_path_imports_is_covered(path: str, tmp_path: Path) -> No
                           cwd=tmp_path, env={"PYTHONPATH": str(PACKAGE.parent), "PATH": ""})
     imported = set(done.stdout.split())
     covered = set(engine_modules() if path == "exhaustive" else sampled_modules()) | set(WALKED)
-    assert {"recurrence.sweep", "recurrence.orbits"} <= imported
+    assert {"recurrence.verify.sweep", "recurrence.orbits"} <= imported
     assert imported <= covered, f"imported but not fingerprinted: {sorted(imported - covered)}"
 
 
@@ -220,9 +225,9 @@ def test_editing_any_covered_module_changes_the_fingerprint(tmp_path: Path, modu
 @pytest.mark.parametrize("module", ["orbits", "_exact"])
 def test_an_edit_reaches_the_stored_keys(tmp_path: Path, module: str) -> None:
     """The measured cases: an appended statement in ``orbits.py`` or ``_exact.py`` changes the keys that
-    results are stored under (``_exact`` only the sampled ones: the exhaustive sweep never imports it)."""
-    script = ("from recurrence.claims import claim; from recurrence.fingerprint import claim_fingerprint; "
-              "from recurrence.sampled import SampledGrid, sampled_fingerprint; c = claim('prop1'); "
+    results are stored under (the exhaustive ones too when the exhaustive sweep's closure holds the module)."""
+    script = ("from recurrence.claims import claim; from recurrence.verify.fingerprint import claim_fingerprint; "
+              "from recurrence.verify import SampledGrid, sampled_fingerprint; c = claim('prop1'); "
               "print(claim_fingerprint(c), sampled_fingerprint(c, SampledGrid()))")
     keys = []
     for name, edit in (("plain", False), ("edited", True)):
@@ -249,7 +254,7 @@ def test_imports_under_type_checking_do_not_count_and_imports_in_functions_do(tm
 
 def test_editing_a_built_in_claim_changes_its_fingerprint_alone(tmp_path: Path) -> None:
     assert WALKED == ("recurrence.claims",)
-    script = ("from recurrence.claims import CLAIMS; from recurrence.fingerprint import claim_fingerprint; "
+    script = ("from recurrence.claims import CLAIMS; from recurrence.verify.fingerprint import claim_fingerprint; "
               "print(' '.join(claim_fingerprint(c) for c in CLAIMS.values()))")
     outs = []
     for name, edit in (("plain", None), ("edited", ("    col = _first_column(sec.blocked)\n",

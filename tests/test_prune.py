@@ -1,4 +1,4 @@
-"""Tests of recurrence.prune and ``recurrence verify --prune``: a store of earlier code keeps working (its
+"""Tests of recurrence.verify.prune and ``recurrence verify --prune``: a store of earlier code keeps working (its
 rows are recomputed once), and pruning removes exactly the rows no current fingerprint reads."""
 
 from __future__ import annotations
@@ -10,8 +10,7 @@ from pathlib import Path
 import pytest
 
 from recurrence.cli import main
-from recurrence.sampled import SampledGrid, verify_sampled
-from recurrence.sweep import Grid, verify
+from recurrence.verify import Grid, SampledGrid, verify, verify_sampled
 
 GRID = Grid(max_sites=4, vmax=(1, 2), t_wait=(0, 1))
 SAMPLED = SampledGrid(sites=(20,), spacing=(5,), vmax=(2,), t_wait=(1,), samples=2)

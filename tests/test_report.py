@@ -1,4 +1,4 @@
-"""Tests of recurrence.report: witness files written safely and named by what they hold, text escaped."""
+"""Tests of recurrence.verify.report: witness files written safely and named by what they hold, text escaped."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import pytest
 from recurrence.cli import main
 from recurrence.model import Ring, parse_state
 from recurrence.records import Witness
-from recurrence.report import witness_file
+from recurrence.verify.witness_files import witness_file
 
 ALWAYS = """
 from recurrence import Claim

@@ -1,4 +1,4 @@
-"""Tests of recurrence.sampled and ``recurrence verify --sampled``: sampled cycles equal the reference orbits,
+"""Tests of recurrence.verify and ``recurrence verify --sampled``: sampled cycles equal the reference orbits,
 sampled verdicts never contradict the exhaustive ones, witnesses replay, the store, the command line."""
 
 from __future__ import annotations
@@ -21,10 +21,10 @@ from recurrence.model import Ring, State, format_state, parse_state, step
 from recurrence.orbits import analyze_orbit
 from recurrence.patterns import LEMMA2_KEY_STEP, match_states, parse_pattern
 from recurrence.records import Witness, ring_from_json
-from recurrence.sampled import SampledGrid, check_ring_sampled, sampled_sectors, verify_sampled
 from recurrence.sector import SecondImages, Sector, StateSpaceNeeded
 from recurrence.statespace import explore
-from recurrence.sweep import check_ring
+from recurrence.verify import SampledGrid, check_ring, check_ring_sampled, verify_sampled
+from recurrence.verify.sampling import sampled_sectors
 
 SECTOR_CLAIMS = [n for n, c in CLAIMS.items() if c.level == "sector" and n not in ("theorem1_ensemble", "arrangement")]
 """The built-in claims a sampled run can decide (the other two need the whole state space)."""
@@ -338,7 +338,8 @@ def test_verify_sampled_table_report_and_exit_zero(capsys: pytest.CaptureFixture
     assert code == 0 and "no counterexample" in out and " held" not in out
     assert (tmp_path / "r.md").read_text().startswith("# recurrence verify --sampled")
     code, out, _ = _sampled(capsys, tmp_path, "--claims", "lemma2")
-    assert code == 1 and "REFUTED" in out and "replay: recurrence orbit" in out
+    row = next(line for line in out.splitlines() if line.startswith("lemma2 "))
+    assert code == 1 and " refuted " in row and "replay: recurrence orbit" in out
 
 
 def test_long_witness_states_go_to_a_file_that_orbit_replays(capsys: pytest.CaptureFixture[str],
@@ -410,7 +411,7 @@ def test_sampled_grid_refuses_inexact_densities(densities: object, kind: type[Ex
 def test_verify_sampled_refuses_bad_arguments_naming_them(
     kwargs: dict[str, object], kind: type[Exception], message: str, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import recurrence.sweep as sweep
+    import recurrence.verify.executors as sweep
 
     monkeypatch.setattr(sweep, "ring_pool", lambda *a, **k: pytest.fail("a worker pool was started"))
     args = {"grid": TINY, "store": ":memory:", **kwargs}
@@ -465,7 +466,8 @@ def test_unclosed_orbits_in_text_json_and_store(capsys: pytest.CaptureFixture[st
     argv = ["--sampled", "--sites", "100", "--spacing", "5", "--vmax", "2", "--t-wait", "1", "--samples", "4",
             "--max-steps", "100", "--claims", "theorem1", "--store", str(tmp_path / "u.sqlite")]
     code, out, _ = _run(capsys, *argv, "--report", str(tmp_path / "r.md"))
-    assert code == 3 and "INCOMPLETE" in out and "theorem1 incomplete: no counterexample on" in out
+    row = next(line for line in out.splitlines() if line.startswith("theorem1 "))
+    assert code == 3 and " incomplete" in row and "theorem1 incomplete: no counterexample on" in out
     assert "sampled orbits did not close within 100 steps" in out
     assert "**incomplete**" in (tmp_path / "r.md").read_text()
     code, out, _ = _run(capsys, *argv, "--json", "--from-store")

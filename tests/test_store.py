@@ -17,7 +17,7 @@ from recurrence.errors import StoreError
 from recurrence.model import Ring
 from recurrence.records import Outcome, RingResult
 from recurrence.store import ResultStore
-from recurrence.sweep import Grid, verify
+from recurrence.verify import Grid, verify
 
 RING = Ring.uniform(4, 1, vmax=2, t_wait=0)
 TINY = Grid(max_sites=4, vmax=(2,), t_wait=(0, 1))

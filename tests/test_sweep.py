@@ -1,4 +1,4 @@
-"""Tests of recurrence.sweep and ``recurrence verify``: verdicts, fingerprints, resumption, user claims."""
+"""Tests of recurrence.verify and ``recurrence verify``: verdicts, fingerprints, resumption, user claims."""
 
 from __future__ import annotations
 
@@ -21,7 +21,7 @@ from recurrence.cli import main
 from recurrence.model import Ring
 from recurrence.records import Witness
 from recurrence.sector import Sector
-from recurrence.sweep import Grid, check_ring, verify
+from recurrence.verify import Grid, check_ring, verify
 
 SMALL = Grid(max_sites=6, vmax=(1, 2, 3), t_wait=(0, 1, 2), max_states=5000)
 
@@ -310,7 +310,8 @@ def test_verify_exit_zero_only_when_all_hold(capsys: pytest.CaptureFixture[str],
     assert code == 0 and "held" in out
     assert (tmp_path / "r.md").read_text().startswith("# recurrence verify")
     code, out, _ = _run(capsys, "--claims", "arrangement", "--max-sites", "3", "--store", str(tmp_path / "a.sqlite"))
-    assert code == 1 and "UNCHECKED" in out and "arrangement unchecked: no case" in out and " held" not in out
+    row = next(line for line in out.splitlines() if line.startswith("arrangement "))
+    assert code == 1 and row.endswith(" unchecked") and "arrangement unchecked: no case" in out and " held" not in out
 
 
 def test_from_store_computes_nothing(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
@@ -476,7 +477,7 @@ def _no_workers(*args: object, **kwargs: object) -> None:
 def test_verify_refuses_bad_arguments_naming_them(
     kwargs: dict[str, Any], kind: type[Exception], message: str, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import recurrence.sweep as sweep
+    import recurrence.verify.executors as sweep
     from recurrence.errors import ModelError
 
     monkeypatch.setattr(sweep, "ring_pool", _no_workers)
@@ -525,7 +526,7 @@ def test_incomplete_says_so_in_text_json_and_markdown(capsys: pytest.CaptureFixt
     code, out, _ = _run(capsys, *argv, "--report", str(tmp_path / "r.md"))
     assert code == 3
     row = next(line for line in out.splitlines() if line.startswith("theorem1 "))
-    assert "INCOMPLETE" in row and " held" not in row
+    assert row.endswith(" incomplete") and " held" not in row
     assert "theorem1 incomplete: held on 32, 336 skipped" in out
     md = (tmp_path / "r.md").read_text()
     assert "**incomplete**" in md and "## `theorem1` is incomplete" in md
@@ -537,7 +538,7 @@ def test_incomplete_says_so_in_text_json_and_markdown(capsys: pytest.CaptureFixt
 
 def test_the_exit_codes_are_documented() -> None:
     from recurrence.cli import build_parser
-    from recurrence.sweep import EXIT_CODES
+    from recurrence.verify import EXIT_CODES
 
     sub = next(a for a in build_parser()._actions if a.dest == "command")
     text = " ".join(sub.choices["verify"].format_help().split())  # type: ignore[attr-defined]

@@ -3,10 +3,10 @@
 A claim's fingerprint hashes
 
 - the *engine*: the package version and the source files of every module of the
-  package that the sweep may import (:func:`engine_modules`): the import closure
-  of :data:`ROOTS`, found by reading the package's source (:func:`import_closure`),
-  so that code moved into any module the sweep reaches is covered without a list
-  kept by hand;
+  package that the sweep may import
+  (:func:`recurrence.verify.closure.engine_modules`): the import closure of the
+  exhaustive sweep, found by reading the package's source, so that code moved
+  into any module the sweep reaches is covered without a list kept by hand;
 - the claim itself: the bytecode, constants, defaults and closures of its
   ``applies`` and ``check``, and, transitively, of every function, class and
   value they reach by name outside the engine and outside installed libraries
@@ -18,7 +18,10 @@ A claim's fingerprint hashes
 Editing the package's computing code changes every fingerprint; editing one
 claim of a claims file changes only that claim's; editing a module beside a
 claims file changes the fingerprints of that file's claims.  Comments and
-docstrings of a claim's code do not count.
+docstrings of a claim's code do not count.  A sampled result is keyed besides by
+the digest of the sampling path's closure (:func:`code_key`); a stored row that
+no current key reads is never shown, and ``verify --prune`` removes it
+(:func:`readable_sampled` tells a sampled row of the current code).
 
 Examples
 --------
@@ -31,7 +34,6 @@ True
 
 from __future__ import annotations
 
-import ast
 import functools
 import hashlib
 import importlib
@@ -40,218 +42,64 @@ import re
 import sys
 import sysconfig
 import types
-from collections.abc import Iterable, Iterator
 from functools import cache
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
+from recurrence import __version__
 from recurrence.claimfiles import portable_name, snapshot_of
+from recurrence.claims import Claim
+from recurrence.verify.closure import ROOTS, SAMPLED_ROOTS, closure_digest, engine_modules
 
-if TYPE_CHECKING:
-    from recurrence.claims import Claim
-
-__all__ = [
-    "ROOTS",
-    "SAMPLED_ROOTS",
-    "WALKED",
-    "claim_fingerprint",
-    "closure_digest",
-    "code_digest",
-    "engine_digest",
-    "engine_modules",
-    "import_closure",
-    "modules_digest",
-    "sampled_modules",
-]
+__all__ = ["claim_fingerprint", "code_digest", "code_key", "engine_digest", "readable_sampled"]
 
 _ADDRESS = re.compile(r" at 0x[0-9a-fA-F]+")
 
 
 @cache
 def engine_digest() -> str:
-    """SHA-256 of the package version and the source files of :func:`engine_modules`."""
-    from recurrence import __version__
+    """SHA-256 of the package version and the source files of :func:`~recurrence.verify.closure.engine_modules`.
 
+    >>> len(engine_digest())
+    64
+    """
     h = hashlib.sha256(f"recurrence {__version__}; python {sys.version_info[:2]}".encode())
     h.update(closure_digest(ROOTS).encode())
     return h.hexdigest()
 
 
-# --- the modules a result depends on: the import closure, found in the package's source ----------
+@functools.cache
+def code_key() -> str:
+    """16 hex digits of the source of every module of the package the sampled sweep may import.
 
-ROOTS = ("recurrence.sweep",)
-"""The exhaustive sweep, whose import closure inside the package every fingerprint covers."""
-
-WALKED = ("recurrence.claims",)
-"""The modules of the closure covered claim by claim instead of by their source: the registry of the
-built-in claims, each of which is fingerprinted by the code its ``applies`` and ``check`` reach (the walk of
-:func:`code_digest`), so that editing one built-in claim recomputes that claim alone.  Its other code (the
-:class:`~recurrence.claims.Claim` record, name lookup, loading files) decides which claims run, not what
-their outcomes are.  The modules it imports stay in the closure, so their source is covered."""
-
-SAMPLED_ROOTS = ("recurrence.sampled",)
-"""The sampled sweep, whose import closure keys a sampled result besides (:mod:`recurrence.sampled`)."""
+    >>> len(code_key())
+    16
+    """
+    return closure_digest(SAMPLED_ROOTS)[:16]
 
 
-def _package_dir() -> Path:
-    return Path(__file__).resolve().parent
+def readable_sampled(fingerprint: str, c: Claim) -> bool:
+    """Whether a sampled result stored under ``fingerprint`` is of ``c``'s current code and the current
+    sampling code (for some sampling parameters): one that a sweep of this code may read.
 
-
-@cache
-def engine_modules() -> tuple[str, ...]:
-    """The modules whose source every fingerprint covers, sorted: the import closure of :data:`ROOTS`
-    (:func:`import_closure`) but :data:`WALKED`.
-
-    >>> {"recurrence.model", "recurrence.rules", "recurrence.statespace", "recurrence.sweep"} <= set(engine_modules())
+    >>> from recurrence.claims import claim
+    >>> from recurrence.verify.sampled_grid import SampledGrid, sampled_fingerprint
+    >>> readable_sampled(sampled_fingerprint(claim("prop1"), SampledGrid(seed=5)), claim("prop1"))
     True
+    >>> readable_sampled(sampled_fingerprint(claim("prop1"), SampledGrid())[:-1] + "x", claim("prop1"))
+    False
     """
-    return tuple(m for m in import_closure(ROOTS) if m not in WALKED)
-
-
-@cache
-def sampled_modules() -> tuple[str, ...]:
-    """Every module of the package that the sampled sweep may import, sorted (the closure of :data:`SAMPLED_ROOTS`).
-
-    >>> set(engine_modules()) < set(sampled_modules())
-    True
-    """
-    return tuple(m for m in import_closure(SAMPLED_ROOTS) if m not in WALKED)
-
-
-def import_closure(roots: Iterable[str], package_dir: Path | None = None) -> tuple[str, ...]:
-    """The modules of the package that ``roots`` import, directly or not, the roots and every parent
-    package included, found in the source (nothing is imported).
-
-    Every ``import`` statement counts wherever it is (at module level or inside a function, which runs
-    when called) except under ``if TYPE_CHECKING:`` (it never runs, so the code it names computes
-    nothing); ``from P import X`` is the module ``P.X`` when there is one, else the module that
-    ``P``'s lazy ``_EXPORTS`` table names for ``X`` (else ``P`` alone).
-
-    >>> import_closure(["recurrence.theorem"])
-    ('recurrence', 'recurrence.batch', 'recurrence.errors', 'recurrence.model', 'recurrence.rules',
-     'recurrence.theorem', 'recurrence.validate')
-    """
-    base = _package_dir() if package_dir is None else package_dir
-    files = _package_files(base)
-    todo, seen = list(roots), set[str]()
-    while todo:
-        name = todo.pop()
-        if name in seen or name not in files:
-            continue
-        seen.add(name)
-        parts = name.split(".")
-        todo += [".".join(parts[:i]) for i in range(1, len(parts))]
-        todo += _imports_of(name, files)
-    return tuple(sorted(seen))
-
-
-def _package_files(base: Path) -> dict[str, Path]:
-    """Every module of the package (named as imported) and its source file."""
-    top = base.name
-    out = {}
-    for path in sorted(base.rglob("*.py")):
-        rel = path.relative_to(base).with_suffix("").parts
-        if "__pycache__" in rel:
-            continue
-        parts = (top, *rel[:-1]) if rel[-1] == "__init__" else (top, *rel)
-        out[".".join(parts)] = path
-    return out
-
-
-def _imports_of(name: str, files: dict[str, Path]) -> list[str]:
-    path = files[name]
-    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
-    out = []
-    for node in _statements(path.read_bytes(), str(path)):
-        if isinstance(node, ast.Import):
-            out += [a.name for a in node.names]
-        elif isinstance(node, ast.ImportFrom):
-            base = node.module or ""
-            if node.level:
-                anchor = package.split(".")[: len(package.split(".")) - node.level + 1]
-                base = ".".join([*anchor, *([base] if base else [])])
-            out.append(base)
-            for a in node.names:
-                out.append(_from_name(base, a.name, files))
-    return [m for m in out if m in files]
-
-
-def _from_name(base: str, name: str, files: dict[str, Path]) -> str:
-    """What ``from base import name`` loads: the submodule, or the module a lazy ``_EXPORTS`` names."""
-    if f"{base}.{name}" in files:
-        return f"{base}.{name}"
-    return _lazy_exports(files[base].read_bytes(), str(files[base])).get(name, base) if base in files else base
-
-
-@cache
-def _statements(source: bytes, filename: str) -> tuple[ast.Import | ast.ImportFrom, ...]:
-    """The import statements of a source that run (see :func:`import_closure`), parsed once per content."""
-    return tuple(n for n in _run_nodes(ast.parse(source, filename)) if isinstance(n, ast.Import | ast.ImportFrom))
-
-
-@cache
-def _lazy_exports(source: bytes, init: str) -> dict[str, str]:
-    """A package's ``_EXPORTS`` table (name -> module), read from its source; empty without one."""
-    for node in ast.parse(source).body:
-        target: ast.expr
-        value: ast.expr | None
-        if isinstance(node, ast.AnnAssign):
-            target, value = node.target, node.value
-        elif isinstance(node, ast.Assign) and len(node.targets) == 1:
-            target, value = node.targets[0], node.value
-        else:
-            continue
-        if isinstance(target, ast.Name) and target.id == "_EXPORTS" and value is not None:
-            # the package's own table: a dict display of strings and dict.fromkeys, evaluated with nothing else
-            table = eval(compile(ast.Expression(value), str(init), "eval"), {"__builtins__": {}, "dict": dict})
-            return {str(k): str(v) for k, v in table.items()}
-    return {}
-
-
-def _run_nodes(tree: ast.AST) -> Iterator[ast.AST]:
-    """Every statement, nested ones included (in functions, classes, branches, handlers, cases), but not
-    those under ``if TYPE_CHECKING:`` (its ``else`` runs and is kept).  An import is a statement, so
-    expressions need not be entered."""
-    stack = [tree]
-    while stack:
-        node = stack.pop()
-        yield node
-        if isinstance(node, ast.If) and _is_type_checking(node.test):
-            stack += node.orelse
-            continue
-        for name in ("body", "orelse", "finalbody", "handlers", "cases"):
-            block = getattr(node, name, None)
-            if isinstance(block, list):
-                stack += [n for n in block if isinstance(n, ast.stmt | ast.excepthandler | ast.match_case)]
-
-
-def _is_type_checking(test: ast.expr) -> bool:
-    return (isinstance(test, ast.Name) and test.id == "TYPE_CHECKING") or (
-        isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING")
-
-
-def closure_digest(roots: Iterable[str], package_dir: Path | None = None) -> str:
-    """SHA-256 of the source files of the import closure of ``roots`` (in the package at ``package_dir``,
-    by default this one).
-
-    >>> closure_digest(ROOTS) == modules_digest(engine_modules())
-    True
-    """
-    return modules_digest([m for m in import_closure(roots, package_dir) if m not in WALKED], package_dir)
-
-
-def modules_digest(names: Iterable[str], package_dir: Path | None = None) -> str:
-    """SHA-256 of the source files of these package modules, by name."""
-    files = _package_files(_package_dir() if package_dir is None else package_dir)
-    h = hashlib.sha256()
-    for name in sorted(names):
-        h.update(name.encode() + b"\x00")
-        h.update(files[name].read_bytes())
-    return h.hexdigest()
+    head, _, key = fingerprint.partition("-")
+    return head == claim_fingerprint(c) and len(key) == 32 and key[16:] == code_key()
 
 
 def claim_fingerprint(claim: Claim) -> str:
-    """The fingerprint under which a claim's results are stored: 32 hex digits."""
+    """The fingerprint under which a claim's results are stored: 32 hex digits.
+
+    >>> from recurrence.claims import claim as named
+    >>> claim_fingerprint(named("prop1")) == claim_fingerprint(named("prop1"))
+    True
+    """
     h = hashlib.sha256(engine_digest().encode())
     h.update(f"{claim.name}|{claim.level}".encode())
     if claim.rules != ("tollbooth",):  # the paper's rule alone keeps the fingerprints claims had before rules

@@ -1,7 +1,7 @@
 """Pruning a results store: removing the rows that no current fingerprint can read.
 
 Every result is stored under the fingerprint of the code that computed it
-(:mod:`recurrence.fingerprint`).  After the package or a claim changes, the
+(:mod:`recurrence.verify.fingerprint`).  After the package or a claim changes, the
 earlier rows are never read again (their cases are recomputed once, under the new
 fingerprints) but stay in the file.  :func:`prune` removes them: a row of a claim
 of the run is kept only when its fingerprint is the claim's current one
@@ -14,7 +14,7 @@ Examples
 --------
 >>> from dataclasses import replace
 >>> from recurrence.claims import claim
->>> from recurrence.sweep import Grid, verify
+>>> from recurrence.verify import Grid, verify
 >>> grid = Grid(max_sites=3, vmax=(1,), t_wait=(0,))
 >>> with ResultStore(":memory:") as store:
 ...     _ = verify(grid, ["prop1"], store=store)
@@ -32,8 +32,8 @@ from dataclasses import dataclass
 from typing import Any
 
 from recurrence.claims import Claim
-from recurrence.fingerprint import claim_fingerprint
 from recurrence.store import ResultStore
+from recurrence.verify.fingerprint import claim_fingerprint, readable_sampled
 
 __all__ = ["Pruned", "prune"]
 
@@ -48,9 +48,11 @@ class Pruned:
     unknown_claims: int
 
     def to_dict(self) -> dict[str, Any]:
+        """The counts, by name."""
         return {"removed": self.removed, "kept": self.kept, "unknown_claims": self.unknown_claims}
 
     def to_json(self) -> str:
+        """:meth:`to_dict` as JSON text."""
         return json.dumps(self.to_dict())
 
     def line(self) -> str:
@@ -63,8 +65,6 @@ class Pruned:
 def prune(store: ResultStore, claims: Iterable[Claim]) -> Pruned:
     """Remove from ``store`` every row of these claims that the current code cannot read (see the module
     docstring); rows of other claims are kept."""
-    from recurrence.sampled import readable_sampled
-
     current = {c.name: (c, claim_fingerprint(c)) for c in claims}
     stale, removed, kept, unknown = [], 0, 0, 0
     for name, fingerprint, max_states, rows in store.stored_keys():
