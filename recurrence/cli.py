@@ -123,7 +123,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             return int(exc.code or 0)
         command = f"recurrence {args.command}"
         handler: Handler = args.handler
-        with _interrupts_here_only():
+        with _interrupts_here_only(final=argv is None):
             code = handler(args)
         if sys.stdout is not None:
             sys.stdout.flush()  # here, not at exit, so that a full disk is reported like any error
@@ -138,11 +138,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         _discard(stdout)
         _error(f"{command}: error: cannot write the output: {exc.strerror or exc}")
         return 2
-    except KeyboardInterrupt:
-        _error(f"{command}: interrupted")
+    except KeyboardInterrupt as exc:
+        _error(f"{command}: interrupted{_notes(exc)}")
         return 130
-    except _Terminated:
-        _error(f"{command}: terminated")
+    except _Terminated as exc:
+        _error(f"{command}: terminated{_notes(exc)}")
         return 128 + signal.SIGTERM
     finally:
         sys.stdout = stdout
@@ -194,18 +194,28 @@ class _Terminated(BaseException):
     """``SIGTERM``, raised where this process is, so that its workers are ended and its files closed."""
 
 
+def _notes(exc: BaseException) -> str:
+    """What an interrupted command says it kept (the notes the sweep adds), after a semicolon."""
+    return "".join(f"; {note}" for note in getattr(exc, "__notes__", ()))
+
+
 @contextlib.contextmanager
-def _interrupts_here_only() -> Iterator[None]:
+def _interrupts_here_only(*, final: bool = False) -> Iterator[None]:
     """Ctrl-C raises KeyboardInterrupt and ``SIGTERM`` raises :class:`_Terminated` in this process only:
     worker processes forked meanwhile ignore Ctrl-C (they would each print a traceback), take ``SIGTERM``
-    as usual, and are ended by this one."""
+    as usual, and are ended by this one.  When the command is the process (``final``), an interrupt that
+    ends it is the last: the next are ignored until the process exits, so that a second Ctrl-C never
+    prints a traceback (the sweep ignores them while it ends its workers)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
     pid = os.getpid()
+    interrupted = False
 
     def interrupt(signum: int, frame: Any) -> None:
+        nonlocal interrupted
         if os.getpid() == pid:
+            interrupted = True
             raise KeyboardInterrupt if signum == signal.SIGINT else _Terminated
         if signum == signal.SIGTERM:  # a forked process that kept this handler: the default action
             signal.signal(signum, signal.SIG_DFL)
@@ -216,8 +226,8 @@ def _interrupts_here_only() -> Iterator[None]:
     try:
         yield
     finally:
-        for s, handler in previous.items():
-            signal.signal(s, handler)
+        for s, handler in previous.items():  # the command is the process and ends: no second interrupt
+            signal.signal(s, signal.SIG_IGN if interrupted and final else handler)
 
 
 def _discard(stream: Any) -> None:

@@ -573,3 +573,15 @@ def test_a_grid_without_values_says_so(what: str, word: str) -> None:
 
     with pytest.raises(ModelError, match=f"the grid needs at least one {word}, got none"):
         Grid(max_sites=3, **{what: ()})
+
+
+def test_a_resumed_sweep_says_how_much_it_found_stored(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path, small, large = tmp_path / "s.sqlite", Grid(max_sites=3, vmax=(1,)), Grid(max_sites=4, vmax=(1,))
+    verify(small, ["prop1"], store=path, progress=True)
+    assert "resuming" not in capsys.readouterr().err  # nothing was stored before
+    verify(large, ["prop1"], store=path, progress=True)
+    stored, total = len(small.rings()), len(large.rings())
+    assert (f"resuming: {stored} of the grid's {total} rings are stored in {path}; {total - stored} to compute"
+            in capsys.readouterr().err)
+    verify(large, ["prop1"], store=path, progress=True)
+    assert "resuming" not in capsys.readouterr().err  # nothing left to compute

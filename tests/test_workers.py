@@ -122,7 +122,8 @@ def test_workers_die_with_the_command(verify_run: Run, kind: str, how: signal.Si
     if how == signal.SIGTERM:  # ended cleanly: one line, its own exit code
         assert proc.stderr is not None
         err = proc.stderr.read().decode()
-        assert proc.returncode == 128 + signal.SIGTERM and err.strip() == "recurrence verify: terminated", err
+        assert proc.returncode == 128 + signal.SIGTERM and len(err.strip().splitlines()) == 1, err
+        assert err.startswith("recurrence verify: terminated; ") and "the same command resumes" in err, err
 
 
 def _worker_pids(pool: ProcessPoolExecutor) -> dict[int, int]:

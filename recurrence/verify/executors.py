@@ -12,6 +12,7 @@ results are stored, and every result of the broken claim is taken out.
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import multiprocessing as mp
 import os
@@ -23,7 +24,7 @@ from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import Any
 
-from recurrence._workers import end_workers, ring_pool
+from recurrence._workers import end_workers, forking, ring_pool, signals_held
 from recurrence.claims import Claim
 from recurrence.errors import ClaimError, ExecutionError
 from recurrence.model import Ring
@@ -107,20 +108,23 @@ def _in_processes(tasks: list[Task], jobs: int) -> Iterator[_Done]:
     pool = ring_pool(jobs)
     finished = False
     try:
-        futures = [pool.submit(_tracked_task, i, t) for i, t in enumerate(tasks)]
+        with forking():  # the workers are forked as the tasks are submitted
+            futures = [pool.submit(_tracked_task, i, t) for i, t in enumerate(tasks)]
         workers = dict(getattr(pool, "_processes", None) or {})
         for future in as_completed(futures):
             try:
                 yield future.result()
             except BrokenProcessPool:
-                end_workers(pool)
+                with signals_held():
+                    end_workers(pool)
                 raise ExecutionError(_died(tasks, workers)) from None
         finished = True
     finally:
         if finished:
             pool.shutdown(wait=True)
         else:  # an error, an interrupt or a consumer that stopped early: the rings in flight are dropped
-            end_workers(pool)
+            with signals_held():  # a second Ctrl-C does not stop the ending half-way
+                end_workers(pool)
         _RUNNING = None
 
 
@@ -160,6 +164,8 @@ def _execute_dask(todo: list[tuple[Ring, list[Claim]]], keys: dict[str, str], ch
         client = distributed.Client(scheduler, timeout=10)
     except (OSError, TimeoutError, ValueError) as exc:
         raise ExecutionError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
+    futures: list[Any] = []
+    finished = False
     try:
         futures = [client.submit(_dask_task, check, ring_to_json(r), payloads[id(cs)],
                                  {c.name: keys[c.name] for c in cs}, pure=False) for r, cs in todo]
@@ -170,8 +176,13 @@ def _execute_dask(todo: list[tuple[Ring, list[Claim]]], keys: dict[str, str], ch
                 raise ExecutionError(f"the Dask cluster failed a ring: {type(exc).__name__}: {exc}; finished "
                                  "rings are stored") from None
             yield done
+        finished = True
     finally:
-        client.close()
+        with signals_held():  # the rings in flight are cancelled on the cluster, then the client let go
+            if not finished:
+                with contextlib.suppress(Exception):
+                    client.cancel(futures, force=True)
+            client.close()
 
 
 def _pickled(cloudpickle: Any, claims: list[Claim]) -> bytes:

@@ -33,6 +33,7 @@ Examples
 from __future__ import annotations
 
 import os
+import sys
 import uuid
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Protocol
@@ -57,8 +58,8 @@ from recurrence.verify.sampled import Sampled
 from recurrence.verify.sampled_grid import SampledGrid
 from recurrence.verify.verdicts import Verdict, Verdicts
 
-__all__ = ["RECHECKED", "RECHECK_STATES", "Strategy", "check_run_arguments", "strategy_of", "sweep_rings", "verify",
-           "verify_sampled"]
+__all__ = ["RECHECKED", "RECHECK_STATES", "Strategy", "check_run_arguments", "kept_note", "strategy_of", "sweep_rings",
+           "verify", "verify_sampled"]
 
 RECHECKED = 3
 """How many stored failures of each claim, the smallest, are derived again when they are read."""
@@ -276,13 +277,45 @@ def sweep_rings(rings: list[Ring], claims: Sequence[Claim], keys: dict[str, str]
     todo = [(r, [c for c in claims if (c.name, r) not in have]) for r in rings]
     todo = [(r, cs) for r, cs in todo if cs]
     check = strategy.plan(todo, uuid.uuid4().hex, jobs=jobs, progress=progress)
-    with Progress(len(rings), "rings", progress) as bar:
-        bar.advance(len(rings) - len(todo))
-        for results in run_rings(todo, keys, check, store, jobs=jobs, scheduler=scheduler):
-            store.put_many(results)
-            have.update({(r.claim, r.ring): r for r in results})
-            bar.advance(1)
+    if todo and len(todo) < len(rings) and not store.memory:
+        _tell(f"resuming: {len(rings) - len(todo):,} of the grid's {len(rings):,} rings are stored in {store.path}; "
+              f"{len(todo):,} to compute", progress)
+    computed = 0
+    try:
+        with Progress(len(rings), "rings", progress) as bar:
+            bar.advance(len(rings) - len(todo))
+            for results in run_rings(todo, keys, check, store, jobs=jobs, scheduler=scheduler):
+                store.put_many(results)
+                have.update({(r.claim, r.ring): r for r in results})
+                computed += 1
+                bar.advance(1)
+    except BaseException as exc:
+        if not isinstance(exc, Exception):  # an interrupt (Ctrl-C, SIGTERM): what is kept, and how to go on
+            exc.add_note(kept_note(store, len(rings) - len(todo) + computed, len(rings), computed))
+        raise
     return have
+
+
+def _tell(line: str, show: bool | None) -> None:
+    """Print a line on standard error as progress bars are drawn: ``show=True`` always, ``None`` only on a
+    terminal, ``False`` never."""
+    if show is False or sys.stderr is None or (show is None and not sys.stderr.isatty()):
+        return
+    print(line, file=sys.stderr, flush=True)
+
+
+def kept_note(store: ResultStore, stored: int, rings: int, computed: int) -> str:
+    """What an interrupted sweep kept: the rings whose results are stored, and how to resume.
+
+    >>> with ResultStore(":memory:") as store:
+    ...     kept_note(store, 3, 10, 1)
+    '1 ring was computed, but nothing is kept without a results store'
+    """
+    done = f"{computed:,} ring{'' if computed == 1 else 's'} {'was' if computed == 1 else 'were'} computed"
+    if store.memory:
+        return f"{done}, but nothing is kept without a results store"
+    return (f"{stored:,} of the grid's {rings:,} rings are stored in {store.path} ({done} by this run); "
+            "the same command resumes from them")
 
 
 def _recheck_failures(have: Mapping[tuple[str, Ring], RingResult], claims: Sequence[Claim],
