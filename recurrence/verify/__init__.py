@@ -5,9 +5,10 @@ Where each part lives:
 - :mod:`~recurrence.verify.grid` and :mod:`~recurrence.verify.sampled_grid`: the grids, exhaustive
   (:class:`Grid`, every state of every sector of small rings) and sampled (:class:`SampledGrid`, the
   attractors reached from random states of large rings);
-- :mod:`~recurrence.verify.sweep`: :func:`verify`, whose grid's type picks the strategy,
-  :mod:`~recurrence.verify.exhaustive` or :mod:`~recurrence.verify.sampled`, and the sweep both run
-  (results read from a store or computed and stored);
+- :mod:`~recurrence.verify.sweep`: :func:`verify`, whose grid's type picks the strategy
+  (:mod:`~recurrence.verify.strategy`: :mod:`~recurrence.verify.exhaustive` or
+  :mod:`~recurrence.verify.sampled`), and the sweep both run (results read from a store or computed
+  and stored);
 - :mod:`~recurrence.verify.runner`: a ring's claims run on its cases (:func:`check_ring`);
   :mod:`~recurrence.verify.sampling`: sampled states to sectors of whole attractors;
 - :mod:`~recurrence.verify.executors`: rings run here, in forked processes or on Dask;

@@ -4,7 +4,7 @@
 :class:`~recurrence.verify.grid.Grid` is checked exhaustively
 (:class:`~recurrence.verify.exhaustive.Exhaustive`), a
 :class:`~recurrence.verify.sampled_grid.SampledGrid` on sampled attractors
-(:class:`~recurrence.verify.sampled.Sampled`) — and both run the same sweep
+(:class:`~recurrence.verify.sampled.Sampled`; :mod:`recurrence.verify.strategy`) — and both run the same sweep
 (:func:`sweep_rings`): each (claim, ring) result is read from a
 :class:`~recurrence.store.ResultStore` under the strategy's key, or computed by
 an executor (:mod:`recurrence.verify.executors`) and stored, so a rerun
@@ -36,92 +36,32 @@ import os
 import sys
 import uuid
 from collections.abc import Iterable, Mapping, Sequence
-from typing import Protocol
 
 from recurrence._progress import Progress
 from recurrence._resources import check_jobs, memory_limit
 from recurrence.claims import Claim
 from recurrence.consistency import recurrent_witnesses
-from recurrence.costs import time_limit
-from recurrence.errors import ModelError, ModelTypeError, RecurrenceError
+from recurrence.errors import ModelTypeError, RecurrenceError
 from recurrence.model import Ring
 from recurrence.records import RingResult, Witness
 from recurrence.sector import Sector
 from recurrence.statespace import explore, state_space_size
 from recurrence.store import ResultStore
 from recurrence.validate import check_bool, show
-from recurrence.verify.executors import RingCheck, run_rings
-from recurrence.verify.exhaustive import Exhaustive
+from recurrence.verify.executors import run_rings
 from recurrence.verify.grid import Grid
 from recurrence.verify.runner import claims_of_run
-from recurrence.verify.sampled import Sampled
 from recurrence.verify.sampled_grid import SampledGrid
-from recurrence.verify.verdicts import Verdict, Verdicts
+from recurrence.verify.strategy import Strategy, strategy_of
+from recurrence.verify.verdicts import Verdicts
 
-__all__ = ["RECHECKED", "RECHECK_STATES", "Strategy", "check_run_arguments", "kept_note", "strategy_of", "sweep_rings",
-           "verify", "verify_sampled"]
+__all__ = ["RECHECKED", "RECHECK_STATES", "check_run_arguments", "kept_note", "sweep_rings", "verify", "verify_sampled"]
 
 RECHECKED = 3
 """How many stored failures of each claim, the smallest, are derived again when they are read."""
 
 RECHECK_STATES = 200_000
 """The largest sector a stored failure is derived again on."""
-
-
-class Strategy(Protocol):
-    """How one kind of grid is verified: :class:`~recurrence.verify.exhaustive.Exhaustive` or
-    :class:`~recurrence.verify.sampled.Sampled`."""
-
-    @property
-    def grid(self) -> Grid | SampledGrid:
-        """The grid verified."""
-
-    @property
-    def max_states(self) -> int:
-        """The sector limit the results are stored under."""
-
-    @property
-    def rederive(self) -> bool:
-        """Whether the smallest stored failures are derived again when read (results of whole sectors)."""
-
-    def keys(self, claims: Sequence[Claim]) -> dict[str, str]:
-        """The key each claim's results are stored under."""
-
-    def cases(self, c: Claim, ring: Ring) -> tuple[int | None, ...]:
-        """The car counts a result of ``c`` on ``ring`` has outcomes for, in order (``None``: the ring)."""
-
-    def plan(self, todo: list[tuple[Ring, list[Claim]]], run: str, *, jobs: int, progress: bool | None) -> RingCheck:
-        """Refuse up front what would not fit; else the check of one ring."""
-
-    def verdict(self, c: Claim, results: Sequence[RingResult], missing: int, fingerprint: str) -> Verdict:
-        """The claim's verdict from its results over the grid."""
-
-
-def strategy_of(grid: object, *, symmetry: bool = True, max_time: int | None = None,
-                max_memory: int | None = None) -> Strategy:
-    """The strategy the grid's type picks; ``symmetry`` and ``max_time`` are the exhaustive sweep's alone.
-
-    >>> strategy_of(Grid(max_sites=2)).rederive, strategy_of(SampledGrid(sites=(20,), spacing=(5,))).rederive
-    (True, False)
-    >>> strategy_of(SampledGrid(sites=(20,), spacing=(5,)), max_time=10)
-    Traceback (most recent call last):
-    ...
-    recurrence.errors.ModelError: max_time is for the exhaustive sweep (a Grid): a sampled sweep is bounded by
-    its max_steps
-    """
-    check_bool("symmetry", symmetry)
-    time_limit(max_time)
-    if isinstance(grid, Grid):
-        return Exhaustive(grid, symmetry, max_time, max_memory)
-    if isinstance(grid, SampledGrid):
-        if max_time is not None:
-            raise ModelError("max_time is for the exhaustive sweep (a Grid): a sampled sweep is bounded by its "
-                             "max_steps")
-        if not symmetry:
-            raise ModelError("symmetry=False is for the exhaustive sweep (a Grid): a sampled sweep explores no "
-                             "state space")
-        return Sampled(grid, max_memory)
-    raise ModelTypeError(f"grid must be a Grid or a SampledGrid, got {show(grid)}")
 
 
 def verify(
