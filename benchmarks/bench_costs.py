@@ -28,8 +28,8 @@ from recurrence.ensemble import random_ensemble
 from recurrence.exploration import explore
 from recurrence.indexing import state_space_size
 from recurrence.model import Ring, State, step
-from recurrence.sweep import Grid, verify
 from recurrence.symmetry import class_count
+from recurrence.verify import Grid, verify
 
 
 def timed(run: Callable[[], object]) -> float:

@@ -13,12 +13,12 @@ from pathlib import Path
 
 import pytest
 
-from recurrence import sweep
 from recurrence._progress import Progress, sector_note, shown
 from recurrence.cli import main
 from recurrence.errors import ModelError, ModelTypeError
 from recurrence.model import Ring
-from recurrence.sweep import Grid, exhaustive_weight, verify
+from recurrence.verify import Grid, sweep, verify
+from recurrence.verify.exhaustive import Exhaustive
 
 
 class Clock:
@@ -183,7 +183,7 @@ def _ends_at_its_total(line: str, what: str) -> int:
 
 def test_a_resumed_sweep_starts_at_the_states_it_finds_stored(tmp_path: Path) -> None:
     small, large = Grid(max_sites=4, vmax=(2,), t_wait=(1,)), Grid(max_sites=5, vmax=(2,), t_wait=(1,))
-    weight = {r: exhaustive_weight(r, large.max_states) for r in large.rings()}
+    weight = {r: Exhaustive(large).weigh(r) for r in large.rings()}
     store = tmp_path / "s.db"
     verify(small, ["lemma3"], store=store)
     stream = Terminal()
@@ -279,7 +279,7 @@ def test_a_sweep_names_each_ring_while_it_runs(monkeypatch: pytest.MonkeyPatch) 
     monkeypatch.setattr(sweep, "Progress", Noted)
     grid = Grid(max_sites=3, vmax=(2,), t_wait=(1,))
     verify(grid, ["lemma3"], jobs=1)
-    named = [f"{sector_note(r)}: {exhaustive_weight(r, grid.max_states):,} states" for r in grid.rings()]
+    named = [f"{sector_note(r)}: {Exhaustive(grid).weigh(r):,} states" for r in grid.rings()]
     assert notes == [*named, ""]  # the last ring: S(3, 1), S(3, 2), S(3, 3) hold 6 + 12 + 8 states
     assert named[-1] == "N = 3, booths [0, 1, 2], V_max = 2, t_wait = 1: 26 states"
 

@@ -16,7 +16,15 @@ from collections.abc import Sequence
 from recurrence import __version__
 from recurrence.cli import conjecture, ensemble, orbit, pattern, plot, prove, scan, states, theorem, verify
 from recurrence.cli.options import Parser
-from recurrence.cli.terminal import GuardedOutput, OutputError, Terminated, discard, error_line, interrupts_here_only
+from recurrence.cli.terminal import (
+    GuardedOutput,
+    OutputError,
+    Terminated,
+    discard,
+    error_line,
+    interrupt_notes,
+    interrupts_here_only,
+)
 from recurrence.errors import RecurrenceError
 
 __all__ = ["DESCRIPTION", "EPILOG", "SUBCOMMANDS", "build_parser", "main"]
@@ -76,7 +84,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         except SystemExit as exc:  # argparse already printed its one-line message
             return int(exc.code or 0)
         command = f"recurrence {args.command}"
-        with interrupts_here_only():
+        with interrupts_here_only(final=argv is None):
             code: int = args.handler(args)
         if sys.stdout is not None:
             sys.stdout.flush()  # here, not at exit, so that a full disk is reported like any error
@@ -91,11 +99,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         discard(stdout)
         error_line(f"{command}: error: cannot write the output: {exc.strerror or exc}")
         return 2
-    except KeyboardInterrupt:
-        error_line(f"{command}: interrupted")
+    except KeyboardInterrupt as exc:
+        error_line(f"{command}: interrupted{interrupt_notes(exc)}")
         return 130
-    except Terminated:
-        error_line(f"{command}: terminated")
+    except Terminated as exc:
+        error_line(f"{command}: terminated{interrupt_notes(exc)}")
         return 128 + signal.SIGTERM
     finally:
         sys.stdout = stdout

@@ -17,7 +17,15 @@ from typing import Any
 
 from recurrence._text import printable
 
-__all__ = ["GuardedOutput", "OutputError", "Terminated", "discard", "error_line", "interrupts_here_only"]
+__all__ = [
+    "GuardedOutput",
+    "OutputError",
+    "Terminated",
+    "discard",
+    "error_line",
+    "interrupt_notes",
+    "interrupts_here_only",
+]
 
 
 class OutputError(OSError):
@@ -71,11 +79,24 @@ class GuardedOutput:
         return getattr(self._stream, name)
 
 
+def interrupt_notes(exc: BaseException) -> str:
+    """What an interrupted command says it kept (the notes the sweep adds), after a semicolon.
+
+    >>> exc = KeyboardInterrupt()
+    >>> exc.add_note("3 of the grid's 10 rings are stored")
+    >>> interrupt_notes(exc)
+    "; 3 of the grid's 10 rings are stored"
+    """
+    return "".join(f"; {note}" for note in getattr(exc, "__notes__", ()))
+
+
 @contextlib.contextmanager
-def interrupts_here_only() -> Iterator[None]:
+def interrupts_here_only(*, final: bool = False) -> Iterator[None]:
     """Ctrl-C raises KeyboardInterrupt and ``SIGTERM`` raises :class:`Terminated` in this process only:
     worker processes forked meanwhile ignore Ctrl-C (they would each print a traceback), take ``SIGTERM``
-    as usual, and are ended by this one.
+    as usual, and are ended by this one.  When the command is the process (``final``), an interrupt that
+    ends it is the last: the next are ignored until the process exits, so that a second Ctrl-C never
+    prints a traceback (the sweep ignores them while it ends its workers).
 
     >>> with interrupts_here_only():
     ...     pass
@@ -84,9 +105,12 @@ def interrupts_here_only() -> Iterator[None]:
         yield
         return
     pid = os.getpid()
+    interrupted = False
 
     def interrupt(signum: int, frame: Any) -> None:
+        nonlocal interrupted
         if os.getpid() == pid:
+            interrupted = True
             raise KeyboardInterrupt if signum == signal.SIGINT else Terminated
         if signum == signal.SIGTERM:  # a forked process that kept this handler: the default action
             signal.signal(signum, signal.SIG_DFL)
@@ -97,8 +121,8 @@ def interrupts_here_only() -> Iterator[None]:
     try:
         yield
     finally:
-        for s, handler in previous.items():
-            signal.signal(s, handler)
+        for s, handler in previous.items():  # the command is the process and ends: no second interrupt
+            signal.signal(s, signal.SIG_IGN if interrupted and final else handler)
 
 
 def discard(stream: Any) -> None:

@@ -8,16 +8,15 @@ import os
 from collections.abc import Sequence
 from pathlib import Path
 
-from recurrence import sweep
 from recurrence._paths import check_name, check_output
 from recurrence._resources import usable_cpus
 from recurrence.claims import Claim, loaded_sources
 from recurrence.cli.options import UsageError, progress
 from recurrence.cli.output import write_text
-from recurrence.report import check_witness_folder
-from recurrence.sampled import SampledGrid, verify_sampled
 from recurrence.store import ResultStore, default_store_path, store_files
-from recurrence.sweep import MAX_STATES, Grid, Verdicts
+from recurrence.verify import MAX_STATES, Grid, SampledGrid, Verdicts, verify
+from recurrence.verify.report import verdicts_markdown, verdicts_table
+from recurrence.verify.witness_files import check_witness_folder
 
 __all__ = ["check_outputs", "compute_verdicts", "emit_verdicts", "exhaustive_grid", "sampled_grid"]
 
@@ -56,10 +55,7 @@ def compute_verdicts(args: argparse.Namespace, claims: Sequence[Claim]) -> Verdi
         check_witness_folder(store.parent / "witnesses")
     jobs = usable_cpus() if args.jobs is None else args.jobs
     with ResultStore(store, readonly=args.from_store) as opened:
-        if isinstance(grid, SampledGrid):
-            return verify_sampled(grid, claims, store=opened, jobs=jobs, scheduler=args.scheduler,
-                                  max_memory=args.max_memory, progress=progress(args), from_store=args.from_store)
-        return sweep.verify(grid, claims, store=opened, jobs=jobs, scheduler=args.scheduler, max_memory=args.max_memory,
+        return verify(grid, claims, store=opened, jobs=jobs, scheduler=args.scheduler, max_memory=args.max_memory,
                       progress=progress(args), from_store=args.from_store, symmetry=not args.no_symmetry,
                       max_time=args.max_time)
 
@@ -99,11 +95,11 @@ def emit_verdicts(args: argparse.Namespace, verdicts: Verdicts) -> int:
     """Write the report, print the table or JSON; the exit code is the verdicts' own."""
     if args.report:
         check_outputs(_store_path(args), args.report, args.claims_from)
-        write_text(args.report, verdicts.to_markdown())
+        write_text(args.report, verdicts_markdown(verdicts))
     if args.json:
         print(verdicts.to_json())
     elif verdicts.mode == "sampled":
-        print(verdicts.table(witness_dir=None if args.from_store else _store_path(args).parent / "witnesses"))
+        print(verdicts_table(verdicts, witness_dir=None if args.from_store else _store_path(args).parent / "witnesses"))
     else:
-        print(verdicts.table())
+        print(verdicts_table(verdicts))
     return verdicts.exit_code

@@ -32,8 +32,8 @@ from recurrence.cli.output import print_json
 from recurrence.cli.values import integer, path, ranges
 from recurrence.cli.verdicts import compute_verdicts, emit_verdicts
 from recurrence.model import MAX_SITES, MAX_VMAX
-from recurrence.prune import prune
 from recurrence.store import ResultStore, default_store_path
+from recurrence.verify.prune import prune
 
 __all__ = ["DEFAULT_T_WAIT", "DEFAULT_VMAX", "MODES", "add", "mode_of", "run"]
 
