@@ -9,17 +9,26 @@ failing halfway with ``MemoryError``.
 
 :func:`check_jobs` is the one bound on worker processes, for the command line and the Python API
 alike: at least one, at most :func:`usable_cpus`.
+
+A sweep asks for the memory limit once per sector, over thousands of small
+sectors, so :func:`memory_limit` reuses a reading younger than
+:data:`MEMORY_VALIDITY` seconds (a dozen system files each time, otherwise);
+:func:`available_memory` itself always reads afresh.
 """
 
 from __future__ import annotations
 
 import os
 import posixpath
+import time
 
 from recurrence.errors import ModelError, ModelTypeError
 from recurrence.validate import check_int
 
-__all__ = ["available_memory", "check_jobs", "memory_limit", "usable_cpus"]
+__all__ = ["MEMORY_VALIDITY", "available_memory", "check_jobs", "memory_limit", "usable_cpus"]
+
+MEMORY_VALIDITY = 0.5
+"""Seconds for which :func:`memory_limit` reuses a reading of :func:`available_memory`."""
 
 _FALLBACK = 8 * 2**30
 """Bytes assumed when nothing can be read (no ``/proc``, no ``sysconf``)."""
@@ -37,8 +46,20 @@ def memory_limit(max_memory: int | None) -> int:
     recurrence.errors.ModelTypeError: max_memory must be an integer, got '3G'
     """
     if max_memory is None:
-        return available_memory() * 4 // 5
+        return _recent_available() * 4 // 5
     return check_int("max_memory", max_memory, 1)
+
+
+_READING: list[tuple[float, int]] = []
+"""The last reading of :func:`available_memory` and its time (``time.monotonic``), at most one."""
+
+
+def _recent_available() -> int:
+    """:func:`available_memory`, read again only when the last reading is older than :data:`MEMORY_VALIDITY`."""
+    now = time.monotonic()
+    if not _READING or not 0 <= now - _READING[0][0] < MEMORY_VALIDITY:
+        _READING[:] = [(now, available_memory())]
+    return _READING[0][1]
 
 
 def check_jobs(jobs: object, name: str = "jobs") -> int:

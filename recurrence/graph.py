@@ -218,9 +218,7 @@ def _weighted_histogram(values: IntArray, weights: IntArray) -> dict[int, int]:
 
 def _in_degrees(succ: IntArray, weights: IntArray) -> dict[int, int]:
     """The in-degree histogram of the states a weighted graph stands for (see :func:`analyze_functional_graph`)."""
-    into = np.zeros(succ.shape[0], dtype=np.int64)
-    np.add.at(into, succ, weights)
-    into //= weights
+    into = _weighted_counts(succ, weights, succ.shape[0]) // weights
     return _weighted_histogram(into, weights)
 
 
@@ -293,7 +291,8 @@ def label_permutation(
 ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], npt.NDArray[np.int64]]:
     """The cycles of a permutation ``p -> local[p]`` of ``0 … R-1``: positions sorted by (cycle,
     position on it), where each cycle starts, and every position's cycle, cycles numbered by their
-    smallest position and listed in orbit order from it.
+    smallest position and listed in orbit order from it.  The pointer doubling stops as soon as a
+    round changes nothing (after about ``log2`` of the longest cycle, not of ``R``).
 
     >>> [a.tolist() for a in label_permutation(np.array([2, 0, 1, 3]))]
     [[0, 2, 1, 3], [0, 3], [0, 0, 0, 1]]
@@ -301,13 +300,17 @@ def label_permutation(
     count = local.size
     label, jump = np.arange(count), local
     for _ in range(max(1, count.bit_length())):
-        label = np.minimum(label, label[jump])
-        jump = jump[jump]
+        nxt = np.minimum(label, label[jump])
+        if np.array_equal(nxt, label):  # label <= label[jump]: no later round changes it
+            break
+        label, jump = nxt, jump[jump]
     _, cycle_of = np.unique(label, return_inverse=True)
     is_leader = label == np.arange(count)
     to_leader = np.where(is_leader, 0, 1)  # steps forward to the cycle's smallest state
     jump = np.where(is_leader, np.arange(count), local)
     for _ in range(max(1, count.bit_length())):
+        if is_leader[jump].all():  # every jump ends on its leader, which stays put: the counts are final
+            break
         to_leader = to_leader + to_leader[jump]
         jump = jump[jump]
     period = np.bincount(cycle_of)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import networkx as nx
 import numpy as np
 import pytest
@@ -9,7 +11,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from recurrence.exploration import successor_table
-from recurrence.graph import RECURRENT, GraphAnalysis, analyze_functional_graph
+from recurrence.graph import RECURRENT, GraphAnalysis, analyze_functional_graph, label_permutation
 from recurrence.model import Ring
 from tests.naive_space import naive_graph
 from tests.small_rings import ring_id, small_rings
@@ -110,3 +112,36 @@ def test_weighted_in_degrees_divide_by_the_class_size() -> None:
     """Two classes of size 2 map onto a class of size 1 that maps to itself: its state has 5 preimages."""
     g = analyze_functional_graph(np.array([2, 2, 2]), weights=np.array([2, 2, 1]))
     assert g.in_degree_histogram == {0: 4, 5: 1} and g.image_sizes == (5, 1)
+
+
+def _naive_permutation_cycles(local: list[int]) -> list[list[int]]:
+    """The cycles of a permutation, each from its smallest position, by smallest position (a walk)."""
+    seen: set[int] = set()
+    out = []
+    for p in range(len(local)):
+        if p not in seen:
+            cycle = [p]
+            while local[cycle[-1]] != p:
+                cycle.append(local[cycle[-1]])
+            seen.update(cycle)
+            out.append(cycle)
+    return out
+
+
+@pytest.mark.parametrize("size", range(1, 7))
+def test_label_permutation_equals_a_walk_on_every_small_permutation(size: int) -> None:
+    for perm in itertools.permutations(range(size)):
+        ordered, starts, cycle_of = label_permutation(np.array(perm))
+        cycles = _naive_permutation_cycles(list(perm))
+        ends = [*starts[1:].tolist(), size]
+        assert [ordered[a:b].tolist() for a, b in zip(starts.tolist(), ends, strict=True)] == cycles
+        assert [next(i for i, c in enumerate(cycles) if p in c) for p in range(size)] == cycle_of.tolist()
+
+
+@given(st.integers(0, 2**32 - 1), st.integers(1, 3000))
+def test_label_permutation_equals_a_walk_on_random_permutations(seed: int, size: int) -> None:
+    perm = np.random.default_rng(seed).permutation(size)
+    ordered, starts, _ = label_permutation(perm)
+    ends = [*starts[1:].tolist(), size]
+    cycles = [ordered[a:b].tolist() for a, b in zip(starts.tolist(), ends, strict=True)]
+    assert cycles == _naive_permutation_cycles(perm.tolist())

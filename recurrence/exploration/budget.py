@@ -43,7 +43,8 @@ def estimate_memory(ring: Ring, cars: int, *, symmetry: bool = True) -> int:
     :func:`~recurrence.symmetry.class_count`), at the peak of the graph analysis: the
     successor, in-degree, peeling order (4 or 8 each), a temporary count 8 and two
     masks, each class's size, rotation and moves; the word of each class (8) is
-    dropped during the analysis and rebuilt after it.
+    dropped during the analysis and rebuilt after it (beyond a chunk of classes; below it, the
+    chunk buffers cover it).
 
     Raises
     ------

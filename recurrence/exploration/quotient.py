@@ -269,11 +269,14 @@ def explore_quotient(
     index = StateIndex(ring, cars)
     words, sizes = representatives(group, cars)
     succ, rotation, moves = class_successors(group, words, sizes, cars, progress, jobs)
-    del words
+    keep = words.size <= CHUNK  # a large table of words is dropped for the analysis and rebuilt after it
+    if not keep:
+        del words
     with Progress(succ.size, "basins", progress) as bar:
         bar.note(f"{sector_note(ring, cars, index.size)} in {succ.size:,} classes")
         graph = analyze_functional_graph(succ, bar, weights=sizes)
         bar.advance(succ.size - bar.done)  # the recurrent classes, which the peeling does not count
-    words, _ = representatives(group, cars)
+    if not keep:
+        words, _ = representatives(group, cars)
     recurrent = expand_recurrent(group, index, words, sizes, succ, rotation, moves, graph)
     return QuotientExploration(ring, cars, index, group, words, sizes, rotation, succ, moves, graph, recurrent)

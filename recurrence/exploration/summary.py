@@ -21,7 +21,7 @@ import numpy.typing as npt
 from recurrence.exploration.steps import most_moves
 from recurrence.graph import GraphAnalysis
 from recurrence.indexing import StateIndex
-from recurrence.model import Ring, State
+from recurrence.model import EMPTY, Ring, State
 from recurrence.records import record_dict
 
 __all__ = ["Attractor", "StateSpace", "attractor_table", "state_space_summary"]
@@ -120,13 +120,26 @@ def attractor_table(
     (3, Fraction(1, 1), Fraction(1, 3), 3)
     """
     sums = _cycle_sums(cycle_moves, cycle_starts, most_moves(ring, cars))
+    reps = _states(index, cycle_states[cycle_starts])
     out = []
-    for i, (period, basin) in enumerate(zip(periods, basins, strict=True)):
-        total = sums[i]
+    for total, period, basin, rep in zip(sums, periods, basins, reps, strict=True):
         speed = Fraction(total, cars * period) if cars else None
-        rep = index.unrank(int(cycle_states[cycle_starts[i]]))
         out.append(Attractor(period, speed, Fraction(total, ring.sites * period), basin, rep))
     return tuple(out)
+
+
+def _states(index: StateIndex, ranks: npt.NDArray[np.int64]) -> list[State]:
+    """The states of the given indices, unranked together (:meth:`~recurrence.indexing.StateIndex.unrank_batch`).
+
+    >>> index = StateIndex(Ring(4, (0,), vmax=1, t_wait=1), 2)
+    >>> _states(index, np.arange(index.size)) == [index.unrank(i) for i in range(index.size)]
+    True
+    """
+    if ranks.size == 0:
+        return []
+    occupied, wait = index.unrank_batch(np.asarray(ranks, dtype=np.int64))
+    rows = np.where(occupied, wait.astype(np.int64), EMPTY).T.tolist()
+    return [State(tuple(row)) for row in rows]
 
 
 def state_space_summary(
@@ -140,15 +153,27 @@ def state_space_summary(
     >>> state_space_summary(e.ring, 2, e.graph, e.attractors(), e.summary().rotation_of) == e.summary()
     True
     """
-    ensemble: Fraction | None = None
-    if cars:
-        total = Fraction(0)
-        for a in attractors:
-            total += a.basin_size * (a.mean_speed or Fraction(0))
-        ensemble = total / g.size
+    ensemble = _ensemble_speed(attractors, g.size) if cars else None
     return StateSpace(ring, cars, g.size, g.image_sizes, g.garden_of_eden, g.recurrent,
                       attractors, g.max_transient, g.transient_histogram, g.in_degree_histogram,
                       ensemble, rotation_of)
+
+
+def _ensemble_speed(attractors: Sequence[Attractor], size: int) -> Fraction:
+    """``sum(basin · ⟨V⟩) / |S|`` exactly: the numerators of the speeds of one denominator are added
+    as ints, so that only a few fractions are added (a sector's speeds have few denominators).
+
+    >>> a = [Attractor(2, Fraction(1, 2), Fraction(1, 4), 3, State((0, -1, -1, -1))),
+    ...      Attractor(3, Fraction(2, 3), Fraction(1, 3), 1, State((0, -1, -1, -1)))]
+    >>> _ensemble_speed(a, 4) == (3 * Fraction(1, 2) + Fraction(2, 3)) / 4
+    True
+    """
+    by_denominator: dict[int, int] = {}
+    for a in attractors:
+        speed = a.mean_speed or Fraction(0)
+        q = speed.denominator
+        by_denominator[q] = by_denominator.get(q, 0) + a.basin_size * speed.numerator
+    return sum((Fraction(p, q) for q, p in by_denominator.items()), Fraction(0)) / size
 
 
 def _cycle_sums(cycle_moves: npt.NDArray[np.integer[Any]], starts: npt.NDArray[np.int64], most: int) -> list[int]:
