@@ -13,6 +13,7 @@ from recurrence.exploration import Sector, explore
 from recurrence.indexing import StateIndex
 from recurrence.model import Ring, parse_state, step
 from recurrence.orbits import analyze_orbit
+from tests.small_rings import per_booth_rings, ring_id, small_rings
 
 RINGS = [Ring.uniform(6, 2, vmax=2, t_wait=1), Ring.uniform(5, 1, vmax=3, t_wait=0), Ring(6, (0, 1), 2, 2)]
 
@@ -83,3 +84,33 @@ def test_whole_space_arrays_are_not_offered_on_rotation_classes() -> None:
     for name in ("successor", "moves", "graph"):
         with pytest.raises(AttributeError):
             getattr(sec.explored, name)
+
+
+def _blocker_by_walks(occupied: np.ndarray[Any, Any], waiting: np.ndarray[Any, Any]) -> list[list[int]]:
+    """The blocker of every site of every column by walking the ring site by site (the naive twin)."""
+    n, out = occupied.shape[0], []
+    for col in range(occupied.shape[1]):
+        occ, wait = occupied[:, col].tolist(), waiting[:, col].tolist()
+        row = []
+        for x in range(n):
+            a, hit = (x + 1) % n, None
+            for _ in range(n):  # forward over the cars ahead: a waiting car, or the first car past a gap
+                if not occ[a]:
+                    hit = next(((a + d) % n for d in range(n) if occ[(a + d) % n]), 1 % n)
+                    break
+                if wait[a]:
+                    hit = a
+                    break
+                a = (a + 1) % n
+            row.append(1 % n if hit is None else hit)
+        out.append(row)
+    return out
+
+
+@pytest.mark.parametrize("ring", [*list(small_rings(7))[::7], *list(per_booth_rings(7))[::4]], ids=ring_id)
+def test_blocker_equals_a_walk_on_every_state(ring: Ring) -> None:
+    for cars in range(ring.sites + 1):
+        index = StateIndex(ring, cars)
+        occ, wait = index.unrank_batch(np.arange(index.size))
+        sec = Sector(ring, cars, occ, wait, np.array([0]), np.array([index.size]))
+        assert sec.blocker.T.tolist() == _blocker_by_walks(occ, sec.waiting)
