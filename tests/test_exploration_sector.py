@@ -114,3 +114,30 @@ def test_blocker_equals_a_walk_on_every_state(ring: Ring) -> None:
         occ, wait = index.unrank_batch(np.arange(index.size))
         sec = Sector(ring, cars, occ, wait, np.array([0]), np.array([index.size]))
         assert sec.blocker.T.tolist() == _blocker_by_walks(occ, sec.waiting)
+
+
+def _cluster_on_booth_by_walks(ring: Ring, occupied: np.ndarray[Any, Any]) -> list[list[bool]]:
+    """Per site of every column: a car whose run of consecutive cars holds a booth (the naive twin)."""
+    n, out = ring.sites, []
+    for col in range(occupied.shape[1]):
+        occ = occupied[:, col].tolist()
+        row = []
+        for x in range(n):
+            cluster = {x}
+            for way in (1, -1):
+                y = (x + way) % n
+                while occ[x] and occ[y] and y not in cluster:
+                    cluster.add(y)
+                    y = (y + way) % n
+            row.append(bool(occ[x]) and any(y in ring.booth_set for y in cluster))
+        out.append(row)
+    return out
+
+
+@pytest.mark.parametrize("ring", [*list(small_rings(7))[3::7], *list(per_booth_rings(7))[1::4]], ids=ring_id)
+def test_cluster_on_booth_equals_a_walk_on_every_state(ring: Ring) -> None:
+    for cars in range(ring.sites + 1):
+        index = StateIndex(ring, cars)
+        occ, wait = index.unrank_batch(np.arange(index.size))
+        sec = Sector(ring, cars, occ, wait, np.array([0]), np.array([index.size]))
+        assert sec.cluster_on_booth.T.tolist() == _cluster_on_booth_by_walks(ring, occ)

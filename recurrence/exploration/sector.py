@@ -100,21 +100,6 @@ class SecondImages:
         return _state_of(self.start_occupied, self.start_wait, column)
 
 
-def _first_ahead(mask: BoolArray) -> IntArray:
-    """Per site ``x`` of each column of an ``(N, M)`` mask, the first site ``x + 1, …, x + N`` (round the
-    ring, ``x`` itself last) where the mask holds, ``-1`` where it holds nowhere.
-
-    >>> _first_ahead(np.array([[True], [False], [False], [True]]))[:, 0].tolist()
-    [3, 3, 3, 0]
-    """
-    n = mask.shape[0]
-    sites = np.arange(2 * n, dtype=np.int64)[:, None]
-    at = np.where(np.concatenate((mask, mask)), sites, 2 * n)
-    first = np.minimum.accumulate(at[::-1], axis=0)[::-1]  # the first hit at or after each row
-    found = first[1:n + 1]
-    return np.where(found < 2 * n, found % n, -1)
-
-
 def _site_major(ring: Ring, states: list[State]) -> tuple[BoolArray, IntArray]:
     occ = np.array([[c != EMPTY for c in s.cells] for s in states], dtype=np.bool_).T
     wait = np.array([[max(c, 0) for c in s.cells] for s in states], dtype=np.int64).T
@@ -275,20 +260,20 @@ class Sector:
 
     @cached_property
     def blocker(self) -> IntArray:
-        """Per site of each state, the site of that car's blocker (the walk of the module docstring).
-
-        The walk from ``x`` goes forward over the cars ahead and stops at the first waiting car
-        (its site) or at the first empty site (the first car beyond it); :func:`_first_ahead` finds
-        both stops of every site at once.  A full ring without waiting cars has no stop: site 1.
-        """
+        """Per site of each state, the site of that car's blocker (the walk of the module docstring)."""
         occ, n = self.occupied, self.ring.sites
-        car, waiting, gap = _first_ahead(occ), _first_ahead(self.waiting), _first_ahead(~occ)
-        none = 1 % n
-        next_car = np.where(car < 0, none, car)  # the first car strictly ahead
-        beyond = np.take_along_axis(next_car, (gap - 1) % n, axis=0)  # the first car past the gap
-        stop_at_gap = (gap >= 0) & ((waiting < 0) | ((gap - np.arange(n)[:, None] - 1) % n
-                                                         < (waiting - np.arange(n)[:, None] - 1) % n))
-        blocker = np.where(stop_at_gap, beyond, np.where(waiting >= 0, waiting, none))
+        ahead = np.broadcast_to(((np.arange(n) + 1) % n)[:, None], occ.shape)
+        next_car = ahead.copy()  # first car strictly ahead: x+1 if occupied, else carried back
+        for _ in range(2):
+            for x in range(n - 1, -1, -1):
+                a = (x + 1) % n
+                next_car[x] = np.where(occ[a], a, next_car[a])
+        blocker = ahead.copy()  # on a full ring without waiting cars: the car directly ahead
+        for _ in range(2):
+            for x in range(n - 1, -1, -1):
+                a = (x + 1) % n
+                inner = np.where(self.waiting[a], a, blocker[a])
+                blocker[x] = np.where(occ[a], inner, next_car[x])
         return _frozen(blocker.astype(np.int64))
 
     @cached_property
