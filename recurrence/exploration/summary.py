@@ -121,10 +121,12 @@ def attractor_table(
     """
     sums = _cycle_sums(cycle_moves, cycle_starts, most_moves(ring, cars))
     reps = _states(index, cycle_states[cycle_starts])
+    values: dict[tuple[int, int], tuple[Fraction | None, Fraction]] = {}  # rotated cycles repeat them
     out = []
     for total, period, basin, rep in zip(sums, periods, basins, reps, strict=True):
-        speed = Fraction(total, cars * period) if cars else None
-        out.append(Attractor(period, speed, Fraction(total, ring.sites * period), basin, rep))
+        speed, flux = values.get((total, period)) or values.setdefault(
+            (total, period), (Fraction(total, cars * period) if cars else None, Fraction(total, ring.sites * period)))
+        out.append(Attractor(period, speed, flux, basin, rep))
     return tuple(out)
 
 
