@@ -25,7 +25,8 @@ from fractions import Fraction
 
 from recurrence import costs
 from recurrence.ensemble import random_ensemble
-from recurrence.model import Ring, State, step
+from recurrence.model import Ring, State
+from recurrence.rules import step
 from recurrence.statespace import explore, state_space_size
 from recurrence.sweep import Grid, verify
 from recurrence.symmetry import class_count

@@ -8,7 +8,7 @@ Cases (d_booth = 1/10, t_wait = 2, N = 10^4):
 For each case: wall time, closed/open rows, the distinct attractor speeds, Theorem 1, the spreads
 of mu and lambda, and the orbit engine's row-steps per second.  Then a side-by-side comparison on
 the same rows for the same number of steps: the batched step against the reference single-state
-loop ``recurrence.model.step`` (the states reached are checked equal), and a table of how mu and
+loop ``recurrence.rules.step`` (the states reached are checked equal), and a table of how mu and
 lambda grow with N in case (ii).
 
 Run:  python benchmarks/bench_ensemble.py [--quick] [--samples-scale F]
@@ -21,8 +21,9 @@ import time
 from fractions import Fraction
 
 from recurrence import _ensemble_engine as engine
-from recurrence.ensemble import EnsembleResult, finite_size_scan, random_ensemble, random_states
-from recurrence.model import Ring, step
+from recurrence.ensemble import EnsembleResult, ensemble_states, finite_size_scan, random_ensemble
+from recurrence.model import Ring
+from recurrence.rules import step
 
 CASES = {"i": (3, Fraction(3, 10)), "ii": (4, Fraction(4, 25))}  # V_max, rho
 
@@ -50,7 +51,7 @@ def run_case(name: str, sites: int, samples: int, seed: int) -> EnsembleResult:
 def side_by_side(sites: int, samples: int, ref_rows: int, steps: int) -> None:
     """Batched row-steps/s against the reference ``model.step`` loop on the same rows and steps."""
     ring = Ring.uniform(sites, sites // 10, 4, 2)
-    states = random_states(ring, int(Fraction(4, 25) * sites), samples, seed=99)
+    states = ensemble_states(ring, int(Fraction(4, 25) * sites), samples, seed=99)
     tab, batch = engine.Tables.of(ring), engine.encode(ring, list(states))
     start, times = batch, []
     for _ in range(5):  # the batched run is short: take the median of five

@@ -25,7 +25,8 @@ import numpy as np
 from recurrence.batch import batch_step
 from recurrence.graph import analyze_functional_graph
 from recurrence.indexing import StateIndex
-from recurrence.model import Ring, step
+from recurrence.model import Ring
+from recurrence.rules import step
 from recurrence.statespace import successor_table
 
 

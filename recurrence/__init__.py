@@ -3,8 +3,9 @@
 The public API, re-exported lazily from the modules that define it (importing
 ``recurrence`` loads none of them, nor numpy, sympy or matplotlib, until a name is used):
 
-- :mod:`recurrence.model`: :class:`Ring`, :class:`State`, the text notation and the reference step ``T``;
-- :mod:`recurrence.rules`: each rule ``T`` (the paper's and ``fi``), its reference speeds and fast kernels;
+- :mod:`recurrence.model`: :class:`Ring`, :class:`State` and the text notation;
+- :mod:`recurrence.rules`: each rule ``T`` (the paper's and ``fi``), its reference speeds and fast kernels,
+  and the reference step :func:`step`;
 - :mod:`recurrence.predictions`: what a known result (Theorem 1, Fukui–Ishibashi) predicts for a ring;
 - :mod:`recurrence.orbits`: Floyd and Brent cycle detection, exact orbits, space-time diagrams;
 - :mod:`recurrence.theorem`: Theorem 1 of the paper, exactly and symbolically;
@@ -13,23 +14,28 @@ The public API, re-exported lazily from the modules that define it (importing
 - :mod:`recurrence.sampled`: the same claims on the attractors reached from random states of large rings
   (:func:`verify_sampled`);
 - :mod:`recurrence.ensemble`: batched exact orbits of many states of large rings, finite-size scans;
+  :mod:`recurrence.sampler`: the one sampler of random states (:func:`random_states`);
 - :mod:`recurrence.conjecture`: the piecewise formula of ``⟨V⟩(ρ)`` of a family of rings found blind from
   exact data (:func:`conjecture`), and checked on rings the fit never saw.
 - :mod:`recurrence.allsizes`: questions decided for every ring size of a family at once (:func:`prove_image`;
   :func:`prove_recurrent`: certificates that a pattern never occurs in a recurrent state).
+
+The table :data:`_EXPORTS` (name -> defining module) is the one list of the re-exports: the lazy loader
+(:func:`lazy_loader.attach`) is built from it, and :func:`recurrence.fingerprint.import_closure` reads it
+from this source.
 """
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import Any
+
+import lazy_loader
 
 __version__ = "0.2.0"
 
 _EXPORTS: dict[str, str] = {
-    **dict.fromkeys(["EMPTY", "Ring", "State", "StepResult", "format_state", "parse_state", "step"],
-                    "recurrence.model"),
-    **dict.fromkeys(["RULES", "Rule"], "recurrence.rules"),
+    **dict.fromkeys(["EMPTY", "Ring", "State", "StepResult", "format_state", "parse_state"], "recurrence.model"),
+    **dict.fromkeys(["RULES", "Rule", "step"], "recurrence.rules"),
     **dict.fromkeys(["Prediction", "predict"], "recurrence.predictions"),
     **dict.fromkeys(["Orbit", "analyze_orbit", "brent", "floyd", "spacetime_diagram"], "recurrence.orbits"),
     **dict.fromkeys(["check_continuity", "critical_densities", "mean_speed", "regime", "regimes",
@@ -45,123 +51,23 @@ _EXPORTS: dict[str, str] = {
     **dict.fromkeys(["Scan", "ScanRow", "scan"], "recurrence.tables"),
     **dict.fromkeys(["SampledGrid", "verify_sampled"], "recurrence.sampled"),
     **dict.fromkeys(["Conjecture", "conjecture"], "recurrence.conjecture"),
-    **dict.fromkeys(["EnsembleResult", "RowOrbit", "batch_orbits", "batch_step", "finite_size_scan",
-                     "random_ensemble", "random_states", "states_ensemble"], "recurrence.ensemble"),
+    **dict.fromkeys(["EnsembleResult", "RowOrbit", "batch_orbits", "finite_size_scan", "random_ensemble",
+                     "states_ensemble", "step_states"], "recurrence.ensemble"),
+    "random_states": "recurrence.sampler",
     "prove_recurrent": "recurrence.allsizes.recurrent",
     **dict.fromkeys(["ClaimError", "ModelError", "RecurrenceError"], "recurrence.errors"),
 }
 
-__all__ = [
-    "CLAIMS",
-    "EMPTY",
-    "RULES",
-    "Claim",
-    "ClaimError",
-    "Conjecture",
-    "EnsembleResult",
-    "Family",
-    "Grid",
-    "ModelError",
-    "Orbit",
-    "Outcome",
-    "PatternForm",
-    "Prediction",
-    "Proof",
-    "RecurrenceError",
-    "ResultStore",
-    "Ring",
-    "RingResult",
-    "RowOrbit",
-    "Rule",
-    "SampledGrid",
-    "Scan",
-    "ScanRow",
-    "Sector",
-    "State",
-    "StepResult",
-    "Verdict",
-    "Verdicts",
-    "Witness",
-    "analyze_orbit",
-    "batch_orbits",
-    "batch_step",
-    "brent",
-    "check_continuity",
-    "conjecture",
-    "critical_densities",
-    "finite_size_scan",
-    "floyd",
-    "format_state",
-    "load_claims",
-    "mean_speed",
-    "parse_state",
-    "predict",
-    "prove_image",
-    "prove_recurrent",
-    "random_ensemble",
-    "random_states",
-    "regime",
-    "regimes",
-    "ring_theorem_speed",
-    "scan",
-    "spacetime_diagram",
-    "states_ensemble",
-    "step",
-    "symbolic_mean_speed",
-    "theorem_case",
-    "verify",
-    "verify_sampled",
-]
+_SUBMODULE_ATTRS: dict[str, list[str]] = {
+    module.removeprefix(f"{__name__}."): [name for name, where in _EXPORTS.items() if where == module]
+    for module in dict.fromkeys(_EXPORTS.values())
+}
+""":data:`_EXPORTS` grouped by submodule, the form :func:`lazy_loader.attach` takes."""
+
+_lazy_getattr, __dir__, __all__ = lazy_loader.attach(__name__, submod_attrs=_SUBMODULE_ATTRS)
 
 
 def __getattr__(name: str) -> Any:
-    module = _EXPORTS.get(name)
-    if module is None:
-        raise AttributeError(f"module 'recurrence' has no attribute {name!r}")
-    value = getattr(importlib.import_module(module), name)
-    globals()[name] = value  # later lookups skip this function
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted([*globals(), *_EXPORTS])
-
-
-if TYPE_CHECKING:
-    from recurrence.allsizes.image import prove_image
-    from recurrence.allsizes.lifted import Family
-    from recurrence.allsizes.proof import Proof
-    from recurrence.allsizes.recurrent import prove_recurrent
-    from recurrence.claims import CLAIMS, Claim, PatternForm, load_claims
-    from recurrence.conjecture import Conjecture, conjecture
-    from recurrence.ensemble import (
-        EnsembleResult,
-        RowOrbit,
-        batch_orbits,
-        batch_step,
-        finite_size_scan,
-        random_ensemble,
-        random_states,
-        states_ensemble,
-    )
-    from recurrence.errors import ClaimError, ModelError, RecurrenceError
-    from recurrence.model import EMPTY, Ring, State, StepResult, format_state, parse_state, step
-    from recurrence.orbits import Orbit, analyze_orbit, brent, floyd, spacetime_diagram
-    from recurrence.predictions import Prediction, predict
-    from recurrence.records import Outcome, RingResult, Witness
-    from recurrence.rules import RULES, Rule
-    from recurrence.sampled import SampledGrid, verify_sampled
-    from recurrence.sector import Sector
-    from recurrence.store import ResultStore
-    from recurrence.sweep import Grid, Verdict, Verdicts, verify
-    from recurrence.tables import Scan, ScanRow, scan
-    from recurrence.theorem import (
-        check_continuity,
-        critical_densities,
-        mean_speed,
-        regime,
-        regimes,
-        ring_theorem_speed,
-        symbolic_mean_speed,
-        theorem_case,
-    )
+    if name not in _EXPORTS:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return _lazy_getattr(name)

@@ -20,10 +20,9 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from recurrence.batch import narrowest_int
-from recurrence.errors import ModelError
+from recurrence.errors import ModelError, ResourceError
 from recurrence.model import EMPTY, Ring, State
-from recurrence.rules import check_reference_batch, geometry, rule_of
+from recurrence.rules import check_reference_batch, geometry, narrowest_int, rule_of
 
 __all__ = ["Batch", "Outcome", "Tables", "cell_dtype", "decode", "encode", "equal_rows", "orbits",
            "step"]
@@ -72,7 +71,7 @@ class Tables:
     def of(cls, ring: Ring) -> Tables:
         sites = ring.sites
         if sites >= 2**30:
-            raise ModelError(f"rings of {sites} sites are too large for the batched engine")
+            raise ResourceError(f"rings of {sites} sites are too large for the batched engine")
         dtype = cell_dtype(ring)
         geo = geometry(ring)
         cap, arrive = geo.caps.astype(dtype), geo.arrive.astype(dtype)

@@ -4,7 +4,7 @@ States are laid out site-major (shape ``(N, M)``: one contiguous row per site,
 ``M`` states), so the Python loop runs over the ``N`` sites and every
 operation covers all ``M`` states in one contiguous row (a state-major layout
 strides through memory at every site and is several times slower).  The rule
-is the one of :func:`recurrence.model.step`, which this module is tested
+is the one of :func:`recurrence.rules.step`, which this module is tested
 against on every state of every small ring.
 """
 
@@ -15,85 +15,23 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from recurrence.errors import ModelError
 from recurrence.model import EMPTY, Ring, State
-from recurrence.rules import check_reference_batch, geometry, rule_of
+from recurrence.rules import check_reference_batch, geometry, rule_of, speed_dtype, wait_dtype
 
 __all__ = [
-    "WAIT_LIMIT",
     "SiteArrays",
     "WaitArray",
     "batch_speeds",
     "batch_step",
     "booth_caps",
     "booth_mask",
-    "narrowest_int",
-    "speed_dtype",
-    "wait_dtype",
 ]
 
 WaitArray = npt.NDArray[np.signedinteger[Any]]
-"""Waits of a site-major batch, in the dtype :func:`wait_dtype` chooses for the ring."""
+"""Waits of a site-major batch, in the dtype :func:`recurrence.rules.wait_dtype` chooses for the ring."""
 
 SiteArrays = tuple[npt.NDArray[np.bool_], WaitArray]
 """A batch of states, site-major: ``occupied`` and ``wait``, each of shape ``(N, M)``."""
-
-WAIT_LIMIT = 2**62
-"""Largest ``t_wait`` (and ``V_max``, ``N``) the array engines store: ``int64`` with room for ``+ 1``."""
-
-_SIGNED = (np.int8, np.int16, np.int32, np.int64)
-
-
-def narrowest_int(largest: int, what: str) -> type[np.signedinteger[Any]]:
-    """The narrowest signed numpy integer type holding ``-1 … largest``.
-
-    Raises
-    ------
-    ModelError
-        If ``largest`` exceeds :data:`WAIT_LIMIT`, naming ``what``.
-
-    Examples
-    --------
-    >>> [narrowest_int(v, "x").__name__ for v in (127, 128, 32768, 2**31)]
-    ['int8', 'int16', 'int32', 'int64']
-    >>> narrowest_int(2**70, "t_wait")
-    Traceback (most recent call last):
-    ...
-    recurrence.errors.ModelError: t_wait = 1180591620717411303424 is above the array engines' limit 2^62
-    """
-    if largest > WAIT_LIMIT:
-        raise ModelError(f"{what} = {largest} is above the array engines' limit 2^62")
-    return next(t for t in _SIGNED if largest <= np.iinfo(t).max)
-
-
-def wait_dtype(ring: Ring) -> type[np.signedinteger[Any]]:
-    """The integer type of the waits of ``ring``'s states in the array engines: holds ``0 … t_wait``.
-
-    Every array of waits handed to :func:`batch_step` or built from a
-    :class:`~recurrence.indexing.StateIndex` uses it.
-
-    Raises
-    ------
-    ModelError
-        If ``t_wait`` exceeds :data:`WAIT_LIMIT`.
-
-    Examples
-    --------
-    >>> [wait_dtype(Ring(3, (0,), 2, w)).__name__ for w in (127, 128, 32767, 32768, 2**31)]
-    ['int8', 'int16', 'int16', 'int32', 'int64']
-    """
-    return narrowest_int(ring.t_wait, "t_wait")
-
-
-def speed_dtype(ring: Ring) -> type[np.signedinteger[Any]]:
-    """The integer type of car speeds: holds ``0 … min(V_max, N)`` (no car moves ``N`` sites or more).
-
-    Examples
-    --------
-    >>> [speed_dtype(Ring(n, (), v, 0)).__name__ for n, v in ((5, 10**6), (200, 127), (200, 128))]
-    ['int8', 'int8', 'int16']
-    """
-    return narrowest_int(min(ring.vmax, ring.sites), "min(V_max, N)")
 
 
 def booth_mask(ring: Ring) -> npt.NDArray[np.bool_]:
@@ -132,7 +70,7 @@ def batch_step(
     Returns
     -------
     occupied, wait : ndarray, shape (N, M)
-        The successor states; the waits in :func:`wait_dtype` of the ring.
+        The successor states; the waits in :func:`~recurrence.rules.wait_dtype` of the ring.
     moves : ndarray of int64, shape (M,)
         Total car movement ``Σ_i v_i`` of each state's step.
 

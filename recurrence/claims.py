@@ -51,10 +51,13 @@ import numpy as np
 import numpy.typing as npt
 
 from recurrence.batch import booth_mask
-from recurrence.errors import ClaimError, ModelError, ModelTypeError
+from recurrence.claimfiles import Snapshot, snapshot_files
+from recurrence.density import parse_density
+from recurrence.errors import ClaimError, ClaimFileError, ModelError, ModelTypeError
 from recurrence.model import Ring
 from recurrence.patterns import LEMMA2_KEY_STEP, check_pattern, parse_pattern
 from recurrence.records import Witness
+from recurrence.rules import RULES
 from recurrence.sector import Sector
 from recurrence.statespace import explore
 from recurrence.theorem import critical_densities, mean_speed, regime, regimes, transition_limits
@@ -89,8 +92,6 @@ class PatternForm:
     steps: int | None = None
 
     def __post_init__(self) -> None:
-        from recurrence.allsizes.certificate import parse_density
-
         given: object = self.patterns
         if isinstance(given, str) or not isinstance(given, tuple) or not given:
             raise ClaimError("pattern form: patterns must be a non-empty tuple of pattern strings")
@@ -107,8 +108,6 @@ class PatternForm:
 
     def admits(self, cars: int, sites: int) -> bool:
         """Whether a sector of ``cars`` on ``sites`` is one this form speaks of."""
-        from recurrence.allsizes.certificate import parse_density
-
         return self.density is None or parse_density(self.density).admits(cars, sites)
 
     def describe(self) -> str:
@@ -183,8 +182,6 @@ class Claim:
             raise ClaimError(f"claim {self.name}: applies and check must be callables")
         if self.level not in ("sector", "ring"):
             raise ClaimError(f"claim {self.name}: level must be 'sector' or 'ring', got {self.level!r}")
-        from recurrence.rules import RULES
-
         rules: object = self.rules
         if isinstance(rules, str) or not isinstance(rules, tuple | list) or not rules \
                 or any(r not in RULES for r in rules):
@@ -567,9 +564,6 @@ def load_claims(path: str | Path) -> tuple[Claim, ...]:
     """
     if not isinstance(path, str | os.PathLike):
         raise ModelTypeError(f"path must be the file name of a claims file (a str or a path), got {show(path)}")
-    from recurrence.claimfiles import Snapshot
-    from recurrence.errors import ClaimFileError
-
     file = Path(path)
     if file.suffix != ".py":
         raise ClaimError(f"a claims file is Python code and its name ends in .py, got {file}")
@@ -607,8 +601,6 @@ def loaded_sources(files: Iterable[str | Path] = ()) -> tuple[Path, ...]:
     >>> Path(me.__file__).resolve() in loaded_sources()
     True
     """
-    from recurrence.claimfiles import snapshot_files
-
     out = {Path(f).resolve() for f in files} | snapshot_files()
     for folder in {Path(f).resolve().parent for f in files}:
         out.update(p.resolve() for p in folder.glob("*.py"))

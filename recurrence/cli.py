@@ -27,7 +27,7 @@ from recurrence._paths import check_name, check_output
 from recurrence._resources import check_jobs, usable_cpus
 from recurrence.errors import ModelError, RecurrenceError
 from recurrence.model import MAX_SITES, MAX_T_WAIT, MAX_VMAX, Ring, State, format_state, parse_state
-from recurrence.records import ring_to_json
+from recurrence.records import ring_to_dict
 from recurrence.store import ResultStore, default_store_path, store_files
 from recurrence.theorem import (
     critical_densities,
@@ -516,10 +516,10 @@ def _state_text(args: argparse.Namespace) -> str:
 
 
 def _run_orbit(args: argparse.Namespace) -> int:
-    from recurrence.orbits import analyze_orbit, default_max_steps, spacetime_diagram
+    from recurrence.orbits import analyze_orbit, default_orbit_steps, spacetime_diagram
 
     ring = ring_from_args(args)
-    max_steps = default_max_steps(ring) if args.max_steps is None else args.max_steps
+    max_steps = default_orbit_steps(ring) if args.max_steps is None else args.max_steps
     if max_steps < 1:
         raise UsageError(f"--max-steps must be at least 1, got {max_steps}")
     costs.check_time(costs.orbit_estimate(ring, max_steps), args.max_time)
@@ -530,11 +530,11 @@ def _run_orbit(args: argparse.Namespace) -> int:
     throughput = {str(b): exact(v) for b, v in orbit.booth_throughput.items()}
     if args.json:
         data = {
-            "ring": ring_to_json(ring),
+            "ring": ring_to_dict(ring),
             "transient": orbit.transient, "period": orbit.period, "cars": orbit.cars,
             "density": exact(orbit.density), "mean_speed": exact(orbit.mean_speed),
             "flux": exact(orbit.flux), "theorem": exact(theorem),
-            "prediction": predictions.to_json(ring, orbit.cars), "booth_throughput": throughput,
+            "prediction": predictions.prediction_dict(ring, orbit.cars), "booth_throughput": throughput,
             "cycle": [format_state(ring, s) for s in orbit.cycle],
         }
         if args.diagram:
@@ -740,7 +740,7 @@ def _print_states(ring: Ring, ss: StateSpace) -> None:
 
 def _states_json(ss: StateSpace) -> dict[str, Any]:
     return {
-        "ring": ring_to_json(ss.ring),
+        "ring": ring_to_dict(ss.ring),
         "cars": ss.cars,
         "states": ss.size,
         "image_sizes": list(ss.image_sizes),
@@ -757,7 +757,7 @@ def _states_json(ss: StateSpace) -> dict[str, Any]:
         "transient_histogram": {str(k): v for k, v in ss.transient_histogram.items()},
         "ensemble_mean_speed": exact(ss.ensemble_mean_speed),
         "theorem": exact(ring_theorem_speed(ss.ring, ss.cars)),
-        "prediction": predictions.to_json(ss.ring, ss.cars),
+        "prediction": predictions.prediction_dict(ss.ring, ss.cars),
     }
 
 
@@ -973,7 +973,7 @@ def _run_ensemble(args: argparse.Namespace) -> int:
             raise UsageError("--scan needs uniform booths (--booths), one t_wait and --cars or --density")
         if args.max_steps is None:
             largest = max(args.scan, default=ring.sites)
-            opts["max_steps"] = ens.default_max_steps(int(_ensemble_density(args) * largest), args.samples)
+            opts["max_steps"] = ens.default_ensemble_steps(int(_ensemble_density(args) * largest), args.samples)
         rho = _ensemble_density(args)
         _check_ensemble_time(args, args.samples, sum(int(rho * n) for n in set(args.scan)), opts["max_steps"])
         scan = ens.finite_size_scan(args.scan, spacing=ring.sites // len(ring.booths),
@@ -981,25 +981,25 @@ def _run_ensemble(args: argparse.Namespace) -> int:
                                     samples=args.samples, seed=args.seed, weighting=args.weighting,
                                     rule=ring.rule, **opts)
         if args.json:
-            print_json({"scan": [r.to_json(args.witnesses) for r in scan]})
+            print_json({"scan": [r.summary_dict(args.witnesses) for r in scan]})
         else:
             print(ens.format_scan(scan))
         return 0
     if args.states_file is not None:
         states = ens.parse_states(ring, _read_text(args.states_file), source=args.states_file)
         if args.max_steps is None:
-            opts["max_steps"] = ens.default_max_steps(max((s.n_cars for s in states), default=0),
+            opts["max_steps"] = ens.default_ensemble_steps(max((s.n_cars for s in states), default=0),
                                                       len(states))
         _check_ensemble_time(args, len(states), max((s.n_cars for s in states), default=0), opts["max_steps"])
         res = ens.states_ensemble(ring, states, **opts)
     else:
         cars = int(_ensemble_density(args) * ring.sites)
         if args.max_steps is None:
-            opts["max_steps"] = ens.default_max_steps(cars, args.samples)
+            opts["max_steps"] = ens.default_ensemble_steps(cars, args.samples)
         _check_ensemble_time(args, args.samples, cars, opts["max_steps"])
         res = ens.random_ensemble(ring, cars, args.samples, seed=args.seed,
                                   weighting=args.weighting, **opts)
-    print_json(res.to_json(args.witnesses)) if args.json else print(
+    print_json(res.summary_dict(args.witnesses)) if args.json else print(
         ens.format_ensemble(res, witnesses=args.witnesses))
     return 0
 
@@ -1390,12 +1390,12 @@ def _run_pattern(args: argparse.Namespace) -> int:
                 _print_pattern_row(ring, args.diagram, *rows[-1])
     except RecurrenceError as exc:  # show what was finished before stopping
         if args.json:
-            print_json({"ring": ring_to_json(ring), "pattern": pattern.text,
+            print_json({"ring": ring_to_dict(ring), "pattern": pattern.text,
                         "results": [_pattern_json(ring, n, r) for n, r in rows],
                         "stopped": str(exc)})
         raise
     if args.json:
-        print_json({"ring": ring_to_json(ring), "pattern": pattern.text,
+        print_json({"ring": ring_to_dict(ring), "pattern": pattern.text,
                     "results": [_pattern_json(ring, n, r) for n, r in rows]})
     return 0
 

@@ -32,15 +32,13 @@ claim, the ring and what is wrong; nothing of that store is shown.
 from __future__ import annotations
 
 from collections.abc import Iterable
-from typing import TYPE_CHECKING
 
+from recurrence.claims import CLAIMS, Claim
 from recurrence.errors import StepLimitError
-from recurrence.model import Ring, format_state, step
+from recurrence.model import Ring, format_state
 from recurrence.orbits import analyze_orbit
 from recurrence.records import RingResult, Witness
-
-if TYPE_CHECKING:
-    from recurrence.claims import Claim
+from recurrence.rules import step
 
 __all__ = ["MAX_NOTE", "REPLAY_SITES", "REPLAY_STEPS", "record_limit", "recurrent_witnesses", "result_problem",
            "witness_problem"]
@@ -80,8 +78,6 @@ def recurrent_witnesses(claims: Iterable[Claim]) -> frozenset[str]:
     >>> sorted(recurrent_witnesses([CLAIMS["prop1"], mine]))
     ['prop1']
     """
-    from recurrence.claims import CLAIMS
-
     return frozenset(c.name for c in claims if CLAIMS.get(c.name) is c)
 
 

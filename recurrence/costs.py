@@ -30,13 +30,13 @@ import sys
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import TYPE_CHECKING
 
 from recurrence.errors import TimeLimitError
+from recurrence.indexing import format_count, state_space_size
+from recurrence.model import Ring
+from recurrence.orbits import reference_setup_cost
+from recurrence.symmetry import Rotations, class_count
 from recurrence.validate import check_int
-
-if TYPE_CHECKING:
-    from recurrence.model import Ring
 
 __all__ = [
     "ANNOUNCE_SECONDS",
@@ -93,7 +93,7 @@ CAR_STEPS_PER_SECOND = 20_000_000
 Measured: 4.9–8.3·10^7 a second on ``N = 10^4`` with 1000 booths (64 rows of 1600 or 3000 cars)."""
 
 SITE_STEPS_PER_SECOND = 500_000
-"""Site-steps (sites times steps) the reference step :func:`recurrence.model.step` does a second in
+"""Site-steps (sites times steps) the reference step :func:`recurrence.rules.step` does a second in
 ``orbit``.  Measured: 1.7–3.0·10^6 a second on ``N = 1000`` with 334 cars."""
 
 
@@ -192,15 +192,11 @@ def sector_units(ring: Ring, cars: int, symmetry: bool = True) -> int:
     >>> sector_units(Ring.uniform(12, 2, 3, 2), 6), sector_units(Ring.uniform(12, 2, 3, 2), 6, symmetry=False)
     (1826, 3612)
     """
-    from recurrence.indexing import state_space_size
-    from recurrence.symmetry import class_count
-
     return class_count(ring, cars) if _on_classes(ring, symmetry) else state_space_size(ring, cars)
 
 
 def _on_classes(ring: Ring, symmetry: bool) -> bool:
     """Whether :func:`recurrence.statespace.explore` works on the rotation classes of ``ring``."""
-    from recurrence.symmetry import Rotations
 
     return symmetry and Rotations.of(ring) is not None
 
@@ -217,9 +213,6 @@ def explore_estimate(cases: Sequence[tuple[Ring, int]], symmetry: bool = True) -
     >>> e.seconds == Fraction(1296 + 1826, CLASSES_PER_SECOND), e.work
     (True, '2 sectors of 3,122 rotation classes')
     """
-    from recurrence.indexing import format_count, state_space_size
-    from recurrence.symmetry import class_count
-
     states = classes = 0
     for ring, cars in cases:
         if _on_classes(ring, symmetry):
@@ -246,7 +239,6 @@ def verify_estimate(cases: Iterable[tuple[Ring, int]], jobs: int = 1, symmetry: 
     >>> e.seconds == SECONDS_PER_CASE + Fraction(1826, VERIFY_UNITS_PER_SECOND)
     True
     """
-    from recurrence.indexing import format_count
 
     per_ring: dict[Ring, Fraction] = {}
     count = units = 0
@@ -270,7 +262,6 @@ def ensemble_estimate(rows: int, cars: int, steps: int) -> Estimate:
     >>> ensemble_estimate(16, 1000, 10**6).seconds == Fraction(16 * 1000 * 10**6, CAR_STEPS_PER_SECOND)
     True
     """
-    from recurrence.indexing import format_count
 
     work = rows * max(1, cars) * steps
     return Estimate(Fraction(work, CAR_STEPS_PER_SECOND),
@@ -287,7 +278,6 @@ def orbit_estimate(ring: Ring, steps: int) -> Estimate:
     ...                                                                 SITE_STEPS_PER_SECOND)
     True
     """
-    from recurrence.orbits import reference_setup_cost
 
     work = steps * ring.sites + reference_setup_cost(ring)
     return Estimate(Fraction(work, SITE_STEPS_PER_SECOND),

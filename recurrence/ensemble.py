@@ -7,16 +7,16 @@ their waits), and runs Brent's cycle detection on every row, so that rings of
 thousands of sites give their exact transient ``μ``, period ``λ`` and exact
 ``⟨V⟩`` on the attractor from many initial configurations.
 
-- :func:`batch_step` is the rule ``T`` (docs/model.md) on a batch (tested equal to
-  :func:`recurrence.model.step` state by state);
+- :func:`step_states` is the rule ``T`` (docs/model.md) on a batch of states (tested equal to
+  :func:`recurrence.rules.step` state by state);
 - :func:`batch_orbits` gives every state's :class:`RowOrbit` (tested equal to
   :func:`recurrence.orbits.analyze_orbit` state by state); states are compared
   exactly, rows that have closed stop costing work, and a row not closed within
   ``max_steps`` steps is reported open, never dropped;
-- :func:`random_states`, :func:`random_ensemble` and :func:`states_ensemble`
-  build an :class:`EnsembleResult` from seeded random initial states or from a
-  given list; :func:`finite_size_scan` grows ``N`` at fixed ``d_booth``,
-  ``V_max``, ``t_wait`` and ``ρ``.
+- :func:`ensemble_states`, :func:`random_ensemble` and :func:`states_ensemble`
+  build an :class:`EnsembleResult` from seeded random initial states (those of
+  :func:`recurrence.sampler.random_states`) or from a given list;
+  :func:`finite_size_scan` grows ``N`` at fixed ``d_booth``, ``V_max``, ``t_wait`` and ``ρ``.
 
 References
 ----------
@@ -26,6 +26,7 @@ References
 
 from __future__ import annotations
 
+import json
 from collections import Counter
 from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager
@@ -41,11 +42,11 @@ from recurrence._exact import exact
 from recurrence._progress import Progress
 from recurrence._resources import memory_limit
 from recurrence.costs import CAR_STEPS_PER_SECOND  # the engine's stated speed, one definition for every estimate
-from recurrence.errors import ModelError, ModelTypeError, StepLimitError
+from recurrence.errors import MemoryLimitError, ModelError, ModelTypeError, StepLimitError, TimeLimitError
 from recurrence.indexing import format_bytes, format_count
 from recurrence.model import Ring, State, StepResult, check_ring, check_state, format_state, parse_state
 from recurrence.orbits import period_lower_bound
-from recurrence.records import record_dict, ring_to_json
+from recurrence.records import record_dict, ring_to_dict
 from recurrence.sampler import Weighting, check, random_arrays
 from recurrence.theorem import ring_theorem_speed
 from recurrence.validate import check_fraction, check_int, show
@@ -56,16 +57,16 @@ __all__ = [
     "Spread",
     "Weighting",
     "batch_orbits",
-    "batch_step",
-    "default_max_steps",
-    "estimate_memory",
+    "default_ensemble_steps",
+    "ensemble_memory",
+    "ensemble_states",
     "finite_size_scan",
     "format_ensemble",
     "format_scan",
     "parse_states",
     "random_ensemble",
-    "random_states",
     "states_ensemble",
+    "step_states",
 ]
 
 _COPIES_PER_CAR = 28  # a site and a wait per car: copies, temporaries, tortoises
@@ -153,14 +154,22 @@ class Spread:
         median = Fraction(v[mid]) if len(v) % 2 else Fraction(v[mid - 1] + v[mid], 2)
         return cls(v[0], median, v[-1], Fraction(sum(v), len(v)))
 
-    def to_json(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, Any]:
         """``{"min", "median", "max", "mean"}``, each an exact ``"p/q"`` string (one type for all four).
 
-        >>> Spread.of([4, 1, 2]).to_json()
+        >>> Spread.of([4, 1, 2]).to_dict()
         {'min': '1', 'median': '2', 'max': '4', 'mean': '7/3'}
         """
         return {"min": exact(self.min), "median": exact(self.median), "max": exact(self.max),
                 "mean": exact(self.mean)}
+
+    def to_json(self) -> str:
+        """:meth:`to_dict` as JSON text.
+
+        >>> Spread.of([1, 2]).to_json()
+        '{"min": "1", "median": "3/2", "max": "2", "mean": "3/2"}'
+        """
+        return json.dumps(self.to_dict())
 
 
 @dataclass(frozen=True)
@@ -297,7 +306,7 @@ class EnsembleResult:
         """Every attribute, every row and the averages, exact values as ``Fraction``
         (:func:`recurrence.records.record_dict`); ``exact=True`` gives ``"p/q"`` strings, ready for JSON.
 
-        :meth:`to_json` is the shorter report of ``recurrence ensemble --json`` (rows only as witnesses).
+        :meth:`summary_dict` is the shorter report of ``recurrence ensemble --json`` (rows only as witnesses).
 
         >>> from recurrence.model import Ring
         >>> d = random_ensemble(Ring.uniform(20, 2, vmax=2, t_wait=1), 8, 3, seed=1).to_dict()
@@ -310,8 +319,17 @@ class EnsembleResult:
     def _speed_values(self) -> list[Fraction]:
         return [s for r in self.closed_rows if (s := r.mean_speed) is not None]
 
-    def to_json(self, witnesses: int = 0) -> dict[str, Any]:
-        """The JSON form: exact numbers as ``"p/q"`` strings, counts as ints.
+    def to_json(self) -> str:
+        """:meth:`to_dict` ready for JSON (``exact=True``), as JSON text.
+
+        >>> from recurrence.model import Ring
+        >>> json.loads(random_ensemble(Ring.uniform(20, 2, vmax=2, t_wait=1), 8, 3, seed=1).to_json())["speeds"]
+        {'5/4': 3}
+        """
+        return json.dumps(self.to_dict(exact=True))
+
+    def summary_dict(self, witnesses: int = 0) -> dict[str, Any]:
+        """The report of ``recurrence ensemble --json``: exact numbers as ``"p/q"`` strings, counts as ints.
 
         Parameters
         ----------
@@ -323,7 +341,7 @@ class EnsembleResult:
         --------
         >>> from recurrence.model import Ring
         >>> res = random_ensemble(Ring.uniform(20, 2, vmax=2, t_wait=1), 8, 3, seed=1)
-        >>> d = res.to_json()
+        >>> d = res.summary_dict()
         >>> d["samples"], d["closed"], d["open"], d["speeds"], d["mean_speed"], d["theorem"]
         (3, 3, 0, {'5/4': 3}, '5/4', '5/4')
         """
@@ -333,7 +351,7 @@ class EnsembleResult:
 def _json(res: EnsembleResult, witnesses: int) -> dict[str, Any]:
     ring, rng = res.ring, res.speed_range
     return {
-        "ring": ring_to_json(ring), "cars": res.cars, "density": exact(res.density),
+        "ring": ring_to_dict(ring), "cars": res.cars, "density": exact(res.density),
         "seed": res.seed, "weighting": res.weighting, "max_steps": res.max_steps,
         "samples": res.samples, "closed": res.closed, "open": res.open,
         "speeds": {exact(k): v for k, v in res.speeds.items()},
@@ -341,11 +359,11 @@ def _json(res: EnsembleResult, witnesses: int) -> dict[str, Any]:
         "speed_min": exact(rng[0]) if rng else None, "speed_max": exact(rng[1]) if rng else None,
         "speed_variance": exact(res.speed_variance),
         "theorem": exact(res.theorem), "regime": res.regime,
-        "prediction": predictions.to_json(ring, res.cars),
+        "prediction": predictions.prediction_dict(ring, res.cars),
         "agree": res.closed - len(res.mismatches) if res.predicted is not None else None,
         "mismatches": len(res.mismatches),
-        "transient": res.transient.to_json() if res.transient else None,
-        "period": res.period.to_json() if res.period else None,
+        "transient": res.transient.to_dict() if res.transient else None,
+        "period": res.period.to_dict() if res.period else None,
         "open_rows": [_row_json(ring, r) for r in res.open_rows[:witnesses]],
         "mismatch_rows": [_row_json(ring, r) for r in res.mismatches[:witnesses]],
     }
@@ -360,11 +378,11 @@ def _row_json(ring: Ring, row: RowOrbit) -> dict[str, Any]:
 # --- the batched map and orbits ------------------------------------------------------------------
 
 
-def batch_step(ring: Ring, states: Sequence[State]) -> tuple[StepResult, ...]:
+def step_states(ring: Ring, states: Sequence[State]) -> tuple[StepResult, ...]:
     """One timestep ``T`` of every state, computed together (docs/model.md, "One step of T").
 
     The result is the same as ``tuple(step(ring, s) for s in states)`` with
-    :func:`recurrence.model.step`, computed car-major in numpy.
+    :func:`recurrence.rules.step`, computed car-major in numpy.
 
     Parameters
     ----------
@@ -386,7 +404,7 @@ def batch_step(ring: Ring, states: Sequence[State]) -> tuple[StepResult, ...]:
     --------
     >>> from recurrence.model import Ring, format_state, parse_state
     >>> ring = Ring(10, (7,), vmax=2, t_wait=0)
-    >>> r = batch_step(ring, [parse_state(ring, "1100101[1]00")])[0]
+    >>> r = step_states(ring, [parse_state(ring, "1100101[1]00")])[0]
     >>> format_state(ring, r.state), r.speeds
     ('0011010[1]01', (2, 2, 1, 1, 2))
     """
@@ -420,7 +438,7 @@ def batch_orbits(
         A row whose cycle Brent's method has not found within this many steps
         is returned open (``transient = period = None``).
     max_memory : int, optional
-        Refuse batches estimated (:func:`estimate_memory`) above this many bytes;
+        Refuse batches estimated (:func:`ensemble_memory`) above this many bytes;
         default 80% of the memory available.
     progress : bool or None
         Show a tqdm progress bar on stderr; ``None``: only when stderr is a terminal.
@@ -506,7 +524,7 @@ def _check_steps(max_steps: int | None) -> None:
         raise ModelError(f"max_steps must be a positive integer, got {max_steps!r}")
 
 
-def estimate_memory(cars: int, sites: int, itemsize: int = 4) -> int:
+def ensemble_memory(cars: int, sites: int, itemsize: int = 4) -> int:
     """Bytes a batch of ``cars`` cars in all on ``sites`` sites in all needs, roughly.
 
     The engine keeps every car's site and wait (``itemsize`` bytes each: int32
@@ -516,7 +534,7 @@ def estimate_memory(cars: int, sites: int, itemsize: int = 4) -> int:
     as :class:`~recurrence.model.State` tuples.  The figure is calibrated on the
     benchmark's two cases (peaks of 36 and 143 MiB measured with int32 arrays).
 
-    >>> estimate_memory(cars=64 * 1600, sites=64 * 10_000) // 2**20
+    >>> ensemble_memory(cars=64 * 1600, sites=64 * 10_000) // 2**20
     36
     """
     return cars * _COPIES_PER_CAR * 2 * max(itemsize, 4) + sites * _BYTES_PER_SITE
@@ -524,30 +542,30 @@ def estimate_memory(cars: int, sites: int, itemsize: int = 4) -> int:
 
 def _check_memory(ring: Ring, cars: int, sites: int, max_memory: int | None) -> None:
     """Refuse up front a batch whose working arrays would not fit in memory."""
-    need = estimate_memory(cars, sites, engine.cell_dtype(ring)().itemsize)
+    need = ensemble_memory(cars, sites, engine.cell_dtype(ring)().itemsize)
     limit = memory_limit(max_memory)
     if need > limit:
-        raise ModelError(f"the batch needs about {format_bytes(need)} of memory; the limit is "
-                         f"{format_bytes(limit)} (use fewer samples or raise --max-memory)")
+        raise MemoryLimitError(f"the batch needs about {format_bytes(need)} of memory; the limit is "
+                               f"{format_bytes(limit)} (use fewer samples or raise --max-memory)")
 
 
-def default_max_steps(cars: int, samples: int) -> int:
+def default_ensemble_steps(cars: int, samples: int) -> int:
     """The default step limit of an ensemble: ``10^6``, or what :data:`WORK_BUDGET` allows.
 
     Raises
     ------
-    ModelError
+    TimeLimitError
         When the budget allows fewer than :data:`MIN_DEFAULT_STEPS` steps, with the
         time estimate: such a run is refused unless a step limit is given.
 
     Examples
     --------
-    >>> default_max_steps(1000, 16), default_max_steps(100_000, 16)
+    >>> default_ensemble_steps(1000, 16), default_ensemble_steps(100_000, 16)
     (250000, 2500)
-    >>> default_max_steps(5_000_000, 16)
+    >>> default_ensemble_steps(5_000_000, 16)
     Traceback (most recent call last):
     ...
-    recurrence.errors.ModelError: 16 rows of 5,000,000 cars take about 4 s a step: the default budget (200 s)
+    recurrence.errors.TimeLimitError: 16 rows of 5,000,000 cars take about 4 s a step: the default budget (200 s)
     allows only 50 steps, too few for such orbits to close; use fewer samples or a smaller ring, or give
     --max-steps (about 66 min per 1,000 steps)
     """
@@ -555,7 +573,7 @@ def default_max_steps(cars: int, samples: int) -> int:
     steps = min(10**6, WORK_BUDGET // work)
     if steps < MIN_DEFAULT_STEPS:
         per_step = Fraction(work, CAR_STEPS_PER_SECOND)
-        raise ModelError(
+        raise TimeLimitError(
             f"{samples} rows of {format_count(cars)} cars take about {_seconds(per_step)} a step: "
             f"the default budget ({_seconds(Fraction(WORK_BUDGET, CAR_STEPS_PER_SECOND))}) allows "
             f"only {steps:,} steps, too few for such orbits to close; use fewer samples or a smaller "
@@ -599,11 +617,12 @@ def _progress_bar(show: bool | None) -> Iterator[engine.Progress]:
 # --- random initial ensembles --------------------------------------------------------------------
 
 
-def random_states(
+def ensemble_states(
     ring: Ring, cars: int, samples: int, *, seed: int = 0, weighting: Weighting = "state",
     max_memory: int | None = None,
 ) -> tuple[State, ...]:
-    """Seeded random states of ``ring`` with ``cars`` cars, reproducible from ``seed``.
+    """The seeded random states of an ensemble: :func:`recurrence.sampler.random_states`, drawn as the
+    engine's batch after refusing up front a batch that would not fit in memory.
 
     Parameters
     ----------
@@ -625,14 +644,17 @@ def random_states(
     ------
     ModelError
         If ``cars`` or ``samples`` is out of range or ``weighting`` unknown.
+    MemoryLimitError
+        If the batch would not fit in ``max_memory``.
 
     Examples
     --------
     >>> from recurrence.model import Ring, format_state
     >>> ring = Ring.uniform(12, 2, vmax=3, t_wait=2)
-    >>> [format_state(ring, s) for s in random_states(ring, 5, 2, seed=7)]
+    >>> [format_state(ring, s) for s in ensemble_states(ring, 5, 2, seed=7)]
     ['[1]00000[1]10101', '[0]10001[1:1]01010']
-    >>> random_states(ring, 5, 2, seed=7) == random_states(ring, 5, 2, seed=7)
+    >>> from recurrence.sampler import random_states
+    >>> ensemble_states(ring, 5, 2, seed=7) == random_states(ring, 5, 2, seed=7)
     True
     """
     batch = _random_batch(ring, cars, samples, seed, weighting, max_memory)
@@ -658,7 +680,7 @@ def random_ensemble(
     Parameters
     ----------
     ring, cars, samples, seed, weighting
-        As for :func:`random_states`.
+        As for :func:`ensemble_states`.
     max_steps, max_memory, progress
         As for :func:`batch_orbits`.
 

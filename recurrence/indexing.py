@@ -37,9 +37,10 @@ from functools import cached_property
 import numpy as np
 import numpy.typing as npt
 
-from recurrence.batch import SiteArrays, WaitArray, wait_dtype
-from recurrence.errors import ModelError
+from recurrence.batch import SiteArrays, WaitArray
+from recurrence.errors import ModelError, ResourceError
 from recurrence.model import EMPTY, Ring, State, check_ring
+from recurrence.rules import wait_dtype
 
 __all__ = [
     "SIZE_BITS_LIMIT",
@@ -149,7 +150,7 @@ def state_space_size(ring: Ring, cars: int) -> int:
     Raises
     ------
     ModelError
-        If ``n`` is out of range, or ``|S|`` has more than :data:`SIZE_BITS_LIMIT` bits.
+        If ``n`` is out of range; :class:`ResourceError` if ``|S|`` has more than :data:`SIZE_BITS_LIMIT` bits.
 
     Examples
     --------
@@ -163,8 +164,8 @@ def state_space_size(ring: Ring, cars: int) -> int:
     """
     bits = state_space_log2(ring, cars)
     if bits > SIZE_BITS_LIMIT:
-        raise ModelError(f"S({ring.sites}, {cars}) has {format_log2(bits)} states, too many to count "
-                         f"exactly (at most 2^{SIZE_BITS_LIMIT})")
+        raise ResourceError(f"S({ring.sites}, {cars}) has {format_log2(bits)} states, too many to count "
+                            f"exactly (at most 2^{SIZE_BITS_LIMIT})")
     k, free, lo, hi = _booth_range(ring, cars)
     if not ring.equal_waits:  # booth b holds a car in t_b + 1 ways: sum_j e_j(t_b + 1) C(N - K, n - j)
         e = _elementary(ring.waits)
@@ -359,8 +360,8 @@ class StateIndex:
         _check_cars(self.ring, self.cars)
         entries = table_entries(self.ring, self.cars)
         if entries > TABLE_LIMIT:
-            raise ModelError(f"the index of S({self.ring.sites}, {self.cars}) needs a table of "
-                             f"{format_count(entries)} exact integers, more than {format_count(TABLE_LIMIT)}")
+            raise ResourceError(f"the index of S({self.ring.sites}, {self.cars}) needs a table of "
+                                f"{format_count(entries)} exact integers, more than {format_count(TABLE_LIMIT)}")
         object.__setattr__(self, "_table", _completions(self.ring, self.cars))
 
     @property
@@ -402,7 +403,7 @@ class StateIndex:
     @cached_property
     def _int64_table(self) -> npt.NDArray[np.int64]:
         if self.size >= 2**63:
-            raise ModelError(f"|S| = {self.size} is too large for 64-bit indices")
+            raise ResourceError(f"|S| = {self.size} is too large for 64-bit indices")
         return np.array(self._table, dtype=np.int64)
 
     def rank_batch(
@@ -422,7 +423,7 @@ class StateIndex:
 
     def unrank_batch(self, indices: npt.NDArray[np.int64]) -> SiteArrays:
         """Vectorized :meth:`unrank`: site-major ``(occupied, wait)`` of shape ``(N, M)``,
-        the waits in :func:`~recurrence.batch.wait_dtype` of the ring."""
+        the waits in :func:`~recurrence.rules.wait_dtype` of the ring."""
         table = self._int64_table
         m = indices.shape[0]
         occupied = np.zeros((self.ring.sites, m), dtype=np.bool_)

@@ -1,9 +1,8 @@
-"""The tollbooth ring: parameters, states, text notation and the reference step ``T``.
+"""The tollbooth ring: parameters, states and their text notation.
 
-This module is the definition of the model (``docs/model.md``).  Every faster
-path in the package (the batched numpy step, the state-space engine, the large
-ring engine) is tested for equality against :func:`step`, so :func:`step` is
-kept plain and obviously right rather than fast.
+This module is the definition of the model's objects (``docs/model.md``); the
+rules ``T`` that act on them, the reference step :func:`recurrence.rules.step`
+among them, live one layer up in :mod:`recurrence.rules`.
 
 A state is stored site by site: ``cells[x]`` is :data:`EMPTY` (``-1``) for an
 empty site and otherwise the car's wait ``c`` (``0`` for a car off a booth and
@@ -27,6 +26,7 @@ __all__ = [
     "MAX_SITES",
     "MAX_T_WAIT",
     "MAX_VMAX",
+    "RULE_NAMES",
     "ModelError",
     "ModelTypeError",
     "Ring",
@@ -37,7 +37,6 @@ __all__ = [
     "check_state",
     "format_state",
     "parse_state",
-    "step",
 ]
 
 EMPTY = -1
@@ -52,8 +51,10 @@ MAX_VMAX = MAX_SITES
 
 MAX_T_WAIT = 2**62
 """The largest ``t_wait`` accepted: every wait fits the 64-bit integers of the array engines, which pick
-the narrowest type that holds ``0 … t_wait`` (``recurrence.batch.wait_dtype``)."""
+the narrowest type that holds ``0 … t_wait`` (``recurrence.rules.wait_dtype``)."""
 
+RULE_NAMES: tuple[str, ...] = ("fi", "tollbooth")
+"""The rules a ring may carry; :data:`recurrence.rules.RULES` defines each of them (and no other)."""
 
 
 @dataclass(frozen=True, init=False)
@@ -71,17 +72,15 @@ class Ring:
     t_wait : int or sequence of int
         The timesteps a car that arrived on a booth must stay, ``0 … MAX_T_WAIT``: one for every
         booth, or one per booth in the order ``booths`` is given.  Waits that are all equal are the
-        same ring as that one integer.
+        same ring as that one integer; a ring without booths has no waits, whatever ``t_wait`` says.
     rule : str
         The rule ``T`` (a name of :data:`recurrence.rules.RULES`); ``"tollbooth"``, the paper's, by default.
 
     Attributes
     ----------
-    t_wait : int
-        The largest wait of any booth (every booth's, when they are equal; ``0`` without booths
-        unless one integer was given).
     waits : tuple of int
-        Each booth's wait, in the order of :attr:`booths`.
+        Each booth's wait, in the order of :attr:`booths`: the one form a ring keeps its waits in
+        (:attr:`t_wait` is derived from it).
 
     Raises
     ------
@@ -97,12 +96,15 @@ class Ring:
     (0, 6)
     >>> Ring(12, (6, 0), 3, (1, 2)).waits, Ring(12, (6, 0), 3, (2, 2)) == Ring.uniform(12, 2, 3, 2)
     ((2, 1), True)
+    >>> Ring(10, (), 1, 3) == Ring(10, (), 1, 0), Ring(10, (), 1, 3).t_wait
+    (True, 0)
+    >>> Ring(12, (6, 0), 3, (1, 2))
+    Ring(sites=12, booths=(0, 6), vmax=3, t_wait=(2, 1), rule='tollbooth')
     """
 
     sites: int
     booths: tuple[int, ...]
     vmax: int
-    t_wait: int
     waits: tuple[int, ...]
     rule: str
 
@@ -127,9 +129,22 @@ class Ring:
         waits = _waits(t_wait, len(listed))
         order = sorted(range(len(listed)), key=listed.__getitem__)
         for name, value in (("sites", sites), ("booths", tuple(listed[i] for i in order)), ("vmax", vmax),
-                            ("t_wait", max(waits, default=t_wait if isinstance(t_wait, int) else 0)),
                             ("waits", tuple(waits[i] for i in order)), ("rule", check_rule(rule))):
             object.__setattr__(self, name, value)
+
+    def __repr__(self) -> str:
+        waits = self.t_wait if self.equal_waits else self.waits
+        return (f"Ring(sites={self.sites}, booths={self.booths}, vmax={self.vmax}, t_wait={waits}, "
+                f"rule={self.rule!r})")
+
+    @property
+    def t_wait(self) -> int:
+        """The largest wait of any booth (every booth's, when they are equal; ``0`` without booths).
+
+        >>> Ring(6, (0, 3), 1, (1, 4)).t_wait, Ring(6, (), 1, 4).t_wait
+        (4, 0)
+        """
+        return max(self.waits, default=0)
 
     @classmethod
     def uniform(cls, sites: int, booth_count: int, vmax: int, t_wait: int | Sequence[int],
@@ -272,17 +287,9 @@ def check_rule(rule: object) -> str:
     ...
     recurrence.errors.ModelError: unknown rule 'nagel' (known: fi, tollbooth)
     """
-    from recurrence.rules import RULES
-
-    if not isinstance(rule, str) or rule not in RULES:
-        raise ModelError(f"unknown rule {show(rule)} (known: {', '.join(sorted(RULES))})")
+    if not isinstance(rule, str) or rule not in RULE_NAMES:
+        raise ModelError(f"unknown rule {show(rule)} (known: {', '.join(sorted(RULE_NAMES))})")
     return rule
-
-
-
-
-
-
 
 
 def check_ring(ring: object, name: str = "ring") -> Ring:
@@ -296,10 +303,6 @@ def check_ring(ring: object, name: str = "ring") -> Ring:
     if not isinstance(ring, Ring):
         raise ModelTypeError(f"{name} must be a Ring, got {show(ring)}")
     return ring
-
-
-
-
 
 
 _WAIT_DIGITS = len(str(MAX_T_WAIT))
@@ -338,9 +341,18 @@ class State:
     >>> s = State((1, -1, 0))
     >>> s.cars, s.n_cars
     ((0, 2), 2)
+    >>> s
+    State('[1:1]01')
     """
 
     cells: tuple[int, ...]
+
+    def __repr__(self) -> str:
+        """The text notation of docs/model.md as far as a state knows it: ``0`` empty, ``1`` a car, ``[1:c]``
+        a car waiting ``c > 0`` on a booth (the ring's other booth sites are written in brackets by
+        :func:`format_state`, which knows them)."""
+        text = "".join("0" if c == EMPTY else "1" if c == 0 else f"[1:{c}]" for c in self.cells)
+        return f"State({text!r})"
 
     def __post_init__(self) -> None:
         cells: object = self.cells
@@ -543,33 +555,3 @@ class StepResult:
     def moves(self) -> int:
         """Total car movement ``Σ_i v_i`` of the step."""
         return sum(self.speeds)
-
-
-def step(ring: Ring, state: State) -> StepResult:
-    """The reference implementation of one timestep ``T`` of the ring's rule (docs/model.md, "One step of T").
-
-    Every speed is computed from the state at time ``t`` (parallel update) by the
-    rule's reference speeds (:mod:`recurrence.rules`); for the paper's rule:
-
-    1. a car on a booth with wait ``c > 0`` does not move;
-    2. otherwise a cluster leader (gap ``g >= 1``) moves ``min(V_max, g, b)``;
-    3. otherwise a car moves ``min(v_j, b)``, ``v_j`` the speed of the car ahead
-       (green wave), where ``b`` is the distance to the nearest booth ahead;
-    4. (every rule) a car that moved onto booth ``b`` gets its wait ``t_b``; a car
-       that stayed on a booth gets ``max(c - 1, 0)``.
-
-    Examples
-    --------
-    The paper's example (``N = 10``, booth at 7, ``V_max = 2``, ``t_wait = 0``):
-
-    >>> ring = Ring(10, (7,), vmax=2, t_wait=0)
-    >>> r = step(ring, parse_state(ring, "1100101[1]00"))
-    >>> format_state(ring, r.state), r.speeds
-    ('0011010[1]01', (2, 2, 1, 1, 2))
-    """
-    from recurrence.rules import reference_move, rule_of
-
-    check_state(ring, state)
-    cars = state.cars
-    speeds = rule_of(ring).speeds(ring, state, cars)
-    return StepResult(reference_move(ring, state, cars, speeds), speeds)

@@ -14,6 +14,7 @@ exceeds it) and a memory limit for the cycle it keeps, and raises
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable
 from dataclasses import dataclass
 from fractions import Fraction
@@ -21,10 +22,11 @@ from typing import Any, Literal, TypeVar
 
 from recurrence._progress import Progress
 from recurrence._resources import memory_limit
-from recurrence.errors import ModelError, ModelTypeError, StepLimitError
+from recurrence.errors import MemoryLimitError, ModelError, ModelTypeError, StepLimitError
 from recurrence.indexing import format_bytes
-from recurrence.model import Ring, State, format_state, step
+from recurrence.model import Ring, State, format_state
 from recurrence.records import record_dict
+from recurrence.rules import step
 from recurrence.validate import check_int, show
 
 __all__ = [
@@ -32,7 +34,7 @@ __all__ = [
     "StepLimitError",
     "analyze_orbit",
     "brent",
-    "default_max_steps",
+    "default_orbit_steps",
     "floyd",
     "orbit_memory",
     "period_lower_bound",
@@ -69,7 +71,7 @@ def period_lower_bound(ring: Ring, cars: int) -> int:
 
 
 def reference_setup_cost(ring: Ring) -> int:
-    """Iterations :func:`recurrence.model.step` spends once per ring tabulating, for every site, the
+    """Iterations :func:`recurrence.rules.step` spends once per ring tabulating, for every site, the
     distance to the next booth: ``Σ_x b(x)``, that is ``g (g + 1) / 2`` per gap ``g`` between booths
     (``N²`` without booths).
 
@@ -82,11 +84,11 @@ def reference_setup_cost(ring: Ring) -> int:
     return sum(g * (g + 1) // 2 for g in gaps)
 
 
-def default_max_steps(ring: Ring) -> int:
+def default_orbit_steps(ring: Ring) -> int:
     """The step limit of ``recurrence orbit``: about ``10^8`` site updates of the reference step
     (a few minutes), between ``10^3`` and ``10^7`` steps.
 
-    >>> default_max_steps(Ring.uniform(10, 1, vmax=2, t_wait=0)), default_max_steps(Ring(10**5, (), 2, 0))
+    >>> default_orbit_steps(Ring.uniform(10, 1, vmax=2, t_wait=0)), default_orbit_steps(Ring(10**5, (), 2, 0))
     (10000000, 1000)
     """
     return min(10**7, max(10**3, 10**8 // ring.sites))
@@ -277,20 +279,26 @@ class Orbit:
     def to_dict(self, *, exact: bool = False) -> dict[str, Any]:
         """Every attribute and the averages, exact values as ``Fraction`` (:func:`recurrence.records.record_dict`).
 
-        ``exact=True`` gives the JSON-ready form, :meth:`to_json`.
-        """
-        return record_dict(self, *_ORBIT_PROPERTIES, exact=exact)
-
-    def to_json(self) -> dict[str, Any]:
-        """:meth:`to_dict` ready for JSON: ``"p/q"`` strings, states in text notation, string keys.
+        ``exact=True`` gives the JSON-ready form (``"p/q"`` strings, states in text notation, string keys)
+        that :meth:`to_json` writes.
 
         >>> from recurrence.model import parse_state
         >>> ring = Ring(10, (7,), vmax=2, t_wait=0)
-        >>> d = analyze_orbit(ring, parse_state(ring, "1100101[1]00")).to_json()
+        >>> d = analyze_orbit(ring, parse_state(ring, "1100101[1]00")).to_dict(exact=True)
         >>> d["transient"], d["period"], d["mean_speed"], d["booth_throughput"]
         (6, 2, '1', {'7': '1/2'})
         """
-        return self.to_dict(exact=True)
+        return record_dict(self, *_ORBIT_PROPERTIES, exact=exact)
+
+    def to_json(self) -> str:
+        """:meth:`to_dict` with ``exact=True`` as JSON text.
+
+        >>> from recurrence.model import parse_state
+        >>> ring = Ring(10, (7,), vmax=2, t_wait=0)
+        >>> json.loads(analyze_orbit(ring, parse_state(ring, "1100101[1]00")).to_json())["mean_speed"]
+        '1'
+        """
+        return json.dumps(self.to_dict(exact=True))
 
     def states(self) -> list[State]:
         """The transient followed by one period: ``T^0 … T^(μ+λ-1)`` of the initial state."""
@@ -392,8 +400,6 @@ def _widest_gap(ring: Ring) -> int:
 
 
 def _check_cycle_memory(ring: Ring, mu: int, lam: int, max_memory: int | None) -> None:
-    from recurrence.errors import MemoryLimitError
-
     need = orbit_memory(ring, lam)
     limit = memory_limit(max_memory)
     if need > limit:

@@ -23,19 +23,18 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from fractions import Fraction
-from typing import TYPE_CHECKING, Literal
+from typing import Literal
 
+from recurrence import ensemble as ens
 from recurrence._progress import Progress
 from recurrence._resources import memory_limit
-from recurrence.errors import ModelError
-from recurrence.indexing import format_bytes, format_count
+from recurrence.ensemble import EnsembleResult, random_ensemble
+from recurrence.errors import MemoryLimitError, ModelError, TimeLimitError
+from recurrence.indexing import format_bytes, format_count, state_space_exceeds, state_space_size
 from recurrence.model import Ring
 from recurrence.orbits import Orbit
 from recurrence.predictions import formula_speed
-
-if TYPE_CHECKING:
-    from recurrence.ensemble import EnsembleResult
-    from recurrence.statespace import StateSpace
+from recurrence.statespace import StateSpace, analyze_state_space, check_sectors
 
 __all__ = [
     "KINDS",
@@ -311,7 +310,6 @@ def sampled_points(
     >>> [(p.cars, p.mean_speed, p.weight) for p in sampled_points(ring, [4], samples=2)]
     [(4, Fraction(5, 2), 2)]
     """
-    from recurrence.ensemble import random_ensemble
 
     counts = list(cars)
     steps = _check_sampled(ring, counts, samples, max_steps, max_memory)
@@ -345,25 +343,24 @@ def _check_sampled(
     ring: Ring, counts: list[int], samples: int, max_steps: int | None, max_memory: int | None
 ) -> int | None:
     """The step limit of sampled orbits; refuses up front what the largest car count cannot do."""
-    from recurrence import ensemble as ens
 
     if not counts:
         return max_steps
     largest = max(counts)
-    need = ens.estimate_memory(largest * samples, ring.sites * samples)
+    need = ens.ensemble_memory(largest * samples, ring.sites * samples)
     limit = memory_limit(max_memory)
     if need > limit:
-        raise ModelError(f"sampling {samples} states of {largest} cars on {ring.sites} sites needs about "
-                         f"{format_bytes(need)} of memory; the limit is {format_bytes(limit)}")
+        raise MemoryLimitError(f"sampling {samples} states of {largest} cars on {ring.sites} sites needs about "
+                               f"{format_bytes(need)} of memory; the limit is {format_bytes(limit)}")
     if max_steps is not None:
         return max_steps
     cars = samples * sum(counts)  # every car of every sampled state, each car count in turn
     steps = min(10**6, ens.WORK_BUDGET // max(1, cars))
     if steps < ens.MIN_DEFAULT_STEPS:
-        raise ModelError(f"sampling {samples} states for each of {len(counts):,} car counts on {ring.sites:,} "
-                         f"sites moves {format_count(cars)} cars a step: the default budget of "
-                         f"{format_count(ens.WORK_BUDGET)} car-steps allows only {steps:,} steps; use fewer "
-                         f"or smaller sampled rings, or fewer samples")
+        raise TimeLimitError(f"sampling {samples} states for each of {len(counts):,} car counts on "
+                             f"{ring.sites:,} sites moves {format_count(cars)} cars a step: the default budget of "
+                             f"{format_count(ens.WORK_BUDGET)} car-steps allows only {steps:,} steps; use fewer "
+                             f"or smaller sampled rings, or fewer samples")
     return steps
 
 
@@ -407,7 +404,6 @@ def ring_points(
     >>> sorted({p.kind for p in ring_points(ring, [2, 5])})
     ['attractor', 'ensemble']
     """
-    from recurrence.statespace import analyze_state_space
 
     exhaustive, sampled = plan_ring_points(ring, cars, max_states=max_states, samples=samples,
                                            max_memory=max_memory)
@@ -440,9 +436,6 @@ def plan_ring_points(
     >>> plan_ring_points(Ring.uniform(20, 2, vmax=3, t_wait=0), max_states=10_000)
     ([1, 2, 3, 4, 16, 17, 18, 19, 20], [5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15])
     """
-    from recurrence.indexing import state_space_exceeds
-    from recurrence.statespace import check_sectors
-
     counts = list(range(1, ring.sites + 1)) if cars is None else list(cars)
     exhaustive = [n for n in counts if not state_space_exceeds(ring, n, max_states)]
     sampled = [n for n in counts if n not in exhaustive]
@@ -565,7 +558,6 @@ def diagram_tasks(
     >>> [t.ring.sites for t in tasks].count(50), tasks[-1].steps, tasks[0].weight
     (50, 1000000, 12)
     """
-    from recurrence.indexing import state_space_size
 
     d = Fraction(booth_density)
     sizes = (d.denominator, 2 * d.denominator) if sites is None else tuple(sites)
@@ -591,7 +583,6 @@ def run_tasks(tasks: Iterable[Task], *, samples: int, seed: int, max_memory: int
     >>> run_tasks(tasks, samples=3, seed=0) == diagram_points(3, 0, Fraction(1, 10), sites=[10])
     True
     """
-    from recurrence.statespace import analyze_state_space
 
     points: list[RingPoint] = []
     for t in tasks:

@@ -28,10 +28,11 @@ from dataclasses import dataclass
 from fractions import Fraction
 
 from recurrence.model import Ring, check_ring
+from recurrence.theorem import mean_speed, regime
 from recurrence.validate import check_int
 
 __all__ = ["Prediction", "describe", "fi_mean_speed", "formula_speed", "no_prediction", "predict", "predicted_speed",
-           "to_json"]
+           "prediction_dict"]
 
 THEOREM = "Theorem 1"
 FUKUI_ISHIBASHI = "Fukui–Ishibashi"
@@ -105,7 +106,6 @@ def predict(ring: Ring, cars: int) -> Prediction | None:
     rho = Fraction(cars, ring.sites)
     if ring.rule == "fi":
         return Prediction(FUKUI_ISHIBASHI, fi_mean_speed(rho, ring.vmax))
-    from recurrence.theorem import mean_speed, regime
 
     d = ring.booth_density
     return Prediction(THEOREM, mean_speed(rho, ring.vmax, ring.t_wait, d), regime(rho, ring.vmax, ring.t_wait, d).name)
@@ -139,7 +139,6 @@ def formula_speed(ring: Ring, cars: int) -> Fraction | None:
         return None
     if not _theorem_parameters(ring) or ring.booth_density.numerator != 1:
         return None
-    from recurrence.theorem import mean_speed
 
     return mean_speed(Fraction(cars, ring.sites), ring.vmax, ring.t_wait, ring.booth_density)
 
@@ -160,12 +159,12 @@ def describe(ring: Ring, cars: int) -> str:
     return f"{p.source}: {p.mean_speed}" + (f" (piece {p.piece})" if p.piece else "")
 
 
-def to_json(ring: Ring, cars: int) -> dict[str, str | None]:
+def prediction_dict(ring: Ring, cars: int) -> dict[str, str | None]:
     """``{"source", "mean_speed", "piece"}`` of the prediction (``"p/q"`` strings), or with ``"none"`` why not.
 
-    >>> to_json(Ring(10, (), vmax=2, t_wait=0, rule="fi"), 4)
+    >>> prediction_dict(Ring(10, (), vmax=2, t_wait=0, rule="fi"), 4)
     {'source': 'Fukui–Ishibashi', 'mean_speed': '3/2', 'piece': None}
-    >>> to_json(Ring(10, (), vmax=2, t_wait=0), 4)
+    >>> prediction_dict(Ring(10, (), vmax=2, t_wait=0), 4)
     {'source': None, 'mean_speed': None, 'piece': None, 'none': 'Theorem 1 needs booths'}
     """
     p = predict(ring, cars)

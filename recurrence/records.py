@@ -4,11 +4,12 @@ A :class:`Witness` is a counterexample a user can replay by hand; an
 :class:`Outcome` is one claim on one case (a ring and a car count); a
 :class:`RingResult` is one claim on every car count of one ring, keyed by the
 fingerprint of the code that computed it (:mod:`recurrence.fingerprint`).
-Every record has ``to_json()`` and ``from_json()``; a ring is always spelled
-``{"sites", "booth_sites", "vmax", "t_wait", "rule"}`` (:func:`ring_to_json`):
+Every record has ``to_dict()`` and ``from_dict()`` (a dict ready for JSON) and
+``to_json()`` and ``from_json()`` (its JSON text); a ring is always spelled
+``{"sites", "booth_sites", "vmax", "t_wait", "rule"}`` (:func:`ring_to_dict`):
 ``"t_wait"`` is one integer when every booth has the same wait and a list of one
-per booth otherwise.  A ring written before rules were named (no ``"rule"``) is
-read as the paper's rule.
+per booth otherwise (``0`` for a ring without booths, which has no waits).  A ring
+written before rules were named (no ``"rule"``) is read as the paper's rule.
 :func:`record_dict` is the one encoder of the analysis results
 (:class:`~recurrence.statespace.StateSpace`, :class:`~recurrence.orbits.Orbit`,
 :class:`~recurrence.patterns.PatternResult`, :class:`~recurrence.ensemble.EnsembleResult`):
@@ -18,6 +19,8 @@ their ``to_dict()`` and ``to_json()`` call it.
 from __future__ import annotations
 
 import dataclasses
+import inspect
+import json
 import operator
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -27,18 +30,18 @@ from typing import Any, Literal, cast
 from recurrence.errors import RecordError
 from recurrence.model import Ring, State, format_state, parse_state
 
-__all__ = ["Outcome", "RecordError", "RingResult", "Witness", "record_dict", "ring_from_json", "ring_to_json"]
+__all__ = ["Outcome", "RecordError", "RingResult", "Witness", "record_dict", "ring_from_dict", "ring_to_dict"]
 
 Status = Literal["ok", "failed", "skipped"]
 STATUSES: tuple[Status, ...] = ("ok", "failed", "skipped")
 
 
-def ring_to_json(ring: Ring) -> dict[str, Any]:
+def ring_to_dict(ring: Ring) -> dict[str, Any]:
     """The one JSON spelling of a ring.
 
-    >>> ring_to_json(Ring.uniform(12, 2, vmax=3, t_wait=2))
+    >>> ring_to_dict(Ring.uniform(12, 2, vmax=3, t_wait=2))
     {'sites': 12, 'booth_sites': [0, 6], 'vmax': 3, 't_wait': 2, 'rule': 'tollbooth'}
-    >>> ring_to_json(Ring(12, (0, 6), vmax=3, t_wait=(1, 2), rule="fi"))["t_wait"]
+    >>> ring_to_dict(Ring(12, (0, 6), vmax=3, t_wait=(1, 2), rule="fi"))["t_wait"]
     [1, 2]
     """
     waits: int | list[int] = ring.t_wait if ring.equal_waits else list(ring.waits)
@@ -46,14 +49,14 @@ def ring_to_json(ring: Ring) -> dict[str, Any]:
             "rule": ring.rule}
 
 
-def ring_from_json(data: object) -> Ring:
-    """The inverse of :func:`ring_to_json`.
+def ring_from_dict(data: object) -> Ring:
+    """The inverse of :func:`ring_to_dict`.
 
-    >>> ring_from_json({"sites": 10, "booth_sites": [7], "vmax": 2, "t_wait": 0}).rule
+    >>> ring_from_dict({"sites": 10, "booth_sites": [7], "vmax": 2, "t_wait": 0}).rule
     'tollbooth'
-    >>> ring_from_json({"sites": 6, "booth_sites": [0, 3], "vmax": 2, "t_wait": [1, 0], "rule": "fi"}).waits
+    >>> ring_from_dict({"sites": 6, "booth_sites": [0, 3], "vmax": 2, "t_wait": [1, 0], "rule": "fi"}).waits
     (1, 0)
-    >>> ring_from_json({"sites": 10})
+    >>> ring_from_dict({"sites": 10})
     Traceback (most recent call last):
     ...
     recurrence.errors.RecordError: a ring record needs 'sites', 'booth_sites', 'vmax' and 't_wait'
@@ -76,12 +79,12 @@ def record_dict(record: Any, *properties: str, exact: bool = False) -> dict[str,
 
     The keys are the record's dataclass fields, then ``properties`` (derived
     attributes such as ``mean_speed``).  A :class:`~recurrence.model.Ring` is
-    spelled as :func:`ring_to_json`; a :class:`~recurrence.model.State` in text
+    spelled as :func:`ring_to_dict`; a :class:`~recurrence.model.State` in text
     notation on the record's ring; nested records (attractors, rows) become
     dicts the same way; tuples become lists.  With ``exact=False`` the values
     stay Python (``Fraction``, int keys); with ``exact=True`` the dict is
     JSON-ready: every ``Fraction`` is a ``"p/q"`` string, every key a string,
-    and a value with its own ``to_json()`` is encoded by it.  Each field has
+    and a value with its own ``to_dict()`` is encoded by it.  Each field has
     one type whatever its value.
 
     Parameters
@@ -118,15 +121,16 @@ def _encode(value: Any, ring: Ring, exact: bool) -> Any:
     if value is None or isinstance(value, bool | str):
         return value
     if isinstance(value, Ring):
-        return ring_to_json(value)
+        return ring_to_dict(value)
     if isinstance(value, State):
         return format_state(ring, value)
     if isinstance(value, Fraction):
         return str(value) if exact else value
     if isinstance(value, int) or hasattr(value, "__index__"):
         return operator.index(value)
-    if exact and callable(getattr(value, "to_json", None)):
-        return value.to_json()
+    to_dict = getattr(value, "to_dict", None)
+    if exact and callable(to_dict):
+        return to_dict(exact=True) if "exact" in inspect.signature(to_dict).parameters else to_dict()
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
         return {f.name: _encode(getattr(value, f.name), ring, exact) for f in dataclasses.fields(value)}
     if isinstance(value, Mapping):
@@ -140,6 +144,16 @@ def _mapping(data: object, what: str) -> Mapping[str, Any]:
     if not isinstance(data, Mapping):
         raise RecordError(f"{what} must be a JSON object, got {type(data).__name__}")
     return cast(Mapping[str, Any], data)
+
+
+def _loads(text: object, what: str) -> object:
+    """The value of JSON text, else a one-line :class:`RecordError` naming ``what``."""
+    if not isinstance(text, str | bytes):
+        raise RecordError(f"{what} must be JSON text, got {type(text).__name__}")
+    try:
+        return json.loads(text)
+    except (ValueError, RecursionError) as exc:
+        raise RecordError(f"{what} is not valid JSON: {exc}") from None
 
 
 def _count(value: object, what: str) -> int:
@@ -181,10 +195,12 @@ class Witness:
     --------
     >>> ring = Ring.uniform(5, 1, vmax=2, t_wait=1)
     >>> w = Witness(ring, 3, parse_state(ring, "[1]0101"), "the car at 0 is blocked")
-    >>> Witness.from_json(w.to_json()) == w
+    >>> Witness.from_dict(w.to_dict()) == w == Witness.from_json(w.to_json())
     True
-    >>> w.to_json()["state"]
+    >>> w.to_dict()["state"]
     '[1]0101'
+    >>> w
+    Witness(N=5, booths=(0,), V_max=2, t_wait=1, rule='tollbooth', n=3, state='[1]0101', note='the car at 0 is blocked')
     """
 
     ring: Ring
@@ -217,21 +233,39 @@ class Witness:
         r = self.ring
         return (r.sites, self.cars or 0, len(r.booths), r.vmax, r.t_wait)
 
-    def to_json(self) -> dict[str, Any]:
+    def __repr__(self) -> str:
+        """The ring's parameters and the states in the text notation of docs/model.md."""
+        r = self.ring
+        waits = r.t_wait if r.equal_waits else r.waits
+        shown = (("state", self.state), ("start", self.start if self.start != self.state else None))
+        states = "".join(f", {what}={format_state(r, s)!r}" for what, s in shown if s is not None)
+        return (f"Witness(N={r.sites}, booths={r.booths}, V_max={r.vmax}, t_wait={waits}, rule={r.rule!r}, "
+                f"n={self.cars}{states}, note={self.note!r})")
+
+    def to_dict(self) -> dict[str, Any]:
         """``{"ring", "cars", "state", "start", "note"}`` with states in text notation."""
         return {
-            "ring": ring_to_json(self.ring),
+            "ring": ring_to_dict(self.ring),
             "cars": self.cars,
             "state": None if self.state is None else format_state(self.ring, self.state),
             "start": None if self.start is None else format_state(self.ring, self.start),
             "note": self.note,
         }
 
+    def to_json(self) -> str:
+        """:meth:`to_dict` as JSON text."""
+        return json.dumps(self.to_dict())
+
     @classmethod
-    def from_json(cls, data: object) -> Witness:
+    def from_json(cls, text: str) -> Witness:
         """The inverse of :meth:`to_json`."""
+        return cls.from_dict(_loads(text, "a witness record"))
+
+    @classmethod
+    def from_dict(cls, data: object) -> Witness:
+        """The inverse of :meth:`to_dict`."""
         d = _mapping(data, "a witness record")
-        ring = ring_from_json(d.get("ring"))
+        ring = ring_from_dict(d.get("ring"))
         cars = d.get("cars")
         if isinstance(cars, float):
             raise RecordError("a witness's cars must be an integer or null")
@@ -248,9 +282,10 @@ class Outcome:
     close within the step budget (``unclosed``, left out of what was examined),
     and says why it was skipped.
 
-    >>> Outcome.from_json(Outcome(4, "skipped").to_json())
+    >>> Outcome.from_dict(Outcome(4, "skipped").to_dict())
     Outcome(cars=4, status='skipped', witness=None, attractors=None, states=None, reason=None)
-    >>> Outcome.from_json(Outcome(4, "ok", attractors=3, states=40).to_json()).states
+    >>> o = Outcome(4, "ok", attractors=3, states=40)
+    >>> Outcome.from_json(o.to_json()).states
     40
     """
 
@@ -268,15 +303,26 @@ class Outcome:
         if (self.status == "failed") != (self.witness is not None):
             raise RecordError("an outcome has a witness exactly when it failed")
 
-    def to_json(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, Any]:
+        """``{"cars", "status", "witness"}`` and those of the sampled counts that are known."""
         out = {"cars": self.cars, "status": self.status,
-               "witness": None if self.witness is None else self.witness.to_json()}
+               "witness": None if self.witness is None else self.witness.to_dict()}
         extra = {"attractors": self.attractors, "states": self.states, "reason": self.reason,
                  "unclosed": self.unclosed}
         return {**out, **{k: v for k, v in extra.items() if v is not None}}
 
+    def to_json(self) -> str:
+        """:meth:`to_dict` as JSON text."""
+        return json.dumps(self.to_dict())
+
     @classmethod
-    def from_json(cls, data: object) -> Outcome:
+    def from_json(cls, text: str) -> Outcome:
+        """The inverse of :meth:`to_json`."""
+        return cls.from_dict(_loads(text, "an outcome record"))
+
+    @classmethod
+    def from_dict(cls, data: object) -> Outcome:
+        """The inverse of :meth:`to_dict`."""
         d = _mapping(data, "an outcome record")
         counts = {what: None if d.get(what) is None else _count(d.get(what), f"an outcome's {what}")
                   for what in ("cars", "attractors", "states", "unclosed")}
@@ -284,7 +330,7 @@ class Outcome:
         if reason is not None and not isinstance(reason, str):
             raise RecordError("an outcome's 'reason' must be a string or null")
         w = d.get("witness")
-        return cls(counts["cars"], d.get("status"), None if w is None else Witness.from_json(w),  # type: ignore[arg-type]
+        return cls(counts["cars"], d.get("status"), None if w is None else Witness.from_dict(w),  # type: ignore[arg-type]
                    counts["attractors"], counts["states"], reason, counts["unclosed"])
 
 
@@ -310,7 +356,7 @@ class RingResult:
     Examples
     --------
     >>> r = RingResult("prop1", "f00d", Ring.uniform(4, 1, 2, 0), 100, (Outcome(1, "ok"),), "run")
-    >>> RingResult.from_json(r.to_json()) == r
+    >>> RingResult.from_dict(r.to_dict()) == r == RingResult.from_json(r.to_json())
     True
     """
 
@@ -321,13 +367,24 @@ class RingResult:
     outcomes: tuple[Outcome, ...]
     run: str = ""
 
-    def to_json(self) -> dict[str, Any]:
-        return {"claim": self.claim, "fingerprint": self.fingerprint, "ring": ring_to_json(self.ring),
-                "max_states": self.max_states, "outcomes": [o.to_json() for o in self.outcomes],
+    def to_dict(self) -> dict[str, Any]:
+        """``{"claim", "fingerprint", "ring", "max_states", "outcomes", "run"}``."""
+        return {"claim": self.claim, "fingerprint": self.fingerprint, "ring": ring_to_dict(self.ring),
+                "max_states": self.max_states, "outcomes": [o.to_dict() for o in self.outcomes],
                 "run": self.run}
 
+    def to_json(self) -> str:
+        """:meth:`to_dict` as JSON text (the record a results store keeps)."""
+        return json.dumps(self.to_dict())
+
     @classmethod
-    def from_json(cls, data: object) -> RingResult:
+    def from_json(cls, text: str) -> RingResult:
+        """The inverse of :meth:`to_json`."""
+        return cls.from_dict(_loads(text, "a ring result"))
+
+    @classmethod
+    def from_dict(cls, data: object) -> RingResult:
+        """The inverse of :meth:`to_dict`."""
         d = _mapping(data, "a ring result")
         claim, fingerprint, run, max_states = d.get("claim"), d.get("fingerprint"), d.get("run", ""), \
             d.get("max_states")
@@ -338,5 +395,5 @@ class RingResult:
         outcomes = d.get("outcomes")
         if not isinstance(outcomes, list):
             raise RecordError("a ring result's 'outcomes' must be a list")
-        return cls(claim, fingerprint, ring_from_json(d.get("ring")), max_states,
-                   tuple(Outcome.from_json(o) for o in outcomes), run)
+        return cls(claim, fingerprint, ring_from_dict(d.get("ring")), max_states,
+                   tuple(Outcome.from_dict(o) for o in outcomes), run)

@@ -51,7 +51,7 @@ def _waits(r: Ring) -> str:
 def _witness_line(w: Witness) -> str:
     r = w.ring
     cars = "" if w.cars is None else f", n = {w.cars}"
-    state = "" if w.state is None else f": {w.to_json()['state']}"
+    state = "" if w.state is None else f": {w.to_dict()['state']}"
     return f"N = {r.sites}, booths {list(r.booths)}, V_max = {r.vmax}, {_waits(r)}{cars}{state}"
 
 
@@ -89,10 +89,10 @@ def witness_file(w: Witness, claim: str, directory: str | os.PathLike[str], *, s
     r = w.ring
     which = w.start if start else w.state
     assert which is not None
-    text = Witness(r, w.cars, which, w.note).to_json()["state"]
+    text = Witness(r, w.cars, which, w.note).to_dict()["state"]
     what = "the start of the orbit of the witness" if start else "the witness"
     body = f"# {claim}: {what}; {_ring_words(w)}\n# {printable(w.note, newlines=False)}\n{text}\n"
-    record = json.dumps({"claim": claim, "start": start, **w.to_json()}, sort_keys=True)
+    record = json.dumps({"claim": claim, "start": start, **w.to_dict()}, sort_keys=True)
     digest = hashlib.sha256(record.encode()).hexdigest()[:12]
     name = f"{claim}-N{r.sites}-K{len(r.booths)}-V{r.vmax}-t{r.t_wait}-n{w.cars}{'-start' if start else ''}-{digest}"
     return _write_new(_witness_folder(directory), f"{name}.txt", body)
@@ -195,7 +195,7 @@ def _fold(text: str, indent: str) -> list[str]:
 
 def _sampled_witness(name: str, g: str, w: Witness, witness_dir: str | os.PathLike[str] | None) -> list[str]:
     """The lines of one sampled witness: the ring, the state (inline, folded or in a file), the note, a replay."""
-    data = w.to_json()
+    data = w.to_dict()
     state, start = data["state"], data["start"]
     lines = [f"  smallest witness, {g}: {_ring_words(w)}" + (f": {state}" if len(state) <= FOLD else "")]
     pairs = [("state", state, False)] + ([("start", start, True)] if start != state else [])
@@ -411,5 +411,5 @@ def sampled_markdown(verdicts: Verdicts) -> str:
             if t.witness is not None and t.witness.state is not None:
                 w = t.witness
                 out += [f"- smallest witness, {g} ({t.failed} of {t.checked} cases refuted): {_ring_words(w)} — "
-                        f"{w.note}", "", "  ```", *_fold(w.to_json()["state"], "  "), "  ```", ""]
+                        f"{w.note}", "", "  ```", *_fold(w.to_dict()["state"], "  "), "  ```", ""]
     return printable("\n".join(out) + "\n")

@@ -19,9 +19,16 @@ the paper's.  A rule without a kernel still runs everywhere: the engines fall
 back to its reference speeds, state by state, and refuse up front a batch too
 large for that (:func:`check_reference_batch`).
 
+:func:`step` is the reference step ``T`` (docs/model.md, "One step of T"): the
+rule's reference speeds, then :func:`reference_move`.  Every faster path in the
+package (the batched numpy step, the state-space engine, the large ring engine)
+is tested for equality against it, so it is kept plain and obviously right
+rather than fast.
+
 :func:`geometry` is the one per-ring table of what every engine needs of the
 booths: per site the cap ``min(V_max, b)``, whether it is a booth, and the wait a
-car gets on arriving there.
+car gets on arriving there; :func:`wait_dtype` and :func:`speed_dtype` are the
+integer types the array engines store waits and speeds in.
 
 Examples
 --------
@@ -41,10 +48,10 @@ from dataclasses import dataclass
 from functools import lru_cache
 from typing import TYPE_CHECKING, Any
 
-from recurrence.errors import ModelError
-from recurrence.model import EMPTY, Ring, State
+from recurrence.errors import ModelError, ResourceError
+from recurrence.model import EMPTY, RULE_NAMES, Ring, State, StepResult, check_state
 
-if TYPE_CHECKING:
+if TYPE_CHECKING:  # numpy is loaded by the first kernel or table, not by importing the rules
     import numpy as np
     import numpy.typing as npt
 
@@ -55,19 +62,27 @@ __all__ = [
     "DEFAULT_RULE",
     "REFERENCE_CELLS",
     "RULES",
+    "WAIT_LIMIT",
     "Geometry",
     "Rule",
     "check_reference_batch",
     "fi_speeds",
     "gaps",
     "geometry",
+    "narrowest_int",
     "reference_move",
     "rule_of",
+    "speed_dtype",
+    "step",
     "tollbooth_speeds",
+    "wait_dtype",
 ]
 
 DEFAULT_RULE = "tollbooth"
 """The paper's rule: Fukui–Ishibashi speeds, the green wave, tollbooths."""
+
+WAIT_LIMIT = 2**62
+"""Largest ``t_wait`` (and ``V_max``, ``N``) the array engines store: ``int64`` with room for ``+ 1``."""
 
 REFERENCE_CELLS = 2_000_000
 """The most cells (states times sites) an engine steps with a rule's reference speeds in one batch."""
@@ -201,6 +216,35 @@ def reference_move(ring: Ring, state: State, cars: Sequence[int], speeds: Sequen
     return State(tuple(cells))
 
 
+def step(ring: Ring, state: State) -> StepResult:
+    """The reference implementation of one timestep ``T`` of the ring's rule (docs/model.md, "One step of T").
+
+    Every speed is computed from the state at time ``t`` (parallel update) by the
+    rule's reference speeds (:mod:`recurrence.rules`); for the paper's rule:
+
+    1. a car on a booth with wait ``c > 0`` does not move;
+    2. otherwise a cluster leader (gap ``g >= 1``) moves ``min(V_max, g, b)``;
+    3. otherwise a car moves ``min(v_j, b)``, ``v_j`` the speed of the car ahead
+       (green wave), where ``b`` is the distance to the nearest booth ahead;
+    4. (every rule) a car that moved onto booth ``b`` gets its wait ``t_b``; a car
+       that stayed on a booth gets ``max(c - 1, 0)``.
+
+    Examples
+    --------
+    The paper's example (``N = 10``, booth at 7, ``V_max = 2``, ``t_wait = 0``):
+
+    >>> from recurrence.model import format_state, parse_state
+    >>> ring = Ring(10, (7,), vmax=2, t_wait=0)
+    >>> r = step(ring, parse_state(ring, "1100101[1]00"))
+    >>> format_state(ring, r.state), r.speeds
+    ('0011010[1]01', (2, 2, 1, 1, 2))
+    """
+    check_state(ring, state)
+    cars = state.cars
+    speeds = rule_of(ring).speeds(ring, state, cars)
+    return StepResult(reference_move(ring, state, cars, speeds), speeds)
+
+
 # --- the per-ring geometry -------------------------------------------------------------------
 
 
@@ -268,8 +312,65 @@ def check_reference_batch(ring: Ring, states: int, kernel: str) -> None:
     """
     rule = rule_of(ring)
     if getattr(rule, kernel.replace("-", "_")) is None and states * ring.sites > REFERENCE_CELLS:
-        raise ModelError(f"rule {rule.name!r} has no {kernel} kernel: its reference step on {states:,} states of "
-                         f"{ring.sites} sites is above the {REFERENCE_CELLS:,} cells it is run on")
+        raise ResourceError(f"rule {rule.name!r} has no {kernel} kernel: its reference step on {states:,} states of "
+                            f"{ring.sites} sites is above the {REFERENCE_CELLS:,} cells it is run on")
+
+
+# --- the integer types of the array engines --------------------------------------------------
+
+
+def narrowest_int(largest: int, what: str) -> type[np.signedinteger[Any]]:
+    """The narrowest signed numpy integer type holding ``-1 … largest``.
+
+    Raises
+    ------
+    ModelError
+        If ``largest`` exceeds :data:`WAIT_LIMIT`, naming ``what``.
+
+    Examples
+    --------
+    >>> [narrowest_int(v, "x").__name__ for v in (127, 128, 32768, 2**31)]
+    ['int8', 'int16', 'int32', 'int64']
+    >>> narrowest_int(2**70, "t_wait")
+    Traceback (most recent call last):
+    ...
+    recurrence.errors.ModelError: t_wait = 1180591620717411303424 is above the array engines' limit 2^62
+    """
+    import numpy as np
+
+    if largest > WAIT_LIMIT:
+        raise ModelError(f"{what} = {largest} is above the array engines' limit 2^62")
+    return next(t for t in (np.int8, np.int16, np.int32, np.int64) if largest <= np.iinfo(t).max)
+
+
+def wait_dtype(ring: Ring) -> type[np.signedinteger[Any]]:
+    """The integer type of the waits of ``ring``'s states in the array engines: holds ``0 … t_wait``.
+
+    Every array of waits handed to :func:`recurrence.batch.batch_step` or built from a
+    :class:`~recurrence.indexing.StateIndex` uses it.
+
+    Raises
+    ------
+    ModelError
+        If ``t_wait`` exceeds :data:`WAIT_LIMIT`.
+
+    Examples
+    --------
+    >>> [wait_dtype(Ring(3, (0,), 2, w)).__name__ for w in (127, 128, 32767, 32768, 2**31)]
+    ['int8', 'int16', 'int16', 'int32', 'int64']
+    """
+    return narrowest_int(ring.t_wait, "t_wait")
+
+
+def speed_dtype(ring: Ring) -> type[np.signedinteger[Any]]:
+    """The integer type of car speeds: holds ``0 … min(V_max, N)`` (no car moves ``N`` sites or more).
+
+    Examples
+    --------
+    >>> [speed_dtype(Ring(n, (), v, 0)).__name__ for n, v in ((5, 10**6), (200, 127), (200, 128))]
+    ['int8', 'int8', 'int16']
+    """
+    return narrowest_int(min(ring.vmax, ring.sites), "min(V_max, N)")
 
 
 # --- the kernels -----------------------------------------------------------------------------
@@ -316,8 +417,6 @@ def _fi_site_major(geo: Geometry, occupied: BoolArray, wait: IntArray) -> IntArr
 
 
 def _speed_dtype(geo: Geometry) -> Any:
-    from recurrence.batch import speed_dtype
-
     return speed_dtype(geo.ring)
 
 
@@ -391,7 +490,7 @@ def _segmented_scan(own: IntArray, follower: BoolArray, vmax: int, n: int) -> In
     return speeds
 
 
-RULES: dict[str, Rule] = {
+_DEFINED = {
     rule.name: rule
     for rule in (
         Rule("tollbooth", tollbooth_speeds,
@@ -402,4 +501,7 @@ RULES: dict[str, Rule] = {
              _fi_site_major, _fi_car_major),
     )
 }
-"""Every rule by name; ``Ring(..., rule=name)`` accepts exactly these."""
+
+RULES: dict[str, Rule] = {name: _DEFINED[name] for name in RULE_NAMES}
+"""Every rule by name, one for each of :data:`recurrence.model.RULE_NAMES` (the names ``Ring(..., rule=name)``
+accepts; a name without a definition here fails on import)."""

@@ -4,7 +4,7 @@ The exhaustive sweep (:func:`recurrence.sweep.verify`) enumerates ``S(N, n)``
 and stops near ``N = 12``.  :func:`verify_sampled` asks the same claims of
 uniform rings of hundreds or thousands of sites: for each ring of a
 :class:`SampledGrid` and a few car counts per piece of Theorem 1, seeded
-random states uniform over ``S(N, n)`` (as :func:`recurrence.ensemble.random_states`
+random states uniform over ``S(N, n)`` (as :func:`recurrence.ensemble.ensemble_states`
 draws them) are evolved to their exact cycles by the batched engine, distinct
 attractors are told apart exactly, and every sector claim is evaluated on every
 state of every attractor reached, in chunks of whole cycles
@@ -52,8 +52,7 @@ import numpy.typing as npt
 from recurrence import _ensemble_engine as engine
 from recurrence._resources import memory_limit
 from recurrence.claims import Claim, resolve_claims
-from recurrence.ensemble import estimate_memory as engine_memory
-from recurrence.ensemble import random_states
+from recurrence.ensemble import ensemble_memory, ensemble_states
 from recurrence.errors import ClaimError, MemoryLimitError, ModelError, ModelTypeError
 from recurrence.fingerprint import SAMPLED_ROOTS, claim_fingerprint, closure_digest
 from recurrence.model import Ring
@@ -253,7 +252,7 @@ def sampled_sectors(
 ) -> Iterator[Sector]:
     """The distinct attractors reached from ``samples`` random states of ``S(N, n)``, as sectors of whole cycles.
 
-    The states are :func:`recurrence.ensemble.random_states` (weighting
+    The states are :func:`recurrence.ensemble.ensemble_states` (weighting
     ``"state"``) of ``seed``; their orbits are found by the batched engine,
     each row is stepped to its cycle, and two rows are the same attractor
     when one's cycle passes through the other's first cycle state (states
@@ -293,7 +292,7 @@ def _case_sectors(ring: Ring, cars: int, samples: int, seed: int, max_steps: int
                   chunk_bytes: int | None, unclosed: _Unclosed) -> Iterator[Sector]:
     """:func:`sampled_sectors`, setting ``unclosed.rows`` before anything is yielded."""
     tab = engine.Tables.of(ring)
-    x0 = engine.encode(ring, list(random_states(ring, cars, samples, seed=seed, weighting="state",
+    x0 = engine.encode(ring, list(ensemble_states(ring, cars, samples, seed=seed, weighting="state",
                                                max_memory=max_memory)))
     out = engine.orbits(tab, x0, max_steps, None)
     images = _second_images(tab, ring, x0)
@@ -716,7 +715,7 @@ def estimate_case_memory(ring: Ring, cars: int, samples: int, chunk_bytes: int =
     260
     """
     chunk = max(1, chunk_bytes // (ring.sites * BYTES_PER_CELL)) * ring.sites * BYTES_PER_CELL
-    return engine_memory(cars * samples, ring.sites * samples) + chunk
+    return ensemble_memory(cars * samples, ring.sites * samples) + chunk
 
 
 def _check_grid_memory(grid: SampledGrid, rings: list[Ring], max_memory: int | None, workers: int) -> None:

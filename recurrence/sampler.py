@@ -31,7 +31,7 @@ from typing import Any, Literal
 import numpy as np
 import numpy.typing as npt
 
-from recurrence.errors import ModelError
+from recurrence.errors import ModelError, ResourceError
 from recurrence.indexing import draw_booth_cars, state_space_log2
 from recurrence.model import EMPTY, Ring, State, check_ring
 from recurrence.rules import geometry
@@ -247,7 +247,7 @@ def _booth_set_sampler(ring: Ring, cars: int) -> Callable[[np.random.Generator],
 
     Raises
     ------
-    ModelError
+    ResourceError
         If the table of sums would exceed :data:`SUBSET_TABLE` integers.
     """
     booths = list(ring.booths)
@@ -255,9 +255,9 @@ def _booth_set_sampler(ring: Ring, cars: int) -> Callable[[np.random.Generator],
     k, free = len(w), ring.sites - len(w)
     lo, hi = max(0, cars - free), min(k, cars)
     if (k + 1) * (hi + 1) > SUBSET_TABLE:
-        raise ModelError(f"random states weighted by state with per-booth waits need a table of "
-                         f"{(k + 1) * (hi + 1):,} exact integers, above {SUBSET_TABLE:,}: "
-                         "use --weighting placement (weighting=\"placement\")")
+        raise ResourceError(f"random states weighted by state with per-booth waits need a table of "
+                            f"{(k + 1) * (hi + 1):,} exact integers, above {SUBSET_TABLE:,}: "
+                            "use --weighting placement (weighting=\"placement\")")
     suffix = [[1] + [0] * hi]  # suffix[k - i][j] = e_j(w[i:])
     for wi in reversed(w):
         nxt = suffix[-1]

@@ -83,7 +83,7 @@ class SecondImages:
     @classmethod
     def of(cls, ring: Ring, starts: list[State]) -> SecondImages:
         """``T²`` of each given state, by the reference step (small examples and tests)."""
-        from recurrence.model import step
+        from recurrence.rules import step
 
         images = [step(ring, step(ring, s).state).state for s in starts]
         return cls(*_site_major(ring, images), *_site_major(ring, starts))

@@ -336,7 +336,7 @@ class ResultStore:
     def _decode(self, record: Any, name: str, ring: Ring, fingerprint: str, max_states: int,
                 recurrent: bool) -> RingResult:
         try:
-            result = RingResult.from_json(json.loads(record))
+            result = RingResult.from_dict(json.loads(record))
         except (ValueError, TypeError, RecordError) as exc:
             raise self.damaged(name, ring, str(exc)) from None
         except RecursionError:  # JSON nested deeper than Python's stack
@@ -353,7 +353,7 @@ class ResultStore:
         """Store results (replacing any under the same key) in one transaction."""
         if self.readonly:
             raise StoreError(f"the results store {self.path} is open read-only")
-        rows = [(r.claim, r.fingerprint, *ring_key(r.ring), r.max_states, json.dumps(r.to_json())) for r in results]
+        rows = [(r.claim, r.fingerprint, *ring_key(r.ring), r.max_states, json.dumps(r.to_dict())) for r in results]
         if not rows:
             return
         db = self._made()

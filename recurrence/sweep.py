@@ -47,7 +47,7 @@ from recurrence.errors import ClaimError, MemoryLimitError, ModelError, ModelTyp
 from recurrence.fingerprint import claim_fingerprint
 from recurrence.model import Ring
 from recurrence.orbits import analyze_orbit, spacetime_diagram
-from recurrence.records import Outcome, RingResult, Witness, ring_from_json, ring_to_json
+from recurrence.records import Outcome, RingResult, Witness, ring_from_dict, ring_to_dict
 from recurrence.sector import Sector
 from recurrence.statespace import explore, largest_sector, state_space_size
 from recurrence.store import ResultStore
@@ -382,7 +382,7 @@ DIAGRAM_SITES = 40
 
 def _witness_json(w: Witness) -> dict[str, Any]:
     diagram = witness_diagram(w) if w.ring.sites <= DIAGRAM_SITES else None
-    return {**w.to_json(), "diagram": None if diagram is None else diagram.splitlines()}
+    return {**w.to_dict(), "diagram": None if diagram is None else diagram.splitlines()}
 
 
 @dataclass(frozen=True)
@@ -445,7 +445,7 @@ class Verdict:
                "groups": {g: self.groups.get(g, Tally()).to_json(sampled=sampled) for g in GROUPS},
                "source": self.claim.source, "fingerprint": self.fingerprint}
         if sampled:
-            out["unclosed_cases"] = [{"ring": ring_to_json(r), "cars": n, "unclosed": k} for r, n, k in self.unclosed]
+            out["unclosed_cases"] = [{"ring": ring_to_dict(r), "cars": n, "unclosed": k} for r, n, k in self.unclosed]
         return out
 
 
@@ -815,7 +815,7 @@ def _exhaustive(ring: Ring, claims: list[Claim], *, fingerprints: dict[str, str]
 
 def _guarded(check: RingCheck, spec: dict[str, Any], claims: list[Claim], keys: dict[str, str]) -> _Done:
     try:
-        return check(ring_from_json(spec), claims, fingerprints=keys), None
+        return check(ring_from_dict(spec), claims, fingerprints=keys), None
     except _ClaimRunError as exc:
         return exc.results, (exc.claim, str(exc))
 
@@ -853,7 +853,7 @@ def _execute_local(todo: list[tuple[Ring, list[Claim]]], keys: dict[str, str], c
                    jobs: int) -> Iterator[_Done]:
     _REGISTRY.clear()
     _REGISTRY.update({c.name: c for _, cs in todo for c in cs})
-    tasks: list[Task] = [(check, ring_to_json(r), tuple(c.name for c in cs), {c.name: keys[c.name] for c in cs})
+    tasks: list[Task] = [(check, ring_to_dict(r), tuple(c.name for c in cs), {c.name: keys[c.name] for c in cs})
                          for r, cs in todo]
     try:
         if jobs <= 1 or len(tasks) == 1 or "fork" not in mp.get_all_start_methods():
@@ -907,7 +907,7 @@ def _died(tasks: list[Task], workers: Mapping[int, Any]) -> str:
     exit by ``SIGTERM``; when that does not tell, every ring that was in flight)."""
     running = [(i, pid) for i, pid in enumerate(_RUNNING) if pid]
     dead = [i for i, pid in running if pid in workers and workers[pid].exitcode != -signal.SIGTERM]
-    rings = [ring_from_json(tasks[i][1]) for i in (dead if len(dead) == 1 else [i for i, _ in running])]
+    rings = [ring_from_dict(tasks[i][1]) for i in (dead if len(dead) == 1 else [i for i, _ in running])]
     where = " or ".join(f"N = {r.sites}, booths {list(r.booths)}, V_max = {r.vmax}, t_wait = {r.t_wait}"
                         for r in rings[:3]) + (f" or {len(rings) - 3} more rings" if len(rings) > 3 else "")
     return (f"a worker process died while checking {where or 'a ring'} (killed, out of memory, or a claim that "
@@ -927,7 +927,7 @@ def _execute_dask(todo: list[tuple[Ring, list[Claim]]], keys: dict[str, str], ch
     except (OSError, TimeoutError, ValueError) as exc:
         raise ModelError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
     try:
-        futures = [client.submit(_dask_task, check, ring_to_json(r), payloads[id(cs)],
+        futures = [client.submit(_dask_task, check, ring_to_dict(r), payloads[id(cs)],
                                  {c.name: keys[c.name] for c in cs}, pure=False) for r, cs in todo]
         for future in distributed.as_completed(futures):
             try:

@@ -40,9 +40,10 @@ from functools import cached_property
 import numpy as np
 import numpy.typing as npt
 
-from recurrence.batch import WaitArray, wait_dtype
+from recurrence.batch import WaitArray
 from recurrence.indexing import StateIndex, state_space_size
 from recurrence.model import EMPTY, Ring, State, check_ring
+from recurrence.rules import wait_dtype
 
 __all__ = [
     "BLOCK_LIMIT",

@@ -82,17 +82,18 @@ class ScanRow:
     prediction: Fraction | None
     state: str
 
-    def to_dict(self) -> dict[str, Any]:
-        """The row with exact values as ``Fraction`` (``booth_sites`` as a list)."""
+    def to_dict(self, *, exact: bool = False) -> dict[str, Any]:
+        """The row with exact values as ``Fraction`` (``booth_sites`` as a list); ``exact=True``: as ``"p/q"``
+        strings, ready for JSON."""
         d = asdict(self)
         d["booth_sites"] = list(self.booth_sites)
         if isinstance(self.t_wait, tuple):
             d["t_wait"] = list(self.t_wait)
-        return d
+        return {k: str(v) if exact and isinstance(v, Fraction) else v for k, v in d.items()}  # "p/q" or "p"
 
-    def to_json(self) -> dict[str, Any]:
-        """The row with exact values as ``"p/q"`` strings."""
-        return {k: exact(v) if isinstance(v, Fraction) else v for k, v in self.to_dict().items()}
+    def to_json(self) -> str:
+        """:meth:`to_dict` with ``exact=True`` as JSON text."""
+        return json.dumps(self.to_dict(exact=True))
 
 
 COLUMNS: tuple[str, ...] = tuple(f.name for f in fields(ScanRow))
@@ -120,9 +121,13 @@ class Scan(Sequence[ScanRow]):
         """Every row as a dict of exact Python values."""
         return [r.to_dict() for r in self.rows]
 
+    def to_dict(self, *, exact: bool = False) -> dict[str, Any]:
+        """``{"columns": [...], "rows": [{...}, ...]}``; ``exact=True``: exact values as ``"p/q"``."""
+        return {"columns": list(COLUMNS), "rows": [r.to_dict(exact=exact) for r in self.rows]}
+
     def to_json(self) -> str:
-        """``{"columns": [...], "rows": [{...}, ...]}`` with exact values as ``"p/q"``."""
-        return json.dumps({"columns": list(COLUMNS), "rows": [r.to_json() for r in self.rows]}, indent=2)
+        """:meth:`to_dict` with ``exact=True`` as JSON text."""
+        return json.dumps(self.to_dict(exact=True), indent=2)
 
     def to_csv(self) -> str:
         """CSV text with a header; exact values as ``p/q``, booth sites (and per-booth waits) space-separated."""
@@ -130,7 +135,7 @@ class Scan(Sequence[ScanRow]):
         writer = csv.writer(out, lineterminator="\n")
         writer.writerow(COLUMNS)
         for r in self.rows:
-            d = r.to_json()
+            d = r.to_dict(exact=True)
             d["booth_sites"] = " ".join(map(str, r.booth_sites))
             if isinstance(r.t_wait, tuple):
                 d["t_wait"] = " ".join(map(str, r.t_wait))

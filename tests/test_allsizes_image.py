@@ -12,9 +12,10 @@ import pytest
 from recurrence.allsizes.image import check_patterns, image_occurrences, prove_image
 from recurrence.allsizes.lifted import Family
 from recurrence.errors import ModelError, ResourceError
-from recurrence.model import EMPTY, Ring, State, step
+from recurrence.model import EMPTY, Ring, State
 from recurrence.patterns import check_pattern, parse_pattern
 from recurrence.quotient import QuotientExploration
+from recurrence.rules import step
 from recurrence.statespace import Exploration, explore
 
 TOKENS = ["0", "1", "*", "~0", "~1", "[0]", "[1]", "[1:1]", "[1:+]", "[*]", "[1:*]"]

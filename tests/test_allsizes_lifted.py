@@ -18,7 +18,8 @@ from recurrence.allsizes.lifted import (
     lift,
     symbols,
 )
-from recurrence.model import EMPTY, Ring, State, step
+from recurrence.model import EMPTY, Ring, State
+from recurrence.rules import step
 
 SPACINGS = (1, 2, 3, 4, None)
 

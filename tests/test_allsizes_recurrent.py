@@ -13,8 +13,9 @@ from recurrence.allsizes.certificate import Certificate, Density, brute_force_ch
 from recurrence.allsizes.lifted import Family
 from recurrence.allsizes.recurrent import check_certificate, prove_recurrent
 from recurrence.allsizes.windows import all_keys
-from recurrence.model import format_state, parse_state, step
+from recurrence.model import format_state, parse_state
 from recurrence.patterns import check_pattern
+from recurrence.rules import step
 from recurrence.statespace import explore
 
 RULE184 = Family(None, 1, 0, "fi")

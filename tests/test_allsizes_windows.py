@@ -14,8 +14,9 @@ from recurrence.allsizes.certificate import Certificate, Count, Density, potenti
 from recurrence.allsizes.lifted import Family, lift
 from recurrence.allsizes.windows import MAX_EDGES, all_keys, build_window_graph, edge_estimate, edge_weights
 from recurrence.errors import ResourceError
-from recurrence.model import EMPTY, Ring, State, step
+from recurrence.model import EMPTY, Ring, State
 from recurrence.patterns import parse_pattern
+from recurrence.rules import step
 
 FAMILIES = [Family(None, 1, 0, "fi"), Family(None, 2, 0), Family(1, 2, 0), Family(2, 2, 1), Family(3, 2, 0, "fi"),
             Family(2, 3, 0), Family(3, 1, 2)]

@@ -23,12 +23,13 @@ import pytest
 
 from recurrence import _resources, cli
 from recurrence.cli import main
-from recurrence.ensemble import batch_orbits, batch_step, finite_size_scan, random_ensemble, states_ensemble
+from recurrence.ensemble import batch_orbits, finite_size_scan, random_ensemble, states_ensemble, step_states
 from recurrence.errors import ModelError
 from recurrence.indexing import StateIndex
-from recurrence.model import Ring, State, format_state, parse_state, step
+from recurrence.model import Ring, State, format_state, parse_state
 from recurrence.orbits import analyze_orbit, brent, floyd, spacetime_diagram
 from recurrence.patterns import check_pattern, parse_pattern
+from recurrence.rules import step
 from recurrence.statespace import analyze_state_space, explore, state_graph, successor_table
 from recurrence.theorem import critical_densities, mean_speed, regime, regimes, ring_theorem_speed, theorem_case
 
@@ -516,7 +517,7 @@ API: list[tuple[str, Callable[[], object], type[Exception], str]] = [
     ("random_ensemble-ring-none", lambda: random_ensemble(None, 6, 2), TypeError, "ring must be a Ring"),  # type: ignore[arg-type]
     ("states_ensemble-none-state", lambda: states_ensemble(R, [None]), TypeError, "state 0 is not a State"),  # type: ignore[list-item]
     ("states_ensemble-str", lambda: states_ensemble(R, "abc"), TypeError, "states must be a sequence"),  # type: ignore[arg-type]
-    ("batch_step-none", lambda: batch_step(R, None), TypeError, "states must be a sequence"),  # type: ignore[arg-type]
+    ("step_states-none", lambda: step_states(R, None), TypeError, "states must be a sequence"),  # type: ignore[arg-type]
     ("batch_orbits-none-state", lambda: batch_orbits(R, [None]), TypeError, "state 0 is not a State"),  # type: ignore[list-item]
     ("finite_size_scan-none", lambda: finite_size_scan(None, spacing=10, vmax=2, t_wait=1, density=F(1, 5),  # type: ignore[arg-type]
                                                        samples=2), TypeError, "sizes must be an iterable"),

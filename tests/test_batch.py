@@ -9,7 +9,8 @@ from hypothesis import strategies as st
 
 from recurrence.batch import batch_step
 from recurrence.indexing import StateIndex
-from recurrence.model import EMPTY, Ring, State, step
+from recurrence.model import EMPTY, Ring, State
+from recurrence.rules import step
 from tests.small_rings import ring_id, small_rings
 from tests.strategies import ring_states
 

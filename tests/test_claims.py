@@ -11,10 +11,11 @@ from recurrence.batch import booth_caps
 from recurrence.claims import CLAIMS, Claim, claim
 from recurrence.errors import ClaimError, ModelError
 from recurrence.indexing import StateIndex
-from recurrence.model import Ring, State, parse_state, step
+from recurrence.model import Ring, State, parse_state
 from recurrence.orbits import analyze_orbit
 from recurrence.patterns import parse_pattern
 from recurrence.records import Witness
+from recurrence.rules import step
 from recurrence.sector import Sector
 from recurrence.statespace import explore
 from recurrence.theorem import mean_speed, regime

@@ -21,18 +21,19 @@ from recurrence.ensemble import (
     EnsembleResult,
     Spread,
     batch_orbits,
-    batch_step,
-    estimate_memory,
+    ensemble_memory,
+    ensemble_states,
     finite_size_scan,
     format_ensemble,
     parse_states,
     random_ensemble,
-    random_states,
     states_ensemble,
+    step_states,
 )
-from recurrence.errors import ModelError, StepLimitError
-from recurrence.model import EMPTY, Ring, State, format_state, parse_state, step
+from recurrence.errors import MemoryLimitError, ModelError, StepLimitError
+from recurrence.model import EMPTY, Ring, State, format_state, parse_state
 from recurrence.orbits import analyze_orbit
+from recurrence.rules import step
 from tests.strategies import ring_states, rings
 
 
@@ -73,7 +74,7 @@ def _batch(ring: Ring, seed: int, per_count: int = 3) -> list[State]:
 @pytest.mark.parametrize("ring", RINGS, ids=lambda r: f"N{r.sites}-B{len(r.booths)}-V{r.vmax}-t{r.t_wait}")
 def test_batch_step_equals_reference(ring: Ring) -> None:
     states = _batch(ring, seed=ring.sites, per_count=4)
-    assert batch_step(ring, states) == tuple(step(ring, s) for s in states)
+    assert step_states(ring, states) == tuple(step(ring, s) for s in states)
 
 
 @st.composite
@@ -89,7 +90,7 @@ def ring_batches(draw: st.DrawFn) -> tuple[Ring, list[State]]:
 @given(ring_batches())
 def test_batch_step_property(batch: tuple[Ring, list[State]]) -> None:
     ring, states = batch
-    assert batch_step(ring, states) == tuple(step(ring, s) for s in states)
+    assert step_states(ring, states) == tuple(step(ring, s) for s in states)
 
 
 @pytest.mark.parametrize("density", [0.05, 0.3, 0.6, 0.95])
@@ -112,8 +113,8 @@ def test_wide_dtype_on_rings_of_16384_sites_or_more() -> None:
     """Rings too large for int16 run in int32 and still agree with the reference."""
     ring = Ring(16_400, (0, 3, 4, 9000, 16_399), vmax=4, t_wait=2)
     assert engine.cell_dtype(ring) is np.int32 and engine.cell_dtype(Ring(16_383, (), 1, 0)) is np.int16
-    states = [*random_states(ring, 2000, 2, seed=1), State.from_cars(16_400, range(16_000, 16_400))]
-    assert batch_step(ring, states) == tuple(step(ring, s) for s in states)
+    states = [*ensemble_states(ring, 2000, 2, seed=1), State.from_cars(16_400, range(16_000, 16_400))]
+    assert step_states(ring, states) == tuple(step(ring, s) for s in states)
 
 
 def test_clusters_across_the_end_of_the_array() -> None:
@@ -121,7 +122,7 @@ def test_clusters_across_the_end_of_the_array() -> None:
     ring = Ring(12, (1, 6), vmax=3, t_wait=2)
     states = [parse_state(ring, t) for t in
               ["1[1]0000[0]00011", "1[1:1]0000[0]00111", "0[1]1110[0]01111", "1[1]1111[1:2]11101"]]
-    assert batch_step(ring, states) == tuple(step(ring, s) for s in states)
+    assert step_states(ring, states) == tuple(step(ring, s) for s in states)
 
 
 # --- batched orbits agree with single-state orbits -------------------------------------------------
@@ -199,14 +200,14 @@ def test_open_rows_are_reported_never_averaged() -> None:
     assert (res.samples, res.closed, res.open) == (6, 0, 6)
     assert res.speeds == {} and res.mean_speed is None and res.transient is None
     assert all(r.transient is None and r.period is None and r.steps == 5 for r in res.open_rows)
-    data = res.to_json(witnesses=2)
+    data = res.summary_dict(witnesses=2)
     assert data["open"] == 6 and data["mean_speed"] is None and len(data["open_rows"]) == 2
     assert parse_state(ring, data["open_rows"][0]["state"]) == res.rows[0].initial
 
 
 def test_some_rows_open_some_closed() -> None:
     ring = Ring.uniform(40, 4, vmax=4, t_wait=2)
-    states = [State.from_cars(40, range(0, 40, 5)), *random_states(ring, 8, 5, seed=4)]
+    states = [State.from_cars(40, range(0, 40, 5)), *ensemble_states(ring, 8, 5, seed=4)]
     full = batch_orbits(ring, states)
     mu, lam = full[0].transient, full[0].period
     assert mu is not None and lam is not None
@@ -224,9 +225,9 @@ def test_some_rows_open_some_closed() -> None:
 
 def test_random_states_reproducible_and_valid() -> None:
     ring = Ring.uniform(60, 6, vmax=3, t_wait=3)
-    a = random_states(ring, 20, 10, seed=11)
-    assert a == random_states(ring, 20, 10, seed=11) != random_states(ring, 20, 10, seed=12)
-    for s in a + random_states(ring, 20, 10, seed=11, weighting="placement"):
+    a = ensemble_states(ring, 20, 10, seed=11)
+    assert a == ensemble_states(ring, 20, 10, seed=11) != ensemble_states(ring, 20, 10, seed=12)
+    for s in a + ensemble_states(ring, 20, 10, seed=11, weighting="placement"):
         assert s.n_cars == 20 and parse_state(ring, format_state(ring, s)) == s
 
 
@@ -235,7 +236,7 @@ def test_random_states_reproducible_and_valid() -> None:
 def test_weightings(weighting: str, booth_share: Fraction) -> None:
     """One car on a 3-site ring with one booth and t_wait = 1: S has 4 states, 2 on the booth."""
     ring = Ring(3, (0,), vmax=1, t_wait=1)
-    draws = Counter(random_states(ring, 1, 6000, seed=0, weighting=weighting))  # type: ignore[arg-type]
+    draws = Counter(ensemble_states(ring, 1, 6000, seed=0, weighting=weighting))  # type: ignore[arg-type]
     on_booth = sum(c for s, c in draws.items() if s.cells[0] != EMPTY)
     assert len(draws) == 4 and abs(Fraction(on_booth, 6000) - booth_share) < Fraction(3, 100)
     assert abs(draws[State((1, -1, -1))] - draws[State((0, -1, -1))]) < 300  # waits uniform
@@ -246,14 +247,14 @@ def test_weightings(weighting: str, booth_share: Fraction) -> None:
 def test_random_states_every_car_count(ring: Ring, weighting: str) -> None:
     """Fewer cars than booths, more cars than free sites, empty and full rings."""
     for cars in range(ring.sites + 1):
-        for s in random_states(ring, cars, 2, seed=cars, weighting=weighting):  # type: ignore[arg-type]
+        for s in ensemble_states(ring, cars, 2, seed=cars, weighting=weighting):  # type: ignore[arg-type]
             assert s.n_cars == cars and parse_state(ring, format_state(ring, s)) == s
 
 
 def test_state_weighting_is_uniform_on_a_small_state_space() -> None:
     """Two cars, three sites of which two are booths, t_wait = 2: |S| = 3*3 + 2*3 = 15 states."""
     ring = Ring(3, (0, 1), vmax=1, t_wait=2)
-    draws = Counter(random_states(ring, 2, 15_000, seed=3))
+    draws = Counter(ensemble_states(ring, 2, 15_000, seed=3))
     assert len(draws) == 15 and max(draws.values()) - min(draws.values()) < 200
 
 
@@ -272,7 +273,8 @@ def test_ensemble_result_statistics() -> None:
 
 def test_spread() -> None:
     assert Spread.of([5]) == Spread(5, Fraction(5), 5, Fraction(5))
-    assert Spread.of([4, 1, 2]).to_json() == {"min": "1", "median": "2", "max": "4", "mean": "7/3"}
+    assert Spread.of([4, 1, 2]).to_dict() == {"min": "1", "median": "2", "max": "4", "mean": "7/3"}
+    assert json.loads(Spread.of([4, 1, 2]).to_json()) == Spread.of([4, 1, 2]).to_dict()
     with pytest.raises(ModelError):
         Spread.of([])
 
@@ -291,12 +293,11 @@ def test_states_ensemble_and_parse_states() -> None:
 
 
 @pytest.mark.parametrize(("call", "message"), [
-    (lambda r: random_states(r, 21, 2), "cars must be between 0 and the 20 sites"),
-    (lambda r: random_states(r, 5, 0), "samples must be at least 1"),
-    (lambda r: random_states(r, 5, 2, weighting="x"), "unknown weighting"),  # type: ignore[arg-type]
+    (lambda r: ensemble_states(r, 21, 2), "cars must be between 0 and the 20 sites"),
+    (lambda r: ensemble_states(r, 5, 0), "samples must be at least 1"),
+    (lambda r: ensemble_states(r, 5, 2, weighting="x"), "unknown weighting"),  # type: ignore[arg-type]
     (lambda r: random_ensemble(r, 5, 2, max_steps=0), "max_steps must be a positive integer"),
     (lambda r: batch_orbits(r, [State((0,) * 3)]), "state 0: the state has 3 sites"),
-    (lambda r: random_ensemble(r, 5, 10**6, max_memory=2**20), "GiB of memory; the limit is"),
 ])
 def test_bad_input(call: object, message: str) -> None:
     ring = Ring.uniform(20, 2, vmax=2, t_wait=1)
@@ -304,14 +305,22 @@ def test_bad_input(call: object, message: str) -> None:
         call(ring)  # type: ignore[operator]
 
 
+def test_a_batch_too_large_for_memory_is_refused_up_front() -> None:
+    ring = Ring.uniform(20, 2, vmax=2, t_wait=1)
+    for call in (lambda: random_ensemble(ring, 5, 10**6, max_memory=2**20),
+                 lambda: ensemble_states(ring, 5, 10**6, max_memory=2**20)):
+        with pytest.raises(MemoryLimitError, match="GiB of memory; the limit is"):
+            call()
+
+
 def test_bad_waits_are_named() -> None:
     ring = Ring(5, (2,), vmax=2, t_wait=1)
     with pytest.raises(ModelError, match="state 1: site 2: wait 2 is not allowed \\(at most 1 there\\)"):
         batch_orbits(ring, [State((0, -1, 1, -1, -1)), State((0, -1, 2, -1, -1))])
     with pytest.raises(ModelError, match="state 0: site 0: wait 1 is not allowed \\(at most 0"):
-        batch_step(ring, [State((1, -1, -1, -1, -1))])
+        step_states(ring, [State((1, -1, -1, -1, -1))])
     with pytest.raises(ModelError, match="state 0 is not a State"):
-        batch_step(ring, ["0[0]000"])  # type: ignore[list-item]
+        step_states(ring, ["0[0]000"])  # type: ignore[list-item]
 
 
 def test_the_progress_bar_counts_steps_and_notes_the_phase(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -344,7 +353,7 @@ def test_the_progress_bar_counts_steps_and_notes_the_phase(monkeypatch: pytest.M
 
 
 def test_memory_estimate_grows_with_the_batch() -> None:
-    assert estimate_memory(10, 100) < estimate_memory(20, 100) < estimate_memory(20, 200)
+    assert ensemble_memory(10, 100) < ensemble_memory(20, 100) < ensemble_memory(20, 200)
 
 
 # --- Theorem 1 on larger rings ------------------------------------------------------------------------
@@ -468,13 +477,13 @@ def test_cli_bad_states_file(capsys: pytest.CaptureFixture[str], tmp_path: objec
 def test_random_states_of_very_large_rings_are_cheap() -> None:
     """The cumulative weights of S(10^6, 5·10^5) would be 10^5 integers of 10^6 bits."""
     ring = Ring.uniform(10**6, 10**5, vmax=3, t_wait=1)
-    (s,) = random_states(ring, 5 * 10**5, 1, seed=0)
+    (s,) = ensemble_states(ring, 5 * 10**5, 1, seed=0)
     assert s.n_cars == 5 * 10**5 and 40_000 < sum(s.cells[b] >= 0 for b in ring.booths) < 80_000
 
 
 def test_default_step_limit_and_its_refusal(capsys: pytest.CaptureFixture[str]) -> None:
-    assert ens.default_max_steps(100, 16) == 10**6
-    assert ens.default_max_steps(10**5, 16) == ens.WORK_BUDGET // (16 * 10**5)
+    assert ens.default_ensemble_steps(100, 16) == 10**6
+    assert ens.default_ensemble_steps(10**5, 16) == ens.WORK_BUDGET // (16 * 10**5)
     argv = ["ensemble", "--sites", "1000000", "--booths", "100000", "--vmax", "3", "--t-wait", "1",
             "--density", "1/2", "--samples", "1000"]
     assert main(argv) == 2
@@ -488,6 +497,6 @@ def test_step_limit_below_the_period_bound_is_refused() -> None:
     with pytest.raises(StepLimitError, match=r"period at least t_wait \+ 1 = 501, more than the step limit of 100"):
         random_ensemble(ring, 2, 2, max_steps=100)
     with pytest.raises(StepLimitError, match="period at least"):
-        batch_orbits(ring, random_states(ring, 2, 2), max_steps=100)
-    rows = batch_orbits(ring, random_states(ring, 6, 2), max_steps=10**3)  # a full ring: period 1
+        batch_orbits(ring, ensemble_states(ring, 2, 2), max_steps=100)
+    rows = batch_orbits(ring, ensemble_states(ring, 6, 2), max_steps=10**3)  # a full ring: period 1
     assert all(r.period == 1 for r in rows)

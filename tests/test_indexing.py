@@ -11,7 +11,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from recurrence.errors import ModelError
+from recurrence.errors import ModelError, ResourceError
 from recurrence.indexing import (
     StateIndex,
     format_count,
@@ -71,7 +71,7 @@ def test_exact_at_forty_sites(booths: int, t_wait: int) -> None:
         ids = np.array([0, index.size // 3, index.size - 1], dtype=np.int64)
         assert (index.rank_batch(*index.unrank_batch(ids)) == ids).all()
     else:
-        with pytest.raises(ModelError, match="too large for 64-bit indices"):
+        with pytest.raises(ResourceError, match="too large for 64-bit indices"):
             index.unrank_batch(np.array([0], dtype=np.int64))
 
 

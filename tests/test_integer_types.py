@@ -3,7 +3,7 @@
 The waits, speeds, moves, heights and indices of the array engines are stored in the narrowest
 integer type that holds them; these tests put ``t_wait``, ``V_max`` and ``N`` just below, on and
 just above each boundary (int8, int16, uint16, int32, ...) on rings tiny enough for
-:func:`recurrence.model.step` and :func:`recurrence.orbits.analyze_orbit` to be cheap, and compare.
+:func:`recurrence.rules.step` and :func:`recurrence.orbits.analyze_orbit` to be cheap, and compare.
 Where even the reference is too slow (``t_wait = 10^6``) the expected values come from a closed
 form derived by hand: a lone car on a ring of ``N`` sites with one booth travels
 ``ceil(N / min(V_max, N - 1))`` steps from the booth back to it and then stands ``t_wait`` more
@@ -18,13 +18,14 @@ import numpy as np
 import pytest
 
 from recurrence import ensemble as ens
-from recurrence.batch import batch_step, speed_dtype, wait_dtype
+from recurrence.batch import batch_step
 from recurrence.errors import ModelError
 from recurrence.graph import RECURRENT
 from recurrence.indexing import StateIndex
-from recurrence.model import EMPTY, MAX_VMAX, Ring, State, format_state, parse_state, step
+from recurrence.model import EMPTY, MAX_VMAX, Ring, State, format_state, parse_state
 from recurrence.orbits import analyze_orbit
 from recurrence.patterns import check_pattern, parse_pattern
+from recurrence.rules import speed_dtype, step, wait_dtype
 from recurrence.statespace import analyze_state_space, explore
 
 SMALL_WAITS = [126, 127, 128, 254, 255, 256]
@@ -193,7 +194,7 @@ def test_ensemble_engine_orbits_at_wait_boundaries(t_wait: int) -> None:
 def test_ensemble_engine_step_at_wait_boundaries(t_wait: int) -> None:
     ring = Ring(6, (0, 1, 3), vmax=2, t_wait=t_wait)
     states = _boundary_states(ring)
-    for s, r in zip(states, ens.batch_step(ring, states), strict=True):
+    for s, r in zip(states, ens.step_states(ring, states), strict=True):
         assert r == step(ring, s)
 
 
@@ -204,7 +205,7 @@ def test_ensemble_engine_full_ring_at_int16_boundary(t_wait: int) -> None:
     state = State((t_wait, 0))
     row = ens.batch_orbits(ring, [state])[0]
     assert (row.transient, row.period, row.mean_speed) == (t_wait, 1, 0)
-    assert ens.batch_step(ring, [state])[0] == step(ring, state)
+    assert ens.step_states(ring, [state])[0] == step(ring, state)
 
 
 @pytest.mark.slow

@@ -1,16 +1,22 @@
-"""Tests of recurrence.model: the ring, the text notation and the reference step T."""
+"""Tests of recurrence.model: the ring, the text notation, and the reference step T it is read with."""
 
 from __future__ import annotations
 
 import itertools
+import json
 import re
+import sqlite3
+from pathlib import Path
 
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
 from recurrence.errors import ModelError, ModelTypeError
-from recurrence.model import EMPTY, MAX_SITES, Ring, State, format_state, parse_state, step
+from recurrence.model import EMPTY, MAX_SITES, Ring, State, format_state, parse_state
+from recurrence.records import Outcome, RingResult, Witness, ring_to_dict
+from recurrence.rules import step
+from recurrence.store import ResultStore, ring_key
 from tests.strategies import ring_states, rings
 
 PAPER = Ring(10, (7,), vmax=2, t_wait=0)
@@ -222,3 +228,58 @@ def test_the_largest_wait_reads_back_and_one_more_is_refused() -> None:
         parse_state(ring, f"[1:{MAX_T_WAIT + 1}]1")
     with pytest.raises(ModelError, match="is larger than t_wait"):
         parse_state(ring, f"[1:{'9' * 40}]1")
+
+
+# --- one form of the waits: a ring without booths has none -----------------------------------------
+
+
+@pytest.mark.parametrize("t_wait", [1, 3, (), 2**62])
+def test_a_ring_without_booths_ignores_t_wait(t_wait: int | tuple[int, ...]) -> None:
+    ring, plain = Ring(10, (), 1, t_wait), Ring(10, (), 1, 0)
+    assert ring == plain and hash(ring) == hash(plain) and len({ring, plain}) == 1
+    assert (ring.waits, ring.t_wait, ring.equal_waits) == ((), 0, True)
+    assert ring_to_dict(ring) == ring_to_dict(plain) and ring_key(ring) == ring_key(plain)
+    assert repr(ring) == repr(plain) == "Ring(sites=10, booths=(), vmax=1, t_wait=0, rule='tollbooth')"
+
+
+@pytest.mark.parametrize(("t_wait", "waits"), [(2, (2, 2)), ((2, 2), (2, 2)), ((1, 3), (1, 3))])
+def test_the_waits_are_kept_in_one_form(t_wait: int | tuple[int, ...], waits: tuple[int, ...]) -> None:
+    ring = Ring(8, (0, 4), 2, t_wait)
+    assert ring.waits == waits and ring.t_wait == max(waits)
+    assert ring == Ring(8, (0, 4), 2, waits) and ring_key(ring) == ring_key(Ring(8, (0, 4), 2, waits))
+    assert "t_wait" not in {f for f in ring.__dataclass_fields__}  # derived from the waits, not stored
+
+
+def test_a_store_made_before_recomputes_a_ring_without_booths_once(tmp_path: Path) -> None:
+    """An earlier store filed a ring without booths under the ``t_wait`` it was given: that row is never
+    served (the ring is recomputed once) and never refused; the new row serves every spelling of the ring."""
+    path, ring = tmp_path / "r.sqlite", Ring(10, (), 1, 0)
+    result = RingResult("prop1", "f", ring, 100, (Outcome(3, "ok"),))
+    with ResultStore(path) as store:
+        store.put_many([result])
+    old = {**result.to_dict(), "ring": {**ring_to_dict(ring), "t_wait": 3}}
+    with sqlite3.connect(path) as db:  # as the earlier store wrote it: under t_wait = 3
+        db.execute("UPDATE claim_results SET t_wait = 3, record = ?", (json.dumps(old),))
+    with ResultStore(path) as store:
+        assert store.load({"prop1": "f"}, [Ring(10, (), 1, 3)], 100) == {}
+        store.put_many([result])
+        for spelling in (Ring(10, (), 1, 3), ring):
+            assert store.load({"prop1": "f"}, [spelling], 100) == {("prop1", ring): result}
+
+
+# --- the text notation in repr ------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(("cells", "text"), [((-1, -1, 0, 0), "0011"), ((1, -1, -1, 0, -1, -1, 0, 0), "[1:1]0010011"),
+                                             ((12, 0), "[1:12]1"), ((), "")])
+def test_a_state_prints_in_the_notation(cells: tuple[int, ...], text: str) -> None:
+    assert repr(State(cells)) == f"State({text!r})"
+
+
+def test_a_witness_prints_its_states_in_the_notation() -> None:
+    ring = Ring.uniform(8, 2, vmax=2, t_wait=1)
+    w = Witness(ring, 4, parse_state(ring, "[1:1]001[1]010"), "blocked")
+    assert repr(w) == ("Witness(N=8, booths=(0, 4), V_max=2, t_wait=1, rule='tollbooth', n=4, "
+                       "state='[1:1]001[1]010', note='blocked')")
+    start = parse_state(ring, "[0]011[0]110")
+    assert "start='[0]011[0]110'" in repr(Witness(ring, 4, w.state, "blocked", start))

@@ -11,16 +11,17 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from recurrence.errors import MemoryLimitError, ModelError, StepLimitError
-from recurrence.model import Ring, State, parse_state, step
+from recurrence.model import Ring, State, parse_state
 from recurrence.orbits import (
     analyze_orbit,
     brent,
-    default_max_steps,
+    default_orbit_steps,
     floyd,
     period_lower_bound,
     reference_setup_cost,
     spacetime_diagram,
 )
+from recurrence.rules import step
 from tests.strategies import ring_states
 
 
@@ -169,7 +170,7 @@ def test_orbit_cli_step_limit(capsys: pytest.CaptureFixture[str]) -> None:
     assert len(err.splitlines()) == 1 and "step limit of 10,000,000 steps" in err
     assert main([*argv[:-4], "--t-wait", "255", "--state", "[1]00", "--json", "--max-steps", "1000"]) == 0
     assert '"period": 257' in capsys.readouterr().out
-    assert default_max_steps(Ring(10**5, (), 1, 0)) == 1000
+    assert default_orbit_steps(Ring(10**5, (), 1, 0)) == 1000
 
 
 @given(ring_states(max_sites=12))

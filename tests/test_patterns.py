@@ -13,9 +13,10 @@ from recurrence.cli import main
 from recurrence.errors import ModelError
 from recurrence.graph import RECURRENT
 from recurrence.indexing import StateIndex
-from recurrence.model import Ring, step
+from recurrence.model import Ring
 from recurrence.orbits import analyze_orbit
 from recurrence.patterns import check_pattern, match_states, parse_pattern
+from recurrence.rules import step
 from recurrence.statespace import explore
 from tests.strategies import rings
 

@@ -24,9 +24,10 @@ import recurrence
 from recurrence import plots
 from recurrence.cli import main
 from recurrence.errors import ModelError
-from recurrence.model import Ring, State, parse_state, step
+from recurrence.model import Ring, State, parse_state
 from recurrence.orbits import analyze_orbit
 from recurrence.plots import RingPoint
+from recurrence.rules import step
 from recurrence.statespace import analyze_state_space
 from recurrence.theorem import mean_speed
 

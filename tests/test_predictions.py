@@ -14,7 +14,7 @@ from recurrence.predictions import (
     formula_speed,
     no_prediction,
     predict,
-    to_json,
+    prediction_dict,
 )
 from recurrence.statespace import analyze_state_space
 
@@ -45,7 +45,7 @@ def test_fukui_ishibashi_formula(density: Fraction, vmax: int, want: Fraction) -
 def test_no_prediction_says_why(ring: Ring, cars: int, why: str) -> None:
     assert predict(ring, cars) is None and no_prediction(ring, cars) == why
     assert describe(ring, cars) == f"prediction: none ({why})"
-    assert to_json(ring, cars)["none"] == why
+    assert prediction_dict(ring, cars)["none"] == why
 
 
 def test_fi_prediction_is_what_the_state_space_measures() -> None:

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from recurrence.errors import RecordError
 from recurrence.model import Ring, State
-from recurrence.records import Outcome, RingResult, Witness, ring_from_json, ring_to_json
+from recurrence.records import Outcome, RingResult, Witness, ring_from_dict, ring_to_dict
 from tests.strategies import ring_states
 
 
@@ -19,8 +19,8 @@ from tests.strategies import ring_states
 def test_witness_round_trip(case: tuple[Ring, State]) -> None:
     ring, state = case
     w = Witness(ring, state.n_cars, state, "a note", state)
-    assert Witness.from_json(json.loads(json.dumps(w.to_json()))) == w
-    assert ring_from_json(ring_to_json(ring)) == ring
+    assert Witness.from_dict(json.loads(json.dumps(w.to_dict()))) == w
+    assert ring_from_dict(ring_to_dict(ring)) == ring
 
 
 @given(ring_states(), st.sampled_from(["ok", "failed", "skipped"]))
@@ -28,7 +28,7 @@ def test_ring_result_round_trip(case: tuple[Ring, State], status: str) -> None:
     ring, state = case
     w = Witness(ring, state.n_cars, state, "n") if status == "failed" else None
     r = RingResult("claim", "fp", ring, 99, (Outcome(state.n_cars, status, w), Outcome(None, "ok")), "run")  # type: ignore[arg-type]
-    assert RingResult.from_json(json.loads(json.dumps(r.to_json()))) == r
+    assert RingResult.from_dict(json.loads(json.dumps(r.to_dict()))) == r
 
 
 RING = {"sites": 4, "booth_sites": [0], "vmax": 2, "t_wait": 1}
@@ -46,7 +46,7 @@ RING = {"sites": 4, "booth_sites": [0], "vmax": 2, "t_wait": 1}
     ({"ring": RING, "cars": 1, "note": "", "state": 12}, "state in text notation"),
 ])
 def test_bad_records_are_refused(data: Any, message: str) -> None:
-    parse = ring_from_json if "ring" not in data and data != [] else Witness.from_json
+    parse = ring_from_dict if "ring" not in data and data != [] else Witness.from_dict
     with pytest.raises(ValueError, match=message):
         parse(data)
 
@@ -66,19 +66,19 @@ def test_a_witness_made_by_hand_is_checked() -> None:
         Witness(ring, 2, State((0, -1, -1, -1)), "n")
     with pytest.raises(ValueError, match="4 sites but the ring has 2"):
         Witness(Ring.uniform(2, 1, 2, 1), 1, State((0, -1, -1, -1)), "n")
-    assert Witness(ring, np.int64(1), State((0, -1, -1, -1)), "n").to_json()["cars"] == 1
+    assert Witness(ring, np.int64(1), State((0, -1, -1, -1)), "n").to_dict()["cars"] == 1
 
 
 def test_a_ring_spells_its_rule_and_per_booth_waits() -> None:
     ring = Ring(12, (6, 0), 3, (1, 2), rule="fi")
-    data = ring_to_json(ring)
+    data = ring_to_dict(ring)
     assert data == {"sites": 12, "booth_sites": [0, 6], "vmax": 3, "t_wait": [2, 1], "rule": "fi"}
-    assert ring_from_json(data) == ring
-    assert ring_to_json(Ring(12, (0, 6), 3, (2, 2)))["t_wait"] == 2  # equal waits: one integer
+    assert ring_from_dict(data) == ring
+    assert ring_to_dict(Ring(12, (0, 6), 3, (2, 2)))["t_wait"] == 2  # equal waits: one integer
 
 
 def test_a_ring_written_before_rules_is_the_paper_rule() -> None:
-    assert ring_from_json({"sites": 12, "booth_sites": [0, 6], "vmax": 3, "t_wait": 2}) == Ring.uniform(12, 2, 3, 2)
+    assert ring_from_dict({"sites": 12, "booth_sites": [0, 6], "vmax": 3, "t_wait": 2}) == Ring.uniform(12, 2, 3, 2)
 
 
 # --- record_dict: the to_dict()/to_json() of the analysis results --------------------------------
@@ -116,11 +116,11 @@ def test_result_dicts_are_keyed_by_attribute_and_one_type_per_field(kind: str) -
     types: dict[str, set[type]] = {}
     for r in results:
         d, j = r.to_dict(), r.to_dict(exact=True)
-        if kind != "ensemble":  # its to_json() is the shorter report of `recurrence ensemble --json`
-            assert r.to_json() == j
+        text = r.to_json()  # JSON text (the exploration records still return the dict itself)
+        assert (json.loads(text) if isinstance(text, str) else text) == j
         fields = [f.name for f in dataclasses.fields(r)]
         assert list(d)[:len(fields)] == fields and list(j) == list(d)  # the attribute names, in order
-        assert d["ring"] == j["ring"] == ring_to_json(r.ring)
+        assert d["ring"] == j["ring"] == ring_to_dict(r.ring)
         assert json.loads(json.dumps(j)) == j  # JSON-ready as it is
         for key, value in d.items():
             attr = getattr(r, key)

@@ -10,16 +10,20 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from recurrence import _ensemble_engine as engine
-from recurrence import rules
+from recurrence import model, rules
 from recurrence.batch import batch_speeds, batch_step
-from recurrence.errors import ModelError
+from recurrence.errors import ModelError, ResourceError
 from recurrence.indexing import StateIndex, state_space_size
-from recurrence.model import EMPTY, Ring, State, parse_state, step
-from recurrence.rules import RULES, Rule, geometry
+from recurrence.model import EMPTY, Ring, State, parse_state
+from recurrence.rules import RULES, Rule, geometry, step
 from recurrence.statespace import analyze_state_space
 from tests.small_rings import per_booth_rings, ring_id, small_rings
 
 RULE_NAMES = sorted(RULES)
+
+
+def test_every_named_rule_is_defined_once() -> None:
+    assert tuple(RULES) == model.RULE_NAMES and all(RULES[n].name == n for n in RULES)
 
 
 def _with_rule(ring: Ring, rule: str) -> Ring:
@@ -165,6 +169,7 @@ def test_geometry_from_the_ring_alone() -> None:
 
 def test_a_rule_without_kernels_runs_on_its_reference(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setitem(RULES, "plain", Rule("plain", rules.fi_speeds, "fi without kernels"))
+    monkeypatch.setattr(model, "RULE_NAMES", (*model.RULE_NAMES, "plain"))  # a new rule is named in the model
     ring = Ring(9, (0, 4), vmax=3, t_wait=(1, 2), rule="plain")
     fi = Ring(9, (0, 4), vmax=3, t_wait=(1, 2), rule="fi")
     for cars in (1, 4, 8):
@@ -172,5 +177,5 @@ def test_a_rule_without_kernels_runs_on_its_reference(monkeypatch: pytest.Monkey
     states = [parse_state(ring, "[1]110[1:2]1100")]
     assert engine.step(engine.Tables.of(ring), engine.encode(ring, states))[1].tolist() == \
         [list(step(fi, states[0]).speeds)]
-    with pytest.raises(ModelError, match="rule 'plain' has no site-major kernel"):
+    with pytest.raises(ResourceError, match="rule 'plain' has no site-major kernel"):
         rules.check_reference_batch(ring, rules.REFERENCE_CELLS, "site-major")

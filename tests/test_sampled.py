@@ -15,12 +15,13 @@ from hypothesis import strategies as st
 
 from recurrence.claims import CLAIMS, Claim, _key_step_sites, load_claims
 from recurrence.cli import main
-from recurrence.ensemble import random_states
+from recurrence.ensemble import ensemble_states
 from recurrence.errors import ClaimError, MemoryLimitError, ModelError
-from recurrence.model import Ring, State, format_state, parse_state, step
+from recurrence.model import Ring, State, format_state, parse_state
 from recurrence.orbits import analyze_orbit
 from recurrence.patterns import LEMMA2_KEY_STEP, match_states, parse_pattern
-from recurrence.records import Witness, ring_from_json
+from recurrence.records import Witness, ring_from_dict
+from recurrence.rules import step
 from recurrence.sampled import SampledGrid, check_ring_sampled, sampled_sectors, verify_sampled
 from recurrence.sector import SecondImages, Sector, StateSpaceNeeded
 from recurrence.statespace import explore
@@ -44,7 +45,7 @@ def _reference_cycles(ring: Ring, states: list[State]) -> set[frozenset[State]]:
 def test_sampled_cycles_are_the_reference_cycles(ring: Ring, data: st.DataObject) -> None:
     cars = data.draw(st.integers(0, ring.sites))
     samples, seed = data.draw(st.integers(1, 12)), data.draw(st.integers(0, 2**32))
-    x0 = list(random_states(ring, cars, samples, seed=seed))
+    x0 = list(ensemble_states(ring, cars, samples, seed=seed))
     sectors = list(sampled_sectors(ring, cars, samples, seed=seed, chunk_bytes=ring.sites * 96 * 3))
     cycles = [c for sec in sectors for c in sec.cycles()]
     assert {frozenset(c) for c in cycles} == _reference_cycles(ring, x0)
@@ -70,7 +71,7 @@ def test_chunks_hold_whole_cycles_within_the_budget() -> None:
 
 def test_a_cycle_too_large_for_memory_is_refused_before_it_is_made() -> None:
     ring = Ring.uniform(40, 8, vmax=3, t_wait=0)  # dense: every car in one slow wave, cycles of 40 states
-    engine = 30 * 4 * 224 + 40 * 4 * 24  # the batch of orbits fits (recurrence.ensemble.estimate_memory) ...
+    engine = 30 * 4 * 224 + 40 * 4 * 24  # the batch of orbits fits (recurrence.ensemble.ensemble_memory) ...
     periods = [int(p) for sec in sampled_sectors(ring, 30, 4, seed=3) for p in sec.periods]
     assert 40 * 96 * max(periods) > engine  # ... and the longest cycle's arrays do not
     with pytest.raises(MemoryLimitError, match="for its claims' arrays"):
@@ -101,7 +102,7 @@ def test_claims_on_sampled_sectors_equal_the_claims_on_the_same_cycles_by_refere
         for cars in range(1, ring.sites + 1):
             if not c.applies(ring, cars):
                 continue
-            x0 = list(random_states(ring, cars, 6, seed=cars))
+            x0 = list(ensemble_states(ring, cars, 6, seed=cars))
             for sec in sampled_sectors(ring, cars, 6, seed=cars):
                 images = sec.second_images
                 assert images is not None
@@ -168,8 +169,8 @@ def test_enough_samples_find_the_known_small_ring_failure_of_lemma2() -> None:
 def _replays(name: str, w: Witness) -> bool:
     """Whether the witness, read back from its text, fails its claim by the reference path."""
     assert w.state is not None and w.start is not None
-    state = parse_state(w.ring, w.to_json()["state"])
-    start = parse_state(w.ring, w.to_json()["start"])
+    state = parse_state(w.ring, w.to_dict()["state"])
+    start = parse_state(w.ring, w.to_dict()["start"])
     if start == state:
         orbit = analyze_orbit(w.ring, state)
         assert orbit.transient == 0  # on a cycle
@@ -329,7 +330,7 @@ def test_verify_sampled_json_contract(capsys: pytest.CaptureFixture[str], tmp_pa
         assert entry["status"] in ("refuted", "no counterexample", "unchecked")
     w = data["claims"]["lemma2"]["witness"]
     assert data["claims"]["lemma2"]["status"] == "refuted"
-    assert parse_state(ring_from_json(w["ring"]), w["state"]).n_cars == w["cars"]
+    assert parse_state(ring_from_dict(w["ring"]), w["state"]).n_cars == w["cars"]
     assert data["claims"]["lemma2"]["largest_failing_sites"] in (20, 30)
 
 
@@ -431,7 +432,7 @@ def _brent_bounds(grid: SampledGrid, ring: Ring, cars: int) -> tuple[int, int]:
     from the reference orbits, ``mu + lambda`` steps are needed at least and ``2 max(mu, lambda) + lambda``
     at most (Brent's method)."""
     assert grid.max_steps is not None
-    states = random_states(ring, cars, grid.samples, seed=grid.case_seed(ring, cars), weighting="state")
+    states = ensemble_states(ring, cars, grid.samples, seed=grid.case_seed(ring, cars), weighting="state")
     orbits = [analyze_orbit(ring, s) for s in states]
     surely = sum(o.transient + o.period > grid.max_steps for o in orbits)
     maybe = sum(2 * max(o.transient, o.period) + o.period > grid.max_steps for o in orbits)

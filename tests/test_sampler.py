@@ -13,7 +13,7 @@ import pytest
 
 from recurrence import sampler
 from recurrence.ensemble import random_ensemble
-from recurrence.errors import ModelError
+from recurrence.errors import ModelError, ResourceError
 from recurrence.indexing import draw_booth_cars
 from recurrence.model import EMPTY, Ring, State
 
@@ -132,6 +132,6 @@ def test_rejection_draw_of_booth_cars_follows_the_exact_weights(ring: Ring, cars
 def test_per_booth_waits_beyond_the_exact_table_are_refused(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(sampler, "SUBSET_TABLE", 11)
     ring = Ring(8, (0, 2, 4), 1, (1, 2, 3))  # (3 + 1) booths-table rows times (3 + 1) counts = 16 > 11
-    with pytest.raises(ModelError, match="need a table of 16 exact integers, above 11: use --weighting placement"):
+    with pytest.raises(ResourceError, match="need a table of 16 exact integers, above 11: use --weighting placement"):
         sampler.random_states(ring, 4, 1)
     assert len(sampler.random_states(ring, 4, 2, weighting="placement")) == 2

@@ -10,8 +10,9 @@ import pytest
 
 from recurrence.errors import ModelError
 from recurrence.indexing import StateIndex
-from recurrence.model import Ring, parse_state, step
+from recurrence.model import Ring, parse_state
 from recurrence.orbits import analyze_orbit
+from recurrence.rules import step
 from recurrence.sector import Sector
 from recurrence.statespace import explore
 

@@ -232,7 +232,7 @@ def test_a_record_written_before_rules_is_read_as_the_paper_rule(tmp_path: Path)
     result = RingResult("prop1", "f", ring, 100, (Outcome(1, "ok"),))
     with ResultStore(tmp_path / "r.sqlite") as store:
         store.put_many([result])
-    old = result.to_json()
+    old = result.to_dict()
     del old["ring"]["rule"]
     with sqlite3.connect(tmp_path / "r.sqlite") as db:
         db.execute("UPDATE claim_results SET record = ?", (json.dumps(old),))

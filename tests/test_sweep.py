@@ -151,7 +151,7 @@ def test_verdict_json_round_trips_its_witness() -> None:
     data = verify(Grid(max_sites=5, vmax=(2,), t_wait=(1,)), ["lemma2"]).to_dict()["claims"]["lemma2"]
     assert data["status"] == "failed" and set(data["groups"]) == {"L=1", "L<=Vmax", "L>Vmax"}
     w = data["witness"]
-    assert Witness.from_json(w).to_json() == {k: w[k] for k in ("ring", "cars", "state", "start", "note")}
+    assert Witness.from_dict(w).to_dict() == {k: w[k] for k in ("ring", "cars", "state", "start", "note")}
     assert w["state"] in "".join(w["diagram"]).replace(" ", "")
 
 

@@ -8,7 +8,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from recurrence.indexing import StateIndex, state_space_size
-from recurrence.model import Ring, State, step
+from recurrence.model import Ring, State
+from recurrence.rules import step
 from recurrence.symmetry import Rotations, class_count, cycle_classes, rotate_state, rotation_step
 from tests.small_rings import ring_id, small_rings
 

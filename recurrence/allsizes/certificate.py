@@ -20,7 +20,7 @@ cars under rule 184 holds ``k − 1`` occurrences of ``11`` for about ``k`` step
 first occurrence of each run of consecutive ones is enough, and a pattern at every site is a
 periodic state that the density restriction must exclude.  The file format is documented in
 ``docs/certificates.md``; :func:`brute_force_check` checks the two inequalities with nothing but the
-reference step :func:`recurrence.model.step`, state by state, on every small ring.
+reference step :func:`recurrence.rules.step`, state by state, on every small ring.
 """
 
 from __future__ import annotations
@@ -34,11 +34,12 @@ from itertools import product
 from pathlib import Path
 from typing import Any, Literal
 
+from recurrence.density import Density, parse_density, parse_ratio
 from recurrence.errors import CertificateError, ModelError
-from recurrence.model import EMPTY, Ring, State, step
+from recurrence.model import EMPTY, Ring, State
 from recurrence.patterns import Pattern, parse_pattern
 from recurrence.records import Witness
-from recurrence.rules import RULES
+from recurrence.rules import RULES, step
 from recurrence.validate import show
 
 __all__ = [
@@ -65,7 +66,6 @@ MAX_BRUTE_STATES = 5_000_000
 """The most states :func:`brute_force_check` steps through; more is refused up front."""
 
 MAX_WINDOW_DIGITS = 6
-_FRACTION = re.compile(r"-?(0|[1-9][0-9]{0,17})(/[1-9][0-9]{0,17})?\Z")
 _SITE = re.compile(r"0|1|\[0\]|\[1\]|\[1:([1-9][0-9]{0,17})\]")
 _KEYS = ("format", "spacing", "vmax", "t_wait", "rule", "patterns", "density", "window", "count", "mu", "phi")
 _COUNTS = ("all", "runs")
@@ -75,56 +75,6 @@ Count = Literal["all", "runs"]
 
 Key = tuple[int, tuple[int, ...]]
 """A window of the potential: the phase of its first site and the cells of its ``m`` sites."""
-
-
-@dataclass(frozen=True)
-class Density:
-    """A density restriction ``ρ ≤ ρ*`` (``op = "<="``) or ``ρ ≥ ρ*`` (``op = ">="``), ``0 < ρ* ≤ 1``.
-
-    >>> d = parse_density("<=1/2")
-    >>> d.op, d.rho, str(d), d.admits(2, 4), d.admits(3, 4)
-    ('<=', Fraction(1, 2), '<=1/2', True, False)
-    """
-
-    op: Literal["<=", ">="]
-    rho: Fraction
-
-    def __str__(self) -> str:
-        return f"{self.op}{self.rho}"
-
-    def admits(self, cars: int, sites: int) -> bool:
-        """Whether ``n`` cars on ``N`` sites meet the restriction."""
-        rho = Fraction(cars, sites)
-        return rho <= self.rho if self.op == "<=" else rho >= self.rho
-
-    def slack(self, cars: int, sites: int) -> Fraction:
-        """``n − ρ* N`` for ``<=``, ``ρ* N − n`` for ``>=``: never positive on an admitted sector."""
-        excess = cars - self.rho * sites
-        return excess if self.op == "<=" else -excess
-
-
-def parse_density(text: str) -> Density:
-    """Read ``"<=p/q"`` or ``">=p/q"`` with ``0 < p/q ≤ 1``.
-
-    >>> parse_density(">= 1/2")
-    Density(op='>=', rho=Fraction(1, 2))
-    >>> parse_density("<=3/2")
-    Traceback (most recent call last):
-    ...
-    recurrence.errors.CertificateError: density '<=3/2' must be <=p/q or >=p/q with 0 < p/q <= 1
-    """
-    m = re.fullmatch(r"\s*(<=|>=)\s*(\S+)\s*", text) if isinstance(text, str) else None
-    rho = _fraction(m.group(2)) if m is not None else None
-    if m is None or rho is None or not 0 < rho <= 1:
-        raise CertificateError(f"density {show(text)} must be <=p/q or >=p/q with 0 < p/q <= 1")
-    return Density(m.group(1), rho)  # type: ignore[arg-type]
-
-
-def _fraction(text: object) -> Fraction | None:
-    """``"p/q"`` or ``"p"`` (at most 18 digits each) as a ``Fraction``; ``None`` for anything else."""
-    if not isinstance(text, str) or _FRACTION.match(text) is None:
-        return None
-    return Fraction(text)
 
 
 def _period(spacing: int | None) -> int:
@@ -296,8 +246,15 @@ class Certificate:
         if data["rule"] not in RULES:
             raise CertificateError(f"the certificate's rule {show(data['rule'])} is not one of {sorted(RULES)}")
         return cls(spacing, vmax, t_wait, data["rule"], _patterns(data["patterns"]),
-                   None if data["density"] is None else parse_density(data["density"]), window,
+                   None if data["density"] is None else _density(data["density"]), window,
                    _value(data["mu"], "mu"), _phi(data["phi"], spacing, t_wait, window), count=data["count"])
+
+
+def _density(text: str) -> Density:
+    try:
+        return parse_density(text)
+    except ModelError as exc:
+        raise CertificateError(str(exc)) from None
 
 
 def _unique(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
@@ -320,7 +277,7 @@ def _int(data: dict[str, Any], key: str, low: int) -> int | None:
 
 
 def _value(text: object, what: str) -> Fraction:
-    value = _fraction(text)
+    value = parse_ratio(text)
     if value is None:
         raise CertificateError(f"the certificate's {what} must be a fraction string \"p/q\", got {show(text)}")
     return value
@@ -413,7 +370,7 @@ class BruteForceCheck:
     def to_dict(self) -> dict[str, Any]:
         """Counts and the failure's witness record."""
         return {"rings": self.rings, "states": self.states,
-                "failure": None if self.failure is None else self.failure.to_json()}
+                "failure": None if self.failure is None else self.failure.to_dict()}
 
     def to_json(self) -> str:
         """:meth:`to_dict` as JSON text."""
@@ -439,7 +396,7 @@ def brute_force_check(cert: Certificate, max_sites: int = 12) -> BruteForceCheck
     """Check the certificate's inequalities on every state of every ring of its family with ``N ≤ max_sites``.
 
     Independent of any graph and any linear program: ``Φ`` is summed site by site and ``T`` is
-    :func:`recurrence.model.step`.  The bound is ``μ (n − ρ* N)`` (``μ (ρ* N − n)`` for ``>=``, ``0``
+    :func:`recurrence.rules.step`.  The bound is ``μ (n − ρ* N)`` (``μ (ρ* N − n)`` for ``>=``, ``0``
     without a density), less ``1`` where a pattern occurs (:meth:`recurrence.patterns.Pattern.matches`).
 
     Raises

@@ -29,9 +29,10 @@ from recurrence.allsizes.lengths import shortest_walk, walk_lengths
 from recurrence.allsizes.lifted import Family
 from recurrence.allsizes.proof import BlockSet, GraphSize, Progression, Proof
 from recurrence.errors import ModelError
-from recurrence.model import EMPTY, Ring, State, format_state, step
+from recurrence.model import EMPTY, Ring, State, format_state
 from recurrence.patterns import Pattern, SiteTest, parse_pattern
 from recurrence.records import Witness
+from recurrence.rules import step
 from recurrence.validate import check_int
 
 __all__ = ["MAX_STEPS", "ImageAnswer", "check_patterns", "image_graph", "image_occurrences", "in_blocks",

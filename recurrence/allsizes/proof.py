@@ -244,7 +244,7 @@ class Proof:
 
     def to_dict(self) -> dict[str, Any]:
         """Every field, JSON-ready: the witness with its ``steps``, the set as :meth:`BlockSet.to_dict`."""
-        witness = None if self.witness is None else {**self.witness.to_json(), "steps": self.steps}
+        witness = None if self.witness is None else {**self.witness.to_dict(), "steps": self.steps}
         cert = self.certificate
         return {"question": self.question, "family": self.family.to_dict(), "patterns": list(self.patterns),
                 "steps": self.steps, "density": self.density, "status": self.status,

@@ -93,7 +93,7 @@ class CertificateCheck:
         return {"valid": self.valid, "graph": self.graph.to_dict(),
                 "cycle": None if self.cycle is None else [list(s) for s in self.cycle],
                 "weight": None if self.weight is None else str(self.weight),
-                "witness": None if self.witness is None else self.witness.to_json()}
+                "witness": None if self.witness is None else self.witness.to_dict()}
 
     def to_json(self) -> str:
         """:meth:`to_dict` as JSON text."""

@@ -56,7 +56,7 @@ class AllSizesCell:
     def to_dict(self) -> dict[str, Any]:
         """The claim, family, answer, witness and the proofs' records."""
         return {"claim": self.claim, "family": self.family.to_dict(), "answer": self.answer, "note": self.note,
-                "witness": None if self.witness is None else self.witness.to_json(),
+                "witness": None if self.witness is None else self.witness.to_dict(),
                 "proofs": [p.to_dict() for p in self.proofs]}
 
     def to_json(self) -> str:

@@ -13,7 +13,6 @@ from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.figure import Figure
 
 from recurrence.errors import ModelError
-from recurrence.model import step
 from recurrence.orbits import Orbit
 from recurrence.plots._common import (
     AUTO,
@@ -26,6 +25,7 @@ from recurrence.plots._common import (
     title_of,
 )
 from recurrence.plots.style import BOOTH_SHADE, MIN_FONT_PT, speed_colour, style_for
+from recurrence.rules import step
 
 __all__ = ["spacetime"]
 
