@@ -14,7 +14,7 @@ Examples
 --------
 >>> fam = Family(spacing=3, vmax=2, waits=(1,))
 >>> fam.sizes(9), fam.ring(6)
-((3, 6, 9), Ring(sites=6, booths=(0, 3), vmax=2, t_wait=1, waits=(1, 1), rule='tollbooth'))
+((3, 6, 9), Ring(sites=6, booths=(0, 3), vmax=2, t_wait=1, rule='tollbooth'))
 >>> [(p.cars, [str(v) for v in p.speeds]) for p in family_points(fam, 6) if p.sites == 6][:3]
 [(1, ['1']), (2, ['1']), (3, ['1'])]
 """
