@@ -63,7 +63,8 @@ class SecondImages:
 
     Examples
     --------
-    >>> from recurrence.model import parse_state, step
+    >>> from recurrence.model import parse_state
+    >>> from recurrence.rules import step
     >>> ring = Ring.uniform(5, 1, vmax=2, t_wait=1)
     >>> x0 = parse_state(ring, "[0]1100")
     >>> img = SecondImages.of(ring, [x0])

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import json
 import re
@@ -247,7 +248,7 @@ def test_the_waits_are_kept_in_one_form(t_wait: int | tuple[int, ...], waits: tu
     ring = Ring(8, (0, 4), 2, t_wait)
     assert ring.waits == waits and ring.t_wait == max(waits)
     assert ring == Ring(8, (0, 4), 2, waits) and ring_key(ring) == ring_key(Ring(8, (0, 4), 2, waits))
-    assert "t_wait" not in {f for f in ring.__dataclass_fields__}  # derived from the waits, not stored
+    assert [f.name for f in dataclasses.fields(ring)] == ["sites", "booths", "vmax", "waits", "rule"]  # t_wait derived
 
 
 def test_a_store_made_before_recomputes_a_ring_without_booths_once(tmp_path: Path) -> None:
