@@ -124,7 +124,7 @@ def test_closed_form_on_large_rings(sites: int, booths: int, t_wait: int, cars: 
 def test_sizes_too_large_to_count_are_refused_in_one_line() -> None:
     ring = Ring.uniform(10**6, 1, vmax=2, t_wait=1)
     message = r"^S\(1000000, 500000\) has about .*×10\^301027 states, too many to count exactly \(at most 2\^65536\)$"
-    with pytest.raises(ModelError, match=message):
+    with pytest.raises(ResourceError, match=message):
         state_space_size(ring, 500_000)
     assert state_space_exceeds(ring, 500_000, 10**100)
     with pytest.raises(ModelError, match="needs a table of 500,001,500,001 exact integers"):
