@@ -127,7 +127,7 @@ def test_sizes_too_large_to_count_are_refused_in_one_line() -> None:
     with pytest.raises(ResourceError, match=message):
         state_space_size(ring, 500_000)
     assert state_space_exceeds(ring, 500_000, 10**100)
-    with pytest.raises(ModelError, match="needs a table of 500,001,500,001 exact integers"):
+    with pytest.raises(ResourceError, match="needs a table of 500,001,500,001 exact integers"):
         StateIndex(ring, 500_000)
 
 
