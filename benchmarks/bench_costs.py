@@ -27,7 +27,8 @@ from recurrence import costs
 from recurrence.ensemble import random_ensemble
 from recurrence.exploration import explore
 from recurrence.indexing import state_space_size
-from recurrence.model import Ring, State, step
+from recurrence.model import Ring, State
+from recurrence.rules import step
 from recurrence.symmetry import class_count
 from recurrence.verify import Grid, verify
 

@@ -26,7 +26,8 @@ from recurrence.batch import batch_step
 from recurrence.exploration import successor_table
 from recurrence.graph import analyze_functional_graph
 from recurrence.indexing import StateIndex
-from recurrence.model import Ring, step
+from recurrence.model import Ring
+from recurrence.rules import step
 
 
 def _timed(f: Callable[[], Any]) -> tuple[float, Any]:

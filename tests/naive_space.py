@@ -7,7 +7,8 @@ from dataclasses import dataclass
 
 from recurrence.graph import RECURRENT
 from recurrence.indexing import StateIndex
-from recurrence.model import Ring, step
+from recurrence.model import Ring
+from recurrence.rules import step
 
 
 def naive_graph(succ: list[int]) -> dict[str, object]:
@@ -47,7 +48,7 @@ def naive_graph(succ: list[int]) -> dict[str, object]:
 
 @dataclass(frozen=True)
 class NaiveSpace:
-    """``T`` on every state of a sector, by :func:`recurrence.model.step`, and what follows from it directly."""
+    """``T`` on every state of a sector, by :func:`recurrence.rules.step`, and what follows from it directly."""
 
     index: StateIndex
     successor: list[int]

@@ -13,8 +13,9 @@ from recurrence.allsizes.image import check_patterns, image_occurrences, prove_i
 from recurrence.allsizes.lifted import Family
 from recurrence.errors import ModelError, ResourceError
 from recurrence.exploration import Explored, explore
-from recurrence.model import EMPTY, Ring, State, step
+from recurrence.model import EMPTY, Ring, State
 from recurrence.patterns import check_pattern, parse_pattern
+from recurrence.rules import step
 
 TOKENS = ["0", "1", "*", "~0", "~1", "[0]", "[1]", "[1:1]", "[1:+]", "[*]", "[1:*]"]
 

@@ -14,8 +14,9 @@ from recurrence.allsizes.lifted import Family
 from recurrence.allsizes.recurrent import check_certificate, prove_recurrent
 from recurrence.allsizes.windows import all_keys
 from recurrence.exploration import explore
-from recurrence.model import format_state, parse_state, step
+from recurrence.model import format_state, parse_state
 from recurrence.patterns import check_pattern
+from recurrence.rules import step
 
 RULE184 = Family(None, 1, 0, "fi")
 SHIFT = Family(None, 1, 0, "tollbooth")

@@ -11,8 +11,9 @@ import pytest
 
 from recurrence.exploration import Explored, Sector, explore, explore_quotient, explore_whole
 from recurrence.graph import RECURRENT
-from recurrence.model import Ring, State, step
+from recurrence.model import Ring, State
 from recurrence.patterns import check_pattern
+from recurrence.rules import step
 from recurrence.symmetry import Rotations
 from tests.naive_space import NaiveSpace, naive_space
 from tests.small_rings import ring_id, small_rings

@@ -11,8 +11,9 @@ import pytest
 from recurrence.errors import ModelError
 from recurrence.exploration import Sector, explore
 from recurrence.indexing import StateIndex
-from recurrence.model import Ring, parse_state, step
+from recurrence.model import Ring, parse_state
 from recurrence.orbits import analyze_orbit
+from recurrence.rules import step
 from tests.small_rings import per_booth_rings, ring_id, small_rings
 
 RINGS = [Ring.uniform(6, 2, vmax=2, t_wait=1), Ring.uniform(5, 1, vmax=3, t_wait=0), Ring(6, (0, 1), 2, 2)]

@@ -8,7 +8,8 @@ import numpy as np
 import pytest
 
 from recurrence.exploration import explore
-from recurrence.model import Ring, step
+from recurrence.model import Ring
+from recurrence.rules import step
 from tests.naive_space import naive_space
 from tests.small_rings import per_booth_rings, ring_id, small_rings
 

@@ -11,7 +11,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from recurrence.errors import ModelError
+from recurrence.errors import ModelError, ResourceError
 from recurrence.indexing import (
     StateIndex,
     format_count,
@@ -71,7 +71,7 @@ def test_exact_at_forty_sites(booths: int, t_wait: int) -> None:
         ids = np.array([0, index.size // 3, index.size - 1], dtype=np.int64)
         assert (index.rank_batch(*index.unrank_batch(ids)) == ids).all()
     else:
-        with pytest.raises(ModelError, match="too large for 64-bit indices"):
+        with pytest.raises(ResourceError, match="too large for 64-bit indices"):
             index.unrank_batch(np.array([0], dtype=np.int64))
 
 
@@ -124,10 +124,10 @@ def test_closed_form_on_large_rings(sites: int, booths: int, t_wait: int, cars: 
 def test_sizes_too_large_to_count_are_refused_in_one_line() -> None:
     ring = Ring.uniform(10**6, 1, vmax=2, t_wait=1)
     message = r"^S\(1000000, 500000\) has about .*×10\^301027 states, too many to count exactly \(at most 2\^65536\)$"
-    with pytest.raises(ModelError, match=message):
+    with pytest.raises(ResourceError, match=message):
         state_space_size(ring, 500_000)
     assert state_space_exceeds(ring, 500_000, 10**100)
-    with pytest.raises(ModelError, match="needs a table of 500,001,500,001 exact integers"):
+    with pytest.raises(ResourceError, match="needs a table of 500,001,500,001 exact integers"):
         StateIndex(ring, 500_000)
 
 

@@ -14,9 +14,10 @@ from recurrence.errors import ModelError
 from recurrence.exploration import explore
 from recurrence.graph import RECURRENT
 from recurrence.indexing import StateIndex
-from recurrence.model import Ring, step
+from recurrence.model import Ring
 from recurrence.orbits import analyze_orbit
 from recurrence.patterns import check_pattern, match_states, parse_pattern
+from recurrence.rules import step
 from tests.strategies import rings
 
 TOKENS = ["0", "1", "*", "~0", "~1", "~*", "[0]", "[1]", "[1:1]", "[1:2]", "[1:+]", "[1:*]", "[*]"]

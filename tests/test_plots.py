@@ -26,11 +26,12 @@ from recurrence import plots
 from recurrence.cli import main
 from recurrence.errors import ModelError
 from recurrence.exploration import analyze_state_space
-from recurrence.model import Ring, State, parse_state, step
+from recurrence.model import Ring, State, parse_state
 from recurrence.orbits import analyze_orbit
 from recurrence.plots import RingPoint
 from recurrence.plots._common import AUTO
 from recurrence.plots.style import speed_colour
+from recurrence.rules import step
 from recurrence.theorem import mean_speed
 
 F = Fraction

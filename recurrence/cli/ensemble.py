@@ -70,19 +70,19 @@ def _compute(args: argparse.Namespace) -> ens.EnsembleResult:
         states = ens.parse_states(ring, read_text(args.states_file), source=args.states_file)
         cars = max((s.n_cars for s in states), default=0)
         if args.max_steps is None:
-            opts["max_steps"] = ens.default_max_steps(cars, len(states))
+            opts["max_steps"] = ens.default_ensemble_steps(cars, len(states))
         _check_time(args, len(states), cars, opts["max_steps"])
         return ens.states_ensemble(ring, states, **opts)
     cars = int(_density(args) * ring.sites)
     if args.max_steps is None:
-        opts["max_steps"] = ens.default_max_steps(cars, args.samples)
+        opts["max_steps"] = ens.default_ensemble_steps(cars, args.samples)
     _check_time(args, args.samples, cars, opts["max_steps"])
     return ens.random_ensemble(ring, cars, args.samples, seed=args.seed, weighting=args.weighting, **opts)
 
 
 def _emit(args: argparse.Namespace, result: ens.EnsembleResult) -> int:
     if args.json:
-        print_json(result.to_json(args.witnesses))
+        print_json(result.summary_dict(args.witnesses))
     else:
         print(ens.format_ensemble(result, witnesses=args.witnesses))
     return 0
@@ -97,7 +97,7 @@ def _compute_scan(args: argparse.Namespace) -> list[ens.EnsembleResult]:
     rho = _density(args)
     steps = args.max_steps
     if steps is None:
-        steps = ens.default_max_steps(int(rho * max(args.scan, default=ring.sites)), args.samples)
+        steps = ens.default_ensemble_steps(int(rho * max(args.scan, default=ring.sites)), args.samples)
     _check_time(args, args.samples, sum(int(rho * n) for n in set(args.scan)), steps)
     return list(ens.finite_size_scan(args.scan, spacing=ring.sites // len(ring.booths), vmax=ring.vmax,
                                      t_wait=ring.t_wait, density=rho, samples=args.samples, seed=args.seed,
@@ -107,7 +107,7 @@ def _compute_scan(args: argparse.Namespace) -> list[ens.EnsembleResult]:
 
 def _emit_scan(args: argparse.Namespace, scan: list[ens.EnsembleResult]) -> int:
     if args.json:
-        print_json({"scan": [r.to_json(args.witnesses) for r in scan]})
+        print_json({"scan": [r.summary_dict(args.witnesses) for r in scan]})
     else:
         print(ens.format_scan(scan))
     return 0

@@ -19,7 +19,7 @@ from recurrence.cli.options import (
 )
 from recurrence.cli.output import print_json, read_text, ring_words
 from recurrence.model import Ring, State, format_state, parse_state
-from recurrence.orbits import Orbit, analyze_orbit, default_max_steps, spacetime_diagram
+from recurrence.orbits import Orbit, analyze_orbit, default_orbit_steps, spacetime_diagram
 from recurrence.theorem import ring_theorem_speed
 
 __all__ = ["MAX_CYCLE_TEXT", "add", "cycle_line", "orbit_json", "run"]
@@ -55,14 +55,14 @@ def run(args: argparse.Namespace) -> int:
 
 def _compute(args: argparse.Namespace) -> Orbit:
     ring = ring_from_args(args)
-    max_steps = default_max_steps(ring) if args.max_steps is None else args.max_steps
+    max_steps = default_orbit_steps(ring) if args.max_steps is None else args.max_steps
     costs.check_time(costs.orbit_estimate(ring, max_steps), args.max_time)
     return analyze_orbit(ring, parse_state(ring, _state_text(args)), args.method, max_steps=max_steps,
                          max_memory=args.max_memory, progress=progress(args))
 
 
 def orbit_json(orbit: Orbit, diagram: bool = False) -> dict[str, Any]:
-    """The orbit's own record (:meth:`~recurrence.orbits.Orbit.to_json`) with what the command adds:
+    """The orbit's own record (:meth:`~recurrence.orbits.Orbit.to_dict`) with what the command adds:
     ``theorem``, ``prediction`` and, with ``--diagram``, the diagram's lines.
 
     >>> ring = Ring(10, (7,), vmax=2, t_wait=0)
@@ -70,8 +70,8 @@ def orbit_json(orbit: Orbit, diagram: bool = False) -> dict[str, Any]:
     >>> d["period"], d["theorem"], d["prediction"]["source"]
     (2, '1', 'Theorem 1')
     """
-    data = {**orbit.to_json(), "theorem": exact(ring_theorem_speed(orbit.ring, orbit.cars)),
-            "prediction": predictions.to_json(orbit.ring, orbit.cars)}
+    data = {**orbit.to_dict(), "theorem": exact(ring_theorem_speed(orbit.ring, orbit.cars)),
+            "prediction": predictions.prediction_dict(orbit.ring, orbit.cars)}
     if diagram:
         data["diagram"] = spacetime_diagram(orbit).splitlines()
     return data

@@ -15,7 +15,7 @@ from recurrence.indexing import state_space_size
 from recurrence.model import Ring, format_state
 from recurrence.orbits import analyze_orbit, spacetime_diagram
 from recurrence.patterns import Pattern, PatternResult, check_pattern, parse_pattern
-from recurrence.records import ring_to_json
+from recurrence.records import ring_to_dict
 
 __all__ = ["add", "pattern_json", "run"]
 
@@ -76,7 +76,7 @@ def pattern_json(ring: Ring, pattern: Pattern, rows: list[PatternResult]) -> dic
     >>> pattern_json(ring, parse_pattern("[1]01", ring), [r])["results"][0]["survives"]
     False
     """
-    return {"ring": ring_to_json(ring), "pattern": pattern.text,
+    return {"ring": ring_to_dict(ring), "pattern": pattern.text,
             "results": [{**r.to_json(), "survives": r.matching > 0 and r.absent_from is None} for r in rows]}
 
 

@@ -78,7 +78,7 @@ def states_json(space: StateSpace) -> dict[str, Any]:
     index = {id(a): i for i, a in enumerate(space.attractors)}
     classes = [{**data["attractors"][index[id(a)]], "rotations": k} for a, k in space.attractor_classes()]
     return {**data, "attractor_classes": classes, "theorem": exact(ring_theorem_speed(space.ring, space.cars)),
-            "prediction": predictions.to_json(space.ring, space.cars)}
+            "prediction": predictions.prediction_dict(space.ring, space.cars)}
 
 
 def _emit(args: argparse.Namespace, space: StateSpace) -> int:

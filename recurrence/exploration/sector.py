@@ -31,8 +31,9 @@ from recurrence.batch import batch_speeds, booth_caps, booth_mask
 from recurrence.errors import ModelError
 from recurrence.exploration.explored import Explored
 from recurrence.exploration.summary import Attractor
-from recurrence.model import EMPTY, Ring, State, step
+from recurrence.model import EMPTY, Ring, State
 from recurrence.records import Witness
+from recurrence.rules import step
 
 __all__ = ["SecondImages", "Sector", "StateSpaceNeeded"]
 
@@ -63,7 +64,8 @@ class SecondImages:
 
     Examples
     --------
-    >>> from recurrence.model import parse_state, step
+    >>> from recurrence.model import parse_state
+    >>> from recurrence.rules import step
     >>> ring = Ring.uniform(5, 1, vmax=2, t_wait=1)
     >>> x0 = parse_state(ring, "[0]1100")
     >>> img = SecondImages.of(ring, [x0])

@@ -16,7 +16,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
 from recurrence.errors import ModelError
-from recurrence.model import Ring, step
+from recurrence.model import Ring
 from recurrence.orbits import Orbit
 from recurrence.plots._common import (
     AUTO,
@@ -34,6 +34,7 @@ from recurrence.plots._common import (
 )
 from recurrence.plots.layout import legend_columns
 from recurrence.plots.style import BOOTH_SHADE, MIN_FONT_PT, Style, speed_colour, style_for
+from recurrence.rules import step
 
 __all__ = ["spacetime"]
 

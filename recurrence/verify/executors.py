@@ -28,7 +28,7 @@ from recurrence._workers import end_workers, forking, ring_pool, signals_held
 from recurrence.claims import Claim
 from recurrence.errors import ClaimError, ExecutionError
 from recurrence.model import Ring
-from recurrence.records import RingResult, ring_from_json, ring_to_json
+from recurrence.records import RingResult, ring_from_dict, ring_to_dict
 from recurrence.store import ResultStore
 from recurrence.verify.runner import ClaimRunError
 
@@ -50,7 +50,7 @@ _Done = tuple[list[RingResult], tuple[str, str] | None]
 
 def _guarded(check: RingCheck, spec: dict[str, Any], claims: list[Claim], keys: dict[str, str]) -> _Done:
     try:
-        return check(ring_from_json(spec), claims, fingerprints=keys), None
+        return check(ring_from_dict(spec), claims, fingerprints=keys), None
     except ClaimRunError as exc:
         return exc.results, (exc.claim, str(exc))
 
@@ -88,7 +88,7 @@ def _execute_local(todo: list[tuple[Ring, list[Claim]]], keys: dict[str, str], c
                    jobs: int) -> Iterator[_Done]:
     _REGISTRY.clear()
     _REGISTRY.update({c.name: c for _, cs in todo for c in cs})
-    tasks: list[Task] = [(check, ring_to_json(r), tuple(c.name for c in cs), {c.name: keys[c.name] for c in cs})
+    tasks: list[Task] = [(check, ring_to_dict(r), tuple(c.name for c in cs), {c.name: keys[c.name] for c in cs})
                          for r, cs in todo]
     try:
         if jobs <= 1 or len(tasks) == 1 or "fork" not in mp.get_all_start_methods():
@@ -145,7 +145,7 @@ def _died(tasks: list[Task], workers: Mapping[int, Any]) -> str:
     exit by ``SIGTERM``; when that does not tell, every ring that was in flight)."""
     running = [(i, pid) for i, pid in enumerate(_RUNNING) if pid]
     dead = [i for i, pid in running if pid in workers and workers[pid].exitcode != -signal.SIGTERM]
-    rings = [ring_from_json(tasks[i][1]) for i in (dead if len(dead) == 1 else [i for i, _ in running])]
+    rings = [ring_from_dict(tasks[i][1]) for i in (dead if len(dead) == 1 else [i for i, _ in running])]
     where = " or ".join(f"N = {r.sites}, booths {list(r.booths)}, V_max = {r.vmax}, t_wait = {r.t_wait}"
                         for r in rings[:3]) + (f" or {len(rings) - 3} more rings" if len(rings) > 3 else "")
     return (f"a worker process died while checking {where or 'a ring'} (killed, out of memory, or a claim that "
@@ -167,7 +167,7 @@ def _execute_dask(todo: list[tuple[Ring, list[Claim]]], keys: dict[str, str], ch
     futures: list[Any] = []
     finished = False
     try:
-        futures = [client.submit(_dask_task, check, ring_to_json(r), payloads[id(cs)],
+        futures = [client.submit(_dask_task, check, ring_to_dict(r), payloads[id(cs)],
                                  {c.name: keys[c.name] for c in cs}, pure=False) for r, cs in todo]
         for future in distributed.as_completed(futures):
             try:

@@ -39,7 +39,7 @@ def _cell(t: Tally) -> str:
 def _witness_line(w: Witness) -> str:
     r = w.ring
     cars = "" if w.cars is None else f", n = {w.cars}"
-    state = "" if w.state is None else f": {w.to_json()['state']}"
+    state = "" if w.state is None else f": {w.to_dict()['state']}"
     return f"N = {r.sites}, booths {list(r.booths)}, V_max = {r.vmax}, {waits_words(r)}{cars}{state}"
 
 
@@ -64,7 +64,7 @@ def _fold(text: str, indent: str) -> list[str]:
 
 def _sampled_witness(name: str, g: str, w: Witness, witness_dir: str | os.PathLike[str] | None) -> list[str]:
     """The lines of one sampled witness: the ring, the state (inline, folded or in a file), the note, a replay."""
-    data = w.to_json()
+    data = w.to_dict()
     state, start = data["state"], data["start"]
     lines = [f"  smallest witness, {g}: {ring_words(w)}" + (f": {state}" if len(state) <= FOLD else "")]
     pairs = [("state", state, False)] + ([("start", start, True)] if start != state else [])
@@ -293,5 +293,5 @@ def sampled_markdown(verdicts: Verdicts) -> str:
             if t.witness is not None and t.witness.state is not None:
                 w = t.witness
                 out += [f"- smallest witness, {g} ({t.failed} of {t.checked} cases refuted): {ring_words(w)} — "
-                        f"{w.note}", "", "  ```", *_fold(w.to_json()["state"], "  "), "  ```", ""]
+                        f"{w.note}", "", "  ```", *_fold(w.to_dict()["state"], "  "), "  ```", ""]
     return printable("\n".join(out) + "\n")

@@ -3,7 +3,7 @@
 The exhaustive sweep enumerates ``S(N, n)`` and stops near ``N = 12``.  The
 sampled sweep asks the same claims of uniform rings of hundreds or thousands of
 sites: seeded random states uniform over ``S(N, n)`` (as
-:func:`recurrence.ensemble.random_states` draws them) are evolved to their exact
+:func:`recurrence.ensemble.ensemble_states` draws them) are evolved to their exact
 cycles by the batched engine, distinct attractors are told apart exactly, and
 the attractors reached are handed to the claims as
 :class:`~recurrence.exploration.Sector` chunks of whole cycles
@@ -24,8 +24,7 @@ import numpy.typing as npt
 
 from recurrence import _ensemble_engine as engine
 from recurrence._resources import memory_limit
-from recurrence.ensemble import estimate_memory as engine_memory
-from recurrence.ensemble import random_states
+from recurrence.ensemble import ensemble_memory, ensemble_states
 from recurrence.errors import MemoryLimitError
 from recurrence.exploration import SecondImages, Sector
 from recurrence.model import Ring
@@ -53,7 +52,7 @@ def sampled_sectors(
 ) -> Iterator[Sector]:
     """The distinct attractors reached from ``samples`` random states of ``S(N, n)``, as sectors of whole cycles.
 
-    The states are :func:`recurrence.ensemble.random_states` (weighting
+    The states are :func:`recurrence.ensemble.ensemble_states` (weighting
     ``"state"``) of ``seed``; their orbits are found by the batched engine,
     each row is stepped to its cycle, and two rows are the same attractor
     when one's cycle passes through the other's first cycle state (states
@@ -93,7 +92,7 @@ def case_sectors(ring: Ring, cars: int, samples: int, seed: int, max_steps: int 
                   chunk_bytes: int | None, unclosed: Unclosed) -> Iterator[Sector]:
     """:func:`sampled_sectors`, setting ``unclosed.rows`` before anything is yielded."""
     tab = engine.Tables.of(ring)
-    x0 = engine.encode(ring, list(random_states(ring, cars, samples, seed=seed, weighting="state",
+    x0 = engine.encode(ring, list(ensemble_states(ring, cars, samples, seed=seed, weighting="state",
                                                max_memory=max_memory)))
     out = engine.orbits(tab, x0, max_steps, None)
     images = _second_images(tab, ring, x0)
@@ -232,6 +231,6 @@ def estimate_case_memory(ring: Ring, cars: int, samples: int, chunk_bytes: int =
     260
     """
     chunk = max(1, chunk_bytes // (ring.sites * BYTES_PER_CELL)) * ring.sites * BYTES_PER_CELL
-    return engine_memory(cars * samples, ring.sites * samples) + chunk
+    return ensemble_memory(cars * samples, ring.sites * samples) + chunk
 
 

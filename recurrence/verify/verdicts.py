@@ -31,7 +31,7 @@ from typing import Any, Literal
 from recurrence.claims import Claim
 from recurrence.model import Ring, format_state
 from recurrence.orbits import analyze_orbit, spacetime_diagram
-from recurrence.records import Outcome, RingResult, Witness, ring_to_json
+from recurrence.records import Outcome, RingResult, Witness, ring_to_dict
 from recurrence.verify.grid import GROUPS, Grid, group_of
 from recurrence.verify.sampled_grid import SampledGrid
 
@@ -76,7 +76,7 @@ def witness_diagram(witness: Witness) -> str | None:
 
 def _witness_json(w: Witness) -> dict[str, Any]:
     diagram = witness_diagram(w) if w.ring.sites <= DIAGRAM_SITES else None
-    return {**w.to_json(), "diagram": None if diagram is None else diagram.splitlines()}
+    return {**w.to_dict(), "diagram": None if diagram is None else diagram.splitlines()}
 
 
 @dataclass(frozen=True)
@@ -223,7 +223,7 @@ class Verdict:
                "groups": {g: self.groups.get(g, Tally()).to_json(sampled=sampled) for g in GROUPS},
                "source": self.claim.source, "fingerprint": self.fingerprint}
         if sampled:
-            out["unclosed_cases"] = [{"ring": ring_to_json(r), "cars": n, "unclosed": k} for r, n, k in self.unclosed]
+            out["unclosed_cases"] = [{"ring": ring_to_dict(r), "cars": n, "unclosed": k} for r, n, k in self.unclosed]
         return out
 
 

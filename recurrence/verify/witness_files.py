@@ -75,10 +75,10 @@ def witness_file(w: Witness, claim: str, directory: str | os.PathLike[str], *, s
     r = w.ring
     which = w.start if start else w.state
     assert which is not None
-    text = Witness(r, w.cars, which, w.note).to_json()["state"]
+    text = Witness(r, w.cars, which, w.note).to_dict()["state"]
     what = "the start of the orbit of the witness" if start else "the witness"
     body = f"# {claim}: {what}; {ring_words(w)}\n# {printable(w.note, newlines=False)}\n{text}\n"
-    record = json.dumps({"claim": claim, "start": start, **w.to_json()}, sort_keys=True)
+    record = json.dumps({"claim": claim, "start": start, **w.to_dict()}, sort_keys=True)
     digest = hashlib.sha256(record.encode()).hexdigest()[:12]
     name = f"{claim}-N{r.sites}-K{len(r.booths)}-V{r.vmax}-t{r.t_wait}-n{w.cars}{'-start' if start else ''}-{digest}"
     return _write_new(_witness_folder(directory), f"{name}.txt", body)
