@@ -36,6 +36,7 @@ space whichever engine explored it.
 
 from __future__ import annotations
 
+import json
 import re
 from dataclasses import dataclass
 from typing import Any
@@ -243,15 +244,15 @@ class PatternResult:
         """
         return record_dict(self, exact=exact)
 
-    def to_json(self) -> dict[str, Any]:
-        """:meth:`to_dict` ready for JSON (the same values: a pattern result holds no fraction).
+    def to_json(self) -> str:
+        """:meth:`to_dict` with ``exact=True`` as JSON text (the same values: a pattern result holds no fraction).
 
         >>> from recurrence.exploration import explore
-        >>> d = check_pattern(explore(Ring.uniform(6, 1, vmax=2, t_wait=1), 2), "[1]01").to_json()
+        >>> d = json.loads(check_pattern(explore(Ring.uniform(6, 1, vmax=2, t_wait=1), 2), "[1]01").to_json())
         >>> d["pattern"], d["absent_from"], d["witness"], d["ring"], d["cars"]
         ('[1]01', 1, '[1]01000', {'sites': 6, 'booth_sites': [0], 'vmax': 2, 't_wait': 1, 'rule': 'tollbooth'}, 2)
         """
-        return self.to_dict(exact=True)
+        return json.dumps(self.to_dict(exact=True))
 
 
 def check_pattern(exploration: Explored, pattern: Pattern | str) -> PatternResult:

@@ -68,6 +68,6 @@ def test_orbit_reads_a_wait_of_the_largest_t_wait(capsys: pytest.CaptureFixture[
 def test_orbit_json_is_the_orbit_record_with_the_commands_extras(capsys: pytest.CaptureFixture[str]) -> None:
     data = run_json(capsys, ["orbit", *EXAMPLE, "--state", "[0]01110[1:1]00101", "--json", "--diagram"])
     ring = Ring.uniform(12, 2, vmax=3, t_wait=2)
-    record = analyze_orbit(ring, parse_state(ring, "[0]01110[1:1]00101")).to_json()
+    record = analyze_orbit(ring, parse_state(ring, "[0]01110[1:1]00101")).to_dict(exact=True)
     assert {k: data[k] for k in record} == record
     assert set(data) - set(record) == {"theorem", "prediction", "diagram"}

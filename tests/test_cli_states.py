@@ -39,8 +39,8 @@ def test_a_ring_without_booths_needs_no_t_wait(capsys: pytest.CaptureFixture[str
 def test_states_json_is_the_state_space_record_with_the_commands_extras(capsys: pytest.CaptureFixture[str]) -> None:
     data = run_json(capsys, ["states", *EXAMPLE, "--cars", "6", "--json", "--quiet"])
     space = analyze_state_space(Ring.uniform(12, 2, vmax=3, t_wait=2), 6)
-    assert {k: data[k] for k in space.to_json()} == space.to_json()
-    assert set(data) - set(space.to_json()) == {"attractor_classes", "theorem", "prediction"}
+    assert {k: data[k] for k in space.to_dict(exact=True)} == space.to_dict(exact=True)
+    assert set(data) - set(space.to_dict(exact=True)) == {"attractor_classes", "theorem", "prediction"}
     assert data["size"] == 3612 and data["image_sizes"][0] == 3612
     classes = data["attractor_classes"]
     assert data["recurrent"] == data["image_sizes"][-1] == sum(a["period"] * a["rotations"] for a in classes)

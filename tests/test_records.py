@@ -116,8 +116,7 @@ def test_result_dicts_are_keyed_by_attribute_and_one_type_per_field(kind: str) -
     types: dict[str, set[type]] = {}
     for r in results:
         d, j = r.to_dict(), r.to_dict(exact=True)
-        text = r.to_json()  # JSON text (the exploration records still return the dict itself)
-        assert (json.loads(text) if isinstance(text, str) else text) == j
+        assert json.loads(r.to_json()) == j  # the JSON text of the exact dict
         fields = [f.name for f in dataclasses.fields(r)]
         assert list(d)[:len(fields)] == fields and list(j) == list(d)  # the attribute names, in order
         assert d["ring"] == j["ring"] == ring_to_dict(r.ring)
@@ -139,7 +138,7 @@ def test_nested_records_keep_their_exact_values() -> None:
     from recurrence.exploration import analyze_state_space
 
     space = analyze_state_space(RESULTS_RING, 3)
-    d, j = space.to_dict(), space.to_json()
+    d, j = space.to_dict(), space.to_dict(exact=True)
     for a, da, ja in zip(space.attractors, d["attractors"], j["attractors"], strict=True):
         assert da == {"period": a.period, "mean_speed": a.mean_speed, "flux": a.flux,
                       "basin_size": a.basin_size, "state": ja["state"]}

@@ -78,7 +78,7 @@ def test_a_changed_claim_is_recomputed_and_the_others_are_not(tmp_path: Path,
     assert after["theorem1"].status == "failed" and "Theorem 1 gives 7/5" in after["theorem1"].witness.note
     new = {k: v for k, v in _rows(path).items() if k not in rows}
     assert new and {k[0] for k in new} == {"theorem1"}  # lemma3 was not recomputed
-    assert after["lemma3"].to_json() == before["lemma3"].to_json()
+    assert after["lemma3"].to_dict() == before["lemma3"].to_dict()
     monkeypatch.undo()
     assert verify(SMALL, ["theorem1"], store=path)["theorem1"].status == "held"  # the old rows count again
 
@@ -191,7 +191,7 @@ def test_a_user_claim_equal_to_a_built_in_one_gives_the_same_verdict() -> None:
     built_in = claim("lemma3")
     mine = Claim("my_lemma3", built_in.quote, built_in.precise, built_in.applies, _plain_lemma3)
     v = verify(SMALL, [built_in, mine])
-    a, b = v["lemma3"].to_json(), v["my_lemma3"].to_json()
+    a, b = v["lemma3"].to_dict(), v["my_lemma3"].to_dict()
     for key in ("status", "checked", "failed", "skipped", "witness", "groups"):
         assert a[key] == b[key], key
     assert a["failed"] > 0

@@ -70,7 +70,7 @@ def orbit_json(orbit: Orbit, diagram: bool = False) -> dict[str, Any]:
     >>> d["period"], d["theorem"], d["prediction"]["source"]
     (2, '1', 'Theorem 1')
     """
-    data = {**orbit.to_dict(), "theorem": exact(ring_theorem_speed(orbit.ring, orbit.cars)),
+    data = {**orbit.to_dict(exact=True), "theorem": exact(ring_theorem_speed(orbit.ring, orbit.cars)),
             "prediction": predictions.prediction_dict(orbit.ring, orbit.cars)}
     if diagram:
         data["diagram"] = spacetime_diagram(orbit).splitlines()

@@ -69,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
 
 def pattern_json(ring: Ring, pattern: Pattern, rows: list[PatternResult]) -> dict[str, Any]:
     """What ``pattern --json`` prints: the ring, the pattern and each car count's own record
-    (:meth:`~recurrence.patterns.PatternResult.to_json`) with ``survives`` added.
+    (:meth:`~recurrence.patterns.PatternResult.to_dict`) with ``survives`` added.
 
     >>> ring = Ring.uniform(6, 1, vmax=2, t_wait=1)
     >>> r = check_pattern(exploration.explore(ring, 2), "[1]01")
@@ -77,7 +77,7 @@ def pattern_json(ring: Ring, pattern: Pattern, rows: list[PatternResult]) -> dic
     False
     """
     return {"ring": ring_to_dict(ring), "pattern": pattern.text,
-            "results": [{**r.to_json(), "survives": r.matching > 0 and r.absent_from is None} for r in rows]}
+            "results": [{**r.to_dict(exact=True), "survives": r.matching > 0 and r.absent_from is None} for r in rows]}
 
 
 def _print_row(ring: Ring, diagram: bool, r: PatternResult) -> None:

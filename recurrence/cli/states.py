@@ -74,7 +74,7 @@ def states_json(space: StateSpace) -> dict[str, Any]:
     >>> d["size"], len(d["attractors"]), [a["rotations"] for a in d["attractor_classes"]]
     (41, 3, [2, 1])
     """
-    data = space.to_json()
+    data = space.to_dict(exact=True)
     index = {id(a): i for i, a in enumerate(space.attractors)}
     classes = [{**data["attractors"][index[id(a)]], "rotations": k} for a, k in space.attractor_classes()]
     return {**data, "attractor_classes": classes, "theorem": exact(ring_theorem_speed(space.ring, space.cars)),

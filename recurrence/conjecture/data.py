@@ -129,7 +129,7 @@ class Family:
                 ("alternate booths" if len(self.waits) == 2 else "consecutive booths, repeating")
         return f"booths every {self.spacing} sites, V_max = {self.vmax}, {waits}{rule}"
 
-    def to_json(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, Any]:
         return {"spacing": self.spacing, "vmax": self.vmax,
                 "t_wait": self.t_wait if self.equal_waits else list(self.waits), "rule": self.rule}
 
@@ -153,7 +153,7 @@ class DataPoint:
         """Whether its attractors have more than one ``⟨V⟩``."""
         return len(self.speeds) > 1
 
-    def to_json(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, Any]:
         return {"sites": self.sites, "cars": self.cars, "density": str(self.density),
                 "speeds": [str(v) for v in self.speeds], "ensemble": str(self.ensemble),
                 "attractors": self.attractors}

@@ -182,7 +182,7 @@ class Mobius:
         wrap_den = den if den == var or (d == 0 and c > 0) else f"({den})"
         return f"{wrap_num}/{wrap_den}"
 
-    def to_json(self) -> dict[str, str]:
+    def to_dict(self) -> dict[str, str]:
         """``{"a", "b", "c", "d"}`` as ``"p/q"`` strings."""
         return {k: str(getattr(self, k)) for k in "abcd"}
 

@@ -67,7 +67,7 @@ class Check:
     def density(self) -> Fraction:
         return Fraction(self.cars, self.sites)
 
-    def to_json(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, Any]:
         return {"source": self.source, "sites": self.sites, "cars": self.cars, "density": str(self.density),
                 "observed": [str(v) for v in self.observed],
                 "expected": None if self.expected is None else str(self.expected),

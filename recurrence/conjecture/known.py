@@ -82,7 +82,7 @@ class Comparison:
     differences: tuple[str, ...] = ()
     reason: str | None = None
 
-    def to_json(self) -> dict[str, object]:
+    def to_dict(self) -> dict[str, object]:
         return {"source": self.source, "verdict": self.verdict, "differences": list(self.differences),
                 "reason": self.reason}
 

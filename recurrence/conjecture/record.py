@@ -57,7 +57,7 @@ class Piece:
 
     def to_dict(self) -> dict[str, Any]:
         return {"interval": [str(self.lower), str(self.upper)], "closed": list(self.closed),
-                **self.function.to_json(), "formula": self.function.text(),
+                **self.function.to_dict(), "formula": self.function.text(),
                 "points": [{"sites": n, "cars": k} for n, k in self.points],
                 "held_out": self.held_out}
 
@@ -113,8 +113,8 @@ class Branch:
             "points": [{"sites": n, "cars": k, "density": str(Fraction(k, n)), "value": str(v)}
                        for n, k, v in self.points],
             "exceptions": [e.to_dict() for e in self.exceptions],
-            "held_out": [c.to_json() for c in self.checks],
-            "known": self.comparison.to_json(),
+            "held_out": [c.to_dict() for c in self.checks],
+            "known": self.comparison.to_dict(),
         }
 
 
@@ -139,13 +139,13 @@ class Conjecture:
     def to_dict(self) -> dict[str, Any]:
         """The JSON form: exact values as ``"p/q"`` strings."""
         return {
-            "family": self.family.to_json(),
+            "family": self.family.to_dict(),
             "sizes": list(self.sizes),
             "multistable": self.multistable,
             "multistable_sectors": [{"sites": p.sites, "cars": p.cars, "speeds": [str(v) for v in p.speeds]}
                                     for p in self.data if p.multistable],
             "branches": [b.to_dict() for b in self.branches],
-            "data": [p.to_json() for p in self.data],
+            "data": [p.to_dict() for p in self.data],
             "held_out_rings": {"exhaustive": list(self.held_out_sizes),
                                "exhaustive_skipped": [{"sites": n, "cars": k} for n, k in self.skipped],
                                "sampled": self.large_sites, "samples": self.samples},

@@ -10,6 +10,7 @@ Both engines build them with :func:`attractor_table` and
 
 from __future__ import annotations
 
+import json
 from collections.abc import Sequence
 from dataclasses import dataclass
 from fractions import Fraction
@@ -78,16 +79,16 @@ class StateSpace:
         """
         return record_dict(self, "density", exact=exact)
 
-    def to_json(self) -> dict[str, Any]:
-        """:meth:`to_dict` ready for JSON: ``"p/q"`` strings, states in text notation, string keys.
+    def to_json(self) -> str:
+        """:meth:`to_dict` with ``exact=True`` as JSON text: ``"p/q"`` strings, states in text notation, string keys.
 
         >>> from recurrence.exploration import analyze_state_space
         >>> space = analyze_state_space(Ring.uniform(6, 1, vmax=2, t_wait=1), 2)
-        >>> d = space.to_json()
+        >>> d = json.loads(space.to_json())
         >>> d["ring"], d["size"], d["density"], d["attractors"][0]["state"]
         ({'sites': 6, 'booth_sites': [0], 'vmax': 2, 't_wait': 1, 'rule': 'tollbooth'}, 20, '1/3', '[0]01001')
         """
-        return self.to_dict(exact=True)
+        return json.dumps(self.to_dict(exact=True))
 
     def attractor_classes(self) -> tuple[tuple[Attractor, int], ...]:
         """The attractors up to the ring's rotations: each class's first attractor and how many

@@ -112,7 +112,7 @@ class Tally:
         return replace(seen, checked=self.checked + 1, failed=self.failed + 1, witness=best,
                        largest_failing_sites=largest)
 
-    def to_json(self, *, sampled: bool = False) -> dict[str, Any]:
+    def to_dict(self, *, sampled: bool = False) -> dict[str, Any]:
         """The counts and the witness as ``--json`` gives them (the attractors and states when ``sampled``)."""
         out = {"checked": self.checked, "failed": self.failed, "skipped": self.skipped,
                "witness": None if self.witness is None else _witness_json(self.witness),
@@ -215,16 +215,25 @@ class Verdict:
                          f"t_wait = {r.t_wait}{cars}{state}")
         return f"Verdict({self.name}: {self.status}, {', '.join(words)})"
 
-    def to_json(self) -> dict[str, Any]:
+    def to_dict(self) -> dict[str, Any]:
         """The verdict as ``--json`` gives it."""
         sampled = self.mode == "sampled"
-        out = {"status": self.status, "reason": self.reason, **self.total.to_json(sampled=sampled),
+        out = {"status": self.status, "reason": self.reason, **self.total.to_dict(sampled=sampled),
                "missing_rings": self.missing,
-               "groups": {g: self.groups.get(g, Tally()).to_json(sampled=sampled) for g in GROUPS},
+               "groups": {g: self.groups.get(g, Tally()).to_dict(sampled=sampled) for g in GROUPS},
                "source": self.claim.source, "fingerprint": self.fingerprint}
         if sampled:
             out["unclosed_cases"] = [{"ring": ring_to_dict(r), "cars": n, "unclosed": k} for r, n, k in self.unclosed]
         return out
+
+    def to_json(self) -> str:
+        """:meth:`to_dict` as JSON text.
+
+        >>> from recurrence.verify import Grid, verify
+        >>> json.loads(verify(Grid(max_sites=3, vmax=(1,), t_wait=(0,)), ["prop1"])["prop1"].to_json())["status"]
+        'held'
+        """
+        return json.dumps(self.to_dict())
 
 
 class Verdicts(Mapping[str, Verdict]):
@@ -276,7 +285,7 @@ class Verdicts(Mapping[str, Verdict]):
         >>> Verdicts([], Grid(max_sites=1)).to_dict()["claims"]
         {}
         """
-        out = {"claims": {k: v.to_json() for k, v in self.items()}, "grid": self.grid.as_json()}
+        out = {"claims": {k: v.to_dict() for k, v in self.items()}, "grid": self.grid.as_json()}
         return out if self.mode == "exhaustive" else {"mode": self.mode, **out}
 
     def to_json(self) -> str:
