@@ -27,6 +27,7 @@ from this source.
 
 from __future__ import annotations
 
+import sys
 from typing import Any
 
 import lazy_loader
@@ -46,12 +47,16 @@ _EXPORTS: dict[str, str] = {
     "Family": "recurrence.allsizes.lifted",
     "Proof": "recurrence.allsizes.proof",
     "prove_image": "recurrence.allsizes.image",
-    **dict.fromkeys(["Grid", "Verdict", "Verdicts", "verify"], "recurrence.verify"),
+    **dict.fromkeys(["Grid", "Verdict", "Verdicts"], "recurrence.verify"),
+    # a function named as its package is read from its own module, so that the loader never puts the
+    # function where the package belongs (``import recurrence.verify.report`` keeps working)
+    "verify": "recurrence.verify.sweep",
     "ResultStore": "recurrence.store",
     **dict.fromkeys(["Scan", "ScanRow", "scan"], "recurrence.tables"),
     **dict.fromkeys(["SampledGrid", "verify_sampled"], "recurrence.verify"),
     **dict.fromkeys(["verdicts_markdown", "verdicts_table"], "recurrence.verify.report"),
-    **dict.fromkeys(["Conjecture", "conjecture"], "recurrence.conjecture"),
+    "Conjecture": "recurrence.conjecture",
+    "conjecture": "recurrence.conjecture.core",
     **dict.fromkeys(["EnsembleResult", "RowOrbit", "batch_orbits", "finite_size_scan", "random_ensemble",
                      "states_ensemble", "step_states"], "recurrence.ensemble"),
     "random_states": "recurrence.sampler",
@@ -71,4 +76,8 @@ _lazy_getattr, __dir__, __all__ = lazy_loader.attach(__name__, submod_attrs=_SUB
 def __getattr__(name: str) -> Any:
     if name not in _EXPORTS:
         raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    return _lazy_getattr(name)
+    value = _lazy_getattr(name)
+    package = sys.modules.get(f"{__name__}.{name}")
+    if package is not None:  # a function named as its package (verify, conjecture): the package, callable as
+        globals()[name] = package  # the function, keeps the name, so that its modules stay importable
+    return value

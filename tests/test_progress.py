@@ -193,12 +193,12 @@ def test_a_resumed_sweep_starts_at_the_states_it_finds_stored(tmp_path: Path) ->
     first = stream.getvalue().split("\r")[1]
     stored, total = sum(weight[r] for r in small.rings()), sum(weight.values())
     assert f" {stored:,}/{total:,} [" in first and stored > 0
-    assert _ends_at_its_total(_final_bar(stream.getvalue()), "states") == total
+    assert _ends_at_its_total(_final_bar(stream.getvalue()), "states or classes") == total
 
 
 COMMANDS = {
     "verify": (["verify", "--max-sites", "5", "--vmax", "2", "--t-wait", "1", "--jobs", "2", "--store", "{store}"],
-               "states"),
+               "states or classes"),
     "verify-sampled": (["verify", "--sampled", "--sites", "40", "--spacing", "10", "--vmax", "2", "--t-wait", "1",
                         "--samples", "2", "--jobs", "1", "--store", "{store}"], "sampled states"),
     "scan": (["scan", "--sites", "6,7", "--booths", "1", "--vmax", "2", "--t-wait", "1"], "states"),
@@ -279,9 +279,9 @@ def test_a_sweep_names_each_ring_while_it_runs(monkeypatch: pytest.MonkeyPatch) 
     monkeypatch.setattr(sweep, "Progress", Noted)
     grid = Grid(max_sites=3, vmax=(2,), t_wait=(1,))
     verify(grid, ["lemma3"], jobs=1)
-    named = [f"{sector_note(r)}: {Exhaustive(grid).weigh(r):,} states" for r in grid.rings()]
-    assert notes == [*named, ""]  # the last ring: S(3, 1), S(3, 2), S(3, 3) hold 6 + 12 + 8 states
-    assert named[-1] == "N = 3, booths [0, 1, 2], V_max = 2, t_wait = 1: 26 states"
+    named = [f"{sector_note(r)}: {Exhaustive(grid).weigh(r):,} states or classes" for r in grid.rings()]
+    assert notes == [*named, ""]  # the last ring: S(3, 1), S(3, 2), S(3, 3) hold 2 + 4 + 4 rotation classes
+    assert named[-1] == "N = 3, booths [0, 1, 2], V_max = 2, t_wait = 1: 10 states or classes"
 
 
 @pytest.mark.parametrize(("done", "stopped", "left"), [(10, False, True), (4, True, True), (4, False, False)])

@@ -51,7 +51,7 @@ def compute_verdicts(args: argparse.Namespace, claims: Sequence[Claim]) -> Verdi
     check_outputs(store, args.report, args.claims_from)  # the store's and the claims' own words first
     if args.report is not None:
         check_output(args.report, "--report")
-    if isinstance(grid, SampledGrid) and not args.from_store:
+    if grid.mode == "sampled" and not args.from_store:
         check_witness_folder(store.parent / "witnesses")
     jobs = usable_cpus() if args.jobs is None else args.jobs
     with ResultStore(store, readonly=args.from_store) as opened:

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 from recurrence._resources import memory_limit
 from recurrence.claims import Claim
-from recurrence.costs import announce, check_time, verify_estimate
+from recurrence.costs import announce, check_time, sector_units, verify_estimate
 from recurrence.errors import ClaimError, MemoryLimitError
 from recurrence.exploration import largest_sector
 from recurrence.indexing import state_space_size
@@ -54,19 +54,22 @@ class Exhaustive:
         """The sector limit the results are stored under."""
         return self.grid.max_states
 
-    what = "states"
-    """The progress bar counts the states of the sectors explored."""
+    what = "states or classes"
+    """The progress bar counts what the engine explores: the rotation classes of a ring a rotation maps to
+    itself (with ``symmetry``), else the states (:func:`recurrence.costs.sector_units`)."""
 
     def weigh(self, ring: Ring) -> int:
-        """The states of ``ring`` the sweep explores: those of every sector ``S(N, n)``, ``1 <= n <= N``, of at
-        most ``max_states`` states.
+        """What the sweep explores on ``ring``: the states or rotation classes of every sector ``S(N, n)``,
+        ``1 <= n <= N``, of at most ``max_states`` states.
 
         >>> ring = Ring(4, (), 1, 0)
-        >>> Exhaustive(Grid(max_states=10**6)).weigh(ring), Exhaustive(Grid(max_states=4)).weigh(ring)
-        (15, 9)
+        >>> Exhaustive(Grid(max_states=10**6), symmetry=False).weigh(ring)
+        15
+        >>> Exhaustive(Grid(max_states=4), symmetry=False).weigh(ring), Exhaustive(Grid(max_states=4)).weigh(ring)
+        (9, 3)
         """
-        return sum(size for n in range(1, ring.sites + 1)
-                   if (size := state_space_size(ring, n)) <= self.grid.max_states)
+        return sum(sector_units(ring, n, self.symmetry) for n in range(1, ring.sites + 1)
+                   if state_space_size(ring, n) <= self.grid.max_states)
 
     def keys(self, claims: Sequence[Claim]) -> dict[str, str]:
         """The key each claim's results are stored under: its fingerprint."""

@@ -250,9 +250,9 @@ def _name_running(bar: Progress, left: Mapping[Ring, None], weight: Mapping[Ring
 
 
 def _tell(line: str, show: bool | None) -> None:
-    """Print a line on standard error as progress bars are drawn: ``show=True`` always, ``None`` only on a
-    terminal, ``False`` never."""
-    if show is False or sys.stderr is None or (show is None and not sys.stderr.isatty()):
+    """Print a line on standard error unless ``show`` is ``False`` (``--quiet``): what a resumed run found
+    stored is said wherever its standard error goes, a terminal or a log."""
+    if show is False or sys.stderr is None:
         return
     print(line, file=sys.stderr, flush=True)
 
@@ -267,6 +267,8 @@ def kept_note(store: ResultStore, stored: int, rings: int, computed: int) -> str
     done = f"{computed:,} ring{'' if computed == 1 else 's'} {'was' if computed == 1 else 'were'} computed"
     if store.memory:
         return f"{done}, but nothing is kept without a results store"
+    if stored == 0:
+        return f"nothing is stored yet in {store.path}: no ring of the grid was finished"
     return (f"{stored:,} of the grid's {rings:,} rings are stored in {store.path} ({done} by this run); "
             "the same command resumes from them")
 
