@@ -137,7 +137,7 @@ class Ring:
         return (f"Ring(sites={self.sites}, booths={self.booths}, vmax={self.vmax}, t_wait={waits}, "
                 f"rule={self.rule!r})")
 
-    @property
+    @cached_property
     def t_wait(self) -> int:
         """The largest wait of any booth (every booth's, when they are equal; ``0`` without booths).
 
@@ -176,14 +176,14 @@ class Ring:
         spacing = sites // booth_count
         return cls(sites, tuple(range(0, sites, spacing)), vmax, t_wait, rule)
 
-    @property
+    @cached_property
     def equal_waits(self) -> bool:
         """Whether every booth has the same wait (so :attr:`t_wait` is each booth's).
 
         >>> Ring(6, (0, 3), 1, (1, 1)).equal_waits, Ring(6, (0, 3), 1, (0, 1)).equal_waits
         (True, False)
         """
-        return all(w == self.t_wait for w in self.waits)
+        return len(set(self.waits)) <= 1
 
     def wait_at(self, x: int) -> int:
         """The wait a car gets on arriving at site ``x``: its booth's, ``0`` off booths.
