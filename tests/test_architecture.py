@@ -47,3 +47,23 @@ def test_a_planted_import_breaks_the_contract(tmp_path: Path, module: str, plant
     done = _lint(tmp_path, contract)
     assert done.returncode == 1 and "BROKEN" in done.stdout, done.stdout + done.stderr
     assert f".{module} -> " in done.stdout or f"recurrence.{module} -> " in done.stdout
+
+
+def test_no_private_name_is_imported_from_another_module() -> None:
+    """A name with a leading underscore is its module's own: another module imports only public names (the
+    underscore modules themselves, such as ``recurrence._progress``, are the package's own and are imported
+    for their public names)."""
+    import ast
+
+    found = []
+    for path in sorted((ROOT / "recurrence").rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.ImportFrom) and (node.level or (node.module or "").startswith("recurrence")):
+                found += [f"{path.relative_to(ROOT)}: {a.name} from {node.module}" for a in node.names
+                          if a.name.startswith("_") and not a.name.startswith("__")
+                          and f"{node.module}.{a.name}" not in _MODULES]
+    assert not found, found
+
+
+_MODULES = {".".join(p.relative_to(ROOT).with_suffix("").parts) for p in (ROOT / "recurrence").rglob("*.py")}
+"""Every module of the package by its dotted name (``from recurrence import _ensemble_engine`` imports a module)."""

@@ -267,15 +267,21 @@ def test_cli_writes_the_format_of_the_extension(
     assert capsys.readouterr().out.strip() == f"wrote {out}"
 
 
-def test_cli_fig1_writes_three_panels(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    drawn: list[Figure] = []
+@pytest.fixture
+def drawn(monkeypatch: pytest.MonkeyPatch) -> list[Figure]:
+    """The figures the command line saves, in the order it saves them."""
+    saved: list[Figure] = []
     original = Figure.savefig
 
     def spy(self: Figure, *args: object, **kwargs: object) -> None:
-        drawn.append(self)
+        saved.append(self)
         original(self, *args, **kwargs)  # type: ignore[arg-type]
 
     monkeypatch.setattr(Figure, "savefig", spy)
+    return saved
+
+
+def test_cli_fig1_writes_three_panels(tmp_path: Path, drawn: list[Figure]) -> None:
     out = tmp_path / "fig1.png"
     assert main(["plot", "fig1", "--sites", "10", "--sample-sites", "", "-o", str(out)]) == 0
     assert out.read_bytes().startswith(MAGIC["png"])
@@ -548,15 +554,7 @@ def test_speed_colours_do_not_change_with_vmax() -> None:
     assert {v: large[v] for v in small} == small
 
 
-def test_cli_width_preset_and_no_title(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    drawn: list[Figure] = []
-    original = Figure.savefig
-
-    def spy(self: Figure, *args: object, **kwargs: object) -> None:
-        drawn.append(self)
-        original(self, *args, **kwargs)  # type: ignore[arg-type]
-
-    monkeypatch.setattr(Figure, "savefig", spy)
+def test_cli_width_preset_and_no_title(tmp_path: Path, drawn: list[Figure]) -> None:
     base = ["plot", "spacetime", *RING, "--state", "[0]01110[1:1]00101"]
     for extra, width in ((["--width", "17.78cm"], 7.0), (["--preset", "one-column"], 3.4), ([], None)):
         assert main([*base, *extra, "--no-title", "-o", str(tmp_path / "s.png")]) == 0
@@ -860,15 +858,7 @@ def test_one_column_fig1_legend_is_not_a_quarter_of_the_figure() -> None:
     assert len({round(t.get_window_extent().x0) for t in legend.get_texts()}) == 2  # in two columns
 
 
-def test_cli_diagram_of_another_rule(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    drawn: list[Figure] = []
-    original = Figure.savefig
-
-    def spy(self: Figure, *args: object, **kwargs: object) -> None:
-        drawn.append(self)
-        original(self, *args, **kwargs)  # type: ignore[arg-type]
-
-    monkeypatch.setattr(Figure, "savefig", spy)
+def test_cli_diagram_of_another_rule(tmp_path: Path, drawn: list[Figure]) -> None:
     out = tmp_path / "fi.png"
     argv = ["plot", "diagram", "--vmax", "3", "--t-wait", "1", "--booth-density", "1/5", "--rule", "fi",
             "--sites", "5", "--quantity", "speed", "--no-title", "--quiet", "-o", str(out)]

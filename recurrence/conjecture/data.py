@@ -27,11 +27,11 @@ from typing import Any
 
 from recurrence._progress import Progress
 from recurrence._resources import memory_limit
+from recurrence.costs import sector_units
 from recurrence.errors import MemoryLimitError, ModelError
 from recurrence.exploration import explore, largest_sector
-from recurrence.indexing import format_bytes, format_count, state_space_size
+from recurrence.indexing import format_bytes, format_count
 from recurrence.model import MAX_SITES, Ring, check_rule
-from recurrence.symmetry import Rotations, class_count
 from recurrence.validate import check_int
 
 __all__ = ["CLASSES_PER_SECOND", "DEFAULT_CLASSES", "MAX_SECONDS", "DataPoint", "Family", "check_work",
@@ -159,17 +159,13 @@ class DataPoint:
                 "attractors": self.attractors}
 
 
-def _classes(ring: Ring, cars: int) -> int:
-    return class_count(ring, cars) if Rotations.of(ring) is not None else state_space_size(ring, cars)
-
-
 def work(family: Family, sizes: tuple[int, ...]) -> int:
     """Classes (states, on a ring without rotation symmetry) over every sector of the given ring sizes.
 
     >>> work(Family(spacing=3, vmax=2, waits=(1,)), (3, 6))
     88
     """
-    return sum(_classes(family.ring(n), k) for n in sizes for k in range(1, n + 1))
+    return sum(sector_units(family.ring(n), k) for n in sizes for k in range(1, n + 1))
 
 
 def default_max_sites(family: Family, budget: int = DEFAULT_CLASSES) -> int:

@@ -30,7 +30,8 @@ from fractions import Fraction
 from itertools import pairwise
 from typing import Any
 
-from recurrence.conjecture.data import Family, _classes, sector_point
+from recurrence.conjecture.data import Family, sector_point
+from recurrence.costs import sector_units
 
 __all__ = ["EXHAUSTIVE_CLASSES", "LARGE_SITES", "Check", "exhaustive_checks", "judge", "probe_densities",
            "sampled_checks"]
@@ -104,7 +105,7 @@ def exhaustive_checks(
     for n in sizes:
         ring = family.ring(n)
         for k in range(1, n + 1):
-            if _classes(ring, k) > budget:
+            if sector_units(ring, k) > budget:
                 skipped.append((n, k))
                 continue
             point = sector_point(ring, k, max_memory)

@@ -77,8 +77,7 @@ def import_closure(roots: Iterable[str], package_dir: Path | None = None) -> tup
     ``P``'s lazy ``_EXPORTS`` table names for ``X`` (else ``P`` alone).
 
     >>> import_closure(["recurrence.theorem"])
-    ('recurrence', 'recurrence.batch', 'recurrence.errors', 'recurrence.model', 'recurrence.rules',
-     'recurrence.theorem', 'recurrence.validate')
+    ('recurrence', 'recurrence.errors', 'recurrence.model', 'recurrence.theorem', 'recurrence.validate')
     """
     base = _package_dir() if package_dir is None else package_dir
     files = package_files(base)

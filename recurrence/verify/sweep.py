@@ -267,8 +267,6 @@ def kept_note(store: ResultStore, stored: int, rings: int, computed: int) -> str
     done = f"{computed:,} ring{'' if computed == 1 else 's'} {'was' if computed == 1 else 'were'} computed"
     if store.memory:
         return f"{done}, but nothing is kept without a results store"
-    if stored == 0:
-        return f"nothing is stored yet in {store.path}: no ring of the grid was finished"
     return (f"{stored:,} of the grid's {rings:,} rings are stored in {store.path} ({done} by this run); "
             "the same command resumes from them")
 
