@@ -444,7 +444,7 @@ def plan_ring_points(
     return exhaustive, sampled
 
 
-def uniform_ring(sites: int, booth_density: Fraction, vmax: int, t_wait: int) -> Ring:
+def uniform_ring(sites: int, booth_density: Fraction, vmax: int, t_wait: int, rule: str = "tollbooth") -> Ring:
     """The uniform ring of ``sites`` sites with ``d_booth · N`` evenly spaced booths.
 
     Parameters
@@ -455,11 +455,13 @@ def uniform_ring(sites: int, booth_density: Fraction, vmax: int, t_wait: int) ->
         ``d_booth``.
     vmax, t_wait : int
         ``V_max`` and ``t_wait``.
+    rule : str
+        The rule ``T`` of the ring (the paper's by default).
 
     Returns
     -------
     Ring
-        ``Ring.uniform(N, d_booth N, V_max, t_wait)``: booths at ``0, L, 2L, …``.
+        ``Ring.uniform(N, d_booth N, V_max, t_wait, rule)``: booths at ``0, L, 2L, …``.
 
     Raises
     ------
@@ -476,13 +478,13 @@ def uniform_ring(sites: int, booth_density: Fraction, vmax: int, t_wait: int) ->
     if booths.denominator != 1 or booths < 1:
         raise ModelError(f"a ring of {sites} sites cannot have d_booth = {d} "
                          f"(N must be a multiple of {d.denominator})")
-    return Ring.uniform(sites, int(booths), vmax, t_wait)
+    return Ring.uniform(sites, int(booths), vmax, t_wait, rule)
 
 
 def diagram_points(
     vmax: int, t_wait: int, booth_density: Fraction, *, sites: Sequence[int] | None = None,
     sample_sites: Sequence[int] = (), samples: int = 3, seed: int = 0, max_states: int = 1_000_000,
-    max_memory: int | None = None, progress: bool | None = False,
+    max_memory: int | None = None, progress: bool | None = False, rule: str = "tollbooth",
 ) -> list[RingPoint]:
     """The exact points of a fundamental diagram: uniform rings analysed exhaustively and sampled.
 
@@ -504,6 +506,8 @@ def diagram_points(
         As for :func:`ring_points`.
     progress : bool or None
         A progress bar over the states analysed (``None``: only on a terminal).
+    rule : str
+        The rule ``T`` of the rings (the paper's by default).
 
     Returns
     -------
@@ -522,7 +526,7 @@ def diagram_points(
     (20, [])
     """
     tasks = diagram_tasks(vmax, t_wait, booth_density, sites=sites, sample_sites=sample_sites, samples=samples,
-                          max_states=max_states, max_memory=max_memory)
+                          max_states=max_states, max_memory=max_memory, rule=rule)
     with Progress(sum(t.weight for t in tasks), "states", progress) as bar:
         return run_tasks(tasks, samples=samples, seed=seed, max_memory=max_memory, bar=bar)
 
@@ -548,7 +552,7 @@ class Task:
 def diagram_tasks(
     vmax: int, t_wait: int, booth_density: Fraction, *, sites: Sequence[int] | None = None,
     sample_sites: Sequence[int] = (), samples: int = 3, max_states: int = 1_000_000,
-    max_memory: int | None = None,
+    max_memory: int | None = None, rule: str = "tollbooth",
 ) -> list[Task]:
     """The work of :func:`diagram_points`, in order, after checking all of it up front.
 
@@ -561,8 +565,8 @@ def diagram_tasks(
 
     d = Fraction(booth_density)
     sizes = (d.denominator, 2 * d.denominator) if sites is None else tuple(sites)
-    exhaustive_rings = [uniform_ring(n, d, vmax, t_wait) for n in sizes]
-    sampled_rings = [uniform_ring(n, d, vmax, t_wait) for n in sample_sites]
+    exhaustive_rings = [uniform_ring(n, d, vmax, t_wait, rule) for n in sizes]
+    sampled_rings = [uniform_ring(n, d, vmax, t_wait, rule) for n in sample_sites]
     tasks: list[Task] = []
     for ring in exhaustive_rings:
         exhaustive, sampled = plan_ring_points(ring, max_states=max_states, samples=samples, max_memory=max_memory)

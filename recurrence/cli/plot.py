@@ -6,12 +6,9 @@ Plotting needs matplotlib (``pip install recurrence[plot]``), imported only when
 from __future__ import annotations
 
 import argparse
-from dataclasses import replace
-from fractions import Fraction
 from typing import Any
 
 from recurrence._paths import check_output
-from recurrence._progress import Progress
 from recurrence.cli.measures import read_density
 from recurrence.cli.options import (
     CARS,
@@ -29,10 +26,9 @@ from recurrence.cli.options import (
 from recurrence.cli.values import MAX_SAMPLES, VMAX, integer, integers, read_int
 from recurrence.errors import RecurrenceError
 from recurrence.exploration import analyze_state_space, check_sectors
-from recurrence.model import MAX_SITES, Ring, parse_state
+from recurrence.model import MAX_SITES, parse_state
 from recurrence.orbits import analyze_orbit
 from recurrence.plots.style import figure_width
-from recurrence.points import diagram_tasks, run_tasks
 
 __all__ = ["FORMATS", "MAX_PIXELS", "add", "run"]
 
@@ -142,8 +138,11 @@ def _draw(args: argparse.Namespace) -> Any:
                              seed=args.seed, progress=progress(args), **look)
     if args.figure == "diagram":
         d = read_density(args.booth_density, "booth density")
-        return plots.fundamental_diagram(args.vmax, args.t_wait, d, _diagram_points(args, d),
-                                         quantity=args.quantity, rule=args.rule, **look)
+        points = plots.diagram_points(args.vmax, args.t_wait, d, sites=args.sites, sample_sites=args.sample_sites,
+                                      samples=args.samples, seed=args.seed, max_memory=args.max_memory,
+                                      progress=progress(args), rule=args.rule)
+        return plots.fundamental_diagram(args.vmax, args.t_wait, d, points, quantity=args.quantity, rule=args.rule,
+                                         **look)
     ring = ring_from_args(args)
     if args.figure == "spacetime":
         return plots.spacetime(analyze_orbit(ring, parse_state(ring, args.state)), periods=args.periods, **look)
@@ -152,16 +151,6 @@ def _draw(args: argparse.Namespace) -> Any:
         check_sectors(ring, cars, args.max_memory)  # the whole run, before any sector is built
         return plots.image_cascade([analyze_state_space(ring, n, max_memory=args.max_memory) for n in cars], **look)
     return plots.basins(ring, args.cars, part=args.part, labels=args.labels, **look)
-
-
-def _diagram_points(args: argparse.Namespace, d: Fraction) -> list[Any]:
-    """The exact points of ``plot diagram``: of uniform rings of ``--rule``, planned as for the paper's rule
-    (a sector's size and a sample's step budget do not depend on the rule)."""
-    tasks = [replace(t, ring=Ring.uniform(t.ring.sites, len(t.ring.booths), t.ring.vmax, t.ring.t_wait, args.rule))
-             for t in diagram_tasks(args.vmax, args.t_wait, d, sites=args.sites, sample_sites=args.sample_sites,
-                                    samples=args.samples, max_memory=args.max_memory)]
-    with Progress(sum(t.weight for t in tasks), "states", progress(args)) as bar:
-        return run_tasks(tasks, samples=args.samples, seed=args.seed, max_memory=args.max_memory, bar=bar)
 
 
 def _save(fig: Any, args: argparse.Namespace) -> int:
