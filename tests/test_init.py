@@ -36,11 +36,10 @@ def test_one_version_string() -> None:
     assert 'dynamic = ["version"]' in (root / "pyproject.toml").read_text()
 
 
-@pytest.mark.parametrize("name", ["verify", "conjecture"])
-def test_a_function_named_as_its_package_leaves_the_package_importable(name: str) -> None:
+@pytest.mark.parametrize(("name", "module"), [("verify", "executors"), ("conjecture", "fit")])
+def test_a_function_named_as_its_package_leaves_the_package_importable(name: str, module: str) -> None:
     script = (f"import importlib, recurrence; from recurrence import {name} as f; "
-              f"p = importlib.import_module('recurrence.{name}'); "
-              f"import recurrence.{name}.{ {'verify': 'executors', 'conjecture': 'fit'}[name]} as m; "
+              f"p = importlib.import_module('recurrence.{name}'); import recurrence.{name}.{module}; "
               f"assert callable(f) and callable(recurrence.{name}) and recurrence.{name} is p, recurrence.{name}")
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
